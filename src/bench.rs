@@ -1,1 +1,126 @@
-pub fn placeholder() {}
+//! `abil bench`: throughput of the env, the experts and the dataset format, on one core. Numbers
+//! for the README and the closing notes come from here, never from timed unit tests.
+
+use crate::babyai::expert::Planner;
+use crate::babyai::{Action, RuleSet, Task, Variant, tasks};
+use crate::demos::{Dataset, GenConfig, demo_seed, generate_one};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+/// One measured quantity.
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub what: String,
+    pub value: f64,
+    pub unit: &'static str,
+    pub note: String,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Report {
+    pub rows: Vec<Row>,
+}
+
+impl Report {
+    pub fn to_markdown(&self) -> String {
+        let mut s = String::from("| measurement | value | unit | note |\n|---|---:|---|---|\n");
+        for r in &self.rows {
+            let v = if r.value >= 100.0 { format!("{:.0}", r.value) } else { format!("{:.3}", r.value) };
+            s += &format!("| {} | {} | {} | {} |\n", r.what, v, r.unit, r.note);
+        }
+        s
+    }
+}
+
+/// Runs `f` repeatedly for about `budget`; returns (calls, seconds).
+fn time_loop(budget: Duration, mut f: impl FnMut() -> u64) -> (u64, f64) {
+    let t0 = Instant::now();
+    let mut n = 0;
+    while t0.elapsed() < budget {
+        n += f();
+    }
+    (n, t0.elapsed().as_secs_f64())
+}
+
+/// Runs every measurement single-threaded, `seconds` each.
+pub fn run(seconds: f64) -> Report {
+    let budget = Duration::from_secs_f64(seconds.max(0.01));
+    let mut report = Report::default();
+
+    // Env steps: a fixed stream of random actions on Pickup layouts, reset every 30 steps.
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let stream: Vec<Action> = (0..4096).map(|_| Action::ALL[rng.random_range(0..7)]).collect();
+    for (task, rules) in [(Task::Pickup, RuleSet::Abil), (Task::Unlock, RuleSet::Abil), (Task::Pickup, RuleSet::Minigrid)] {
+        let initial = tasks::generate(task, Variant::Basic, rules, &mut rng).world;
+        let mut k = 0usize;
+        let (n, secs) = time_loop(budget, || {
+            let mut w = initial.clone();
+            for _ in 0..30 {
+                black_box(w.step(stream[k & 4095]));
+                k += 1;
+            }
+            black_box(&w);
+            30
+        });
+        report.rows.push(Row {
+            what: format!("env steps, {} ({} rules)", task.name(), rules.name()),
+            value: n as f64 / secs,
+            unit: "steps/s",
+            note: "random actions, a world copy every 30 steps".into(),
+        });
+    }
+
+    // Expert demos: generation of layout + BFS plan + replay, per task and variant.
+    for task in Task::ALL {
+        for &variant in task.variants() {
+            let cfg = GenConfig::new(task, variant, 0, 0);
+            let mut planner = Planner::new();
+            let mut i = 0u64;
+            let mut steps = 0usize;
+            let (n, secs) = time_loop(budget, || {
+                let d = generate_one(&cfg, demo_seed(0, i), &mut planner).expect("the expert solves the paper's tasks");
+                steps += d.len();
+                i += 1;
+                1
+            });
+            report.rows.push(Row {
+                what: format!("expert demos, {}-{}", task.name(), variant.name()),
+                value: n as f64 / secs,
+                unit: "demos/s",
+                note: format!("mean length {:.2}", steps as f64 / n as f64),
+            });
+        }
+    }
+
+    // Dataset format: size and load time of 1000 Pickup demos.
+    let cfg = GenConfig::new(Task::Pickup, Variant::Basic, 1000, 0);
+    if let Ok(ds) = crate::demos::generate(&cfg, &indicatif::ProgressBar::hidden()) {
+        let bytes = ds.to_bytes();
+        report.rows.push(Row {
+            what: "dataset size, 1000 pickup demos".into(),
+            value: bytes.len() as f64 / 1024.0,
+            unit: "KiB",
+            note: "initial level + actions per demo".into(),
+        });
+        let (n, secs) = time_loop(budget, || {
+            black_box(Dataset::from_bytes(&bytes, "bench").map(|d| d.demos.len()).unwrap_or(0));
+            1
+        });
+        report.rows.push(Row {
+            what: "dataset load, 1000 pickup demos".into(),
+            value: secs / n as f64 * 1e3,
+            unit: "ms",
+            note: "decode + replay every demo to check its success flag".into(),
+        });
+        let (n, secs) = time_loop(budget, || ds.demos.iter().map(|d| black_box(d.states()).len() as u64).sum());
+        report.rows.push(Row {
+            what: "object-centric states rebuilt by replay".into(),
+            value: n as f64 / secs,
+            unit: "states/s",
+            note: "pickup, 28 objects each".into(),
+        });
+    }
+    report
+}

@@ -9,3 +9,8 @@ pub(crate) mod fsio;
 
 pub use demos::{Dataset, DatasetHeader, Demo, GenConfig};
 pub use envs::babyai;
+
+/// Atomic file write (temp file + rename), for the CLI.
+pub fn fsio_write(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
+    fsio::write_atomic(path, bytes)
+}

@@ -1,1 +1,389 @@
-fn main(){}
+//! `abil`: the command line over the ABIL Workbench core. Every job is a subcommand; with none,
+//! `abil` will open the workbench (until it exists, it prints help).
+
+use abil::babyai::level::Level;
+use abil::babyai::render::{TILE, render};
+use abil::babyai::state::ObjectState;
+use abil::babyai::{Action, RuleSet, Task, Variant, World, tasks};
+use abil::demos::{Dataset, GenConfig};
+use anyhow::{Context, Result, bail};
+use clap::{Args, Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "abil", version, about = "ABIL Workbench: neuro-symbolic abductive imitation learning")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate expert demonstration datasets, or summarise one (`abil demos info FILE`).
+    Demos(DemosArgs),
+    /// Environment tools: render a state, replay actions, write a level.
+    #[command(subcommand)]
+    Env(EnvCommand),
+    /// Measure env steps/s, expert demos/s and dataset size and load time; prints a table.
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true)]
+struct DemosArgs {
+    #[command(subcommand)]
+    info: Option<DemosCommand>,
+    #[command(flatten)]
+    gen_args: GenArgs,
+}
+
+#[derive(Subcommand)]
+enum DemosCommand {
+    /// Print a summary of datasets: task, variant, count, lengths, success, seed.
+    Info {
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Args)]
+struct GenArgs {
+    /// Task name (gotosingle, goto, pickup, open, put, unlock, zeroshot) or `all` for every paper task
+    /// in every variant plus the zero-shot mix.
+    #[arg(long, default_value = "all")]
+    task: String,
+    /// basic, gen, or both.
+    #[arg(long, default_value = "both")]
+    variant: String,
+    /// Demos per dataset.
+    #[arg(long, default_value_t = 1000)]
+    count: usize,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Probability that a demo deliberately heads for a wrong object (0.4 for grounding data).
+    #[arg(long, default_value_t = 0.0)]
+    fail_prob: f64,
+    /// Rule set: abil (the paper's) or minigrid (upstream).
+    #[arg(long, default_value = "abil")]
+    rules: RuleSet,
+    /// Folder for the datasets, named `<task>-<variant>.abd`.
+    #[arg(long, default_value = "runs/demos")]
+    out_dir: PathBuf,
+    /// Output file (only when generating a single dataset).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// No progress bars.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Subcommand)]
+enum EnvCommand {
+    /// Render a state to PNG: a generated level, a level file, or a step of a demo.
+    Render {
+        #[command(flatten)]
+        source: StateSource,
+        /// Demo step to render (with --demos); default the first.
+        #[arg(long, default_value_t = 0)]
+        step: usize,
+        /// Tile size in pixels.
+        #[arg(long, default_value_t = TILE)]
+        tile: u32,
+        #[arg(short, long, default_value = "state.png")]
+        output: PathBuf,
+    },
+    /// Replay an action list on a level; prints the states as JSON.
+    Replay {
+        /// Level file (MiniGrid 3-channel encoding, or a MiniGrid trace line's JSON).
+        #[arg(long)]
+        level: PathBuf,
+        /// Actions separated by commas or spaces: names (forward, left, right, pickup, drop, toggle,
+        /// toggle-tool, done; aliases lturn, rturn, place) or MiniGrid action ids 0–6.
+        #[arg(long)]
+        actions: String,
+        /// Rule set when the level does not name one.
+        #[arg(long, default_value = "minigrid")]
+        rules: RuleSet,
+        /// Write the JSON here instead of standard output.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Write a generated level of a paper task as JSON (MiniGrid encoding plus the mission).
+    Level {
+        #[arg(long)]
+        task: Task,
+        #[arg(long, default_value = "basic")]
+        variant: Variant,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+}
+
+#[derive(Args)]
+#[group(required = true, multiple = true)]
+struct StateSource {
+    /// Generate a level of this task (with --variant and --seed).
+    #[arg(long, conflicts_with_all = ["level", "demos"])]
+    task: Option<Task>,
+    #[arg(long, default_value = "basic", requires = "task")]
+    variant: Option<Variant>,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// A level file.
+    #[arg(long, conflicts_with = "demos")]
+    level: Option<PathBuf>,
+    /// A dataset file (with --demo and --step).
+    #[arg(long)]
+    demos: Option<PathBuf>,
+    /// Demo index in the dataset.
+    #[arg(long, default_value_t = 0)]
+    demo: usize,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Seconds spent on each measurement.
+    #[arg(long, default_value_t = 1.0)]
+    seconds: f64,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => {
+            use clap::CommandFactory;
+            let _ = Cli::command().print_help();
+            println!("\n(the workbench GUI arrives in a later release; use a subcommand above)");
+            Ok(())
+        }
+        Some(Command::Demos(args)) => match args.info {
+            Some(DemosCommand::Info { files, json }) => demos_info(&files, json),
+            None => demos_generate(&args.gen_args),
+        },
+        Some(Command::Env(cmd)) => env_command(cmd),
+        Some(Command::Bench(args)) => {
+            let report = abil::bench::run(args.seconds);
+            print!("{}", report.to_markdown());
+            Ok(())
+        }
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn parse_task(s: &str) -> Result<Task> {
+    s.parse::<Task>().map_err(anyhow::Error::msg)
+}
+
+fn demos_generate(a: &GenArgs) -> Result<()> {
+    let tasks: Vec<Task> = if a.task == "all" { Task::ALL.to_vec() } else { vec![parse_task(&a.task)?] };
+    let variants_for = |t: Task| -> Result<Vec<Variant>> {
+        match a.variant.as_str() {
+            "both" => Ok(t.variants().to_vec()),
+            v => {
+                let v = Variant::from_name(v).with_context(|| format!("unknown variant `{v}` (basic, gen, both)"))?;
+                if a.task == "all" && !t.variants().contains(&v) { Ok(vec![]) } else { Ok(vec![v]) }
+            }
+        }
+    };
+    let mut jobs = Vec::new();
+    for &t in &tasks {
+        for v in variants_for(t)? {
+            jobs.push((t, v));
+        }
+    }
+    if a.output.is_some() && jobs.len() != 1 {
+        bail!("--output names one file, but this run makes {} datasets: pick one --task and --variant, or use --out-dir", jobs.len());
+    }
+    let show = !a.quiet && std::io::stderr().is_terminal();
+    let mut rows = Vec::new();
+    for (task, variant) in jobs {
+        let cfg = GenConfig { task, variant, rules: a.rules, count: a.count, seed: a.seed, fail_prob: a.fail_prob };
+        let path = a.output.clone().unwrap_or_else(|| a.out_dir.join(format!("{}-{}.abd", task.name(), variant.name())));
+        let bar = if show { indicatif::ProgressBar::new(a.count as u64) } else { indicatif::ProgressBar::hidden() };
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{prefix:>14} [{bar:30}] {pos}/{len} demos ({per_sec}, {eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(format!("{}-{}", task.name(), variant.name()));
+        let t0 = Instant::now();
+        let ds = abil::demos::generate(&cfg, &bar)?;
+        let gen_s = t0.elapsed().as_secs_f64();
+        bar.finish_and_clear();
+        ds.save(&path)?;
+        let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+        rows.push((ds.summary(), path, size, gen_s));
+    }
+    println!("| task | variant | demos | expert success | mean len | min | max | paper len | file | size | time |");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|");
+    for (s, path, size, secs) in rows {
+        println!(
+            "| {} | {} | {} | {:.1}% | {:.2} | {} | {} | {} | {} | {:.0} KiB | {:.2} s |",
+            s.task.name(),
+            s.variant.name(),
+            s.count,
+            100.0 * s.success_rate(),
+            s.mean_len,
+            s.min_len,
+            s.max_len,
+            s.paper_mean_len.map_or("–".into(), |l| format!("{l}")),
+            path.display(),
+            size as f64 / 1024.0,
+            secs
+        );
+    }
+    Ok(())
+}
+
+fn demos_info(files: &[PathBuf], json: bool) -> Result<()> {
+    for f in files {
+        let t0 = Instant::now();
+        let ds = Dataset::load(f)?;
+        let load_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let s = ds.summary();
+        let size = std::fs::metadata(f).map(|m| m.len()).unwrap_or(0);
+        if json {
+            println!("{}", serde_json::json!({ "file": f, "bytes": size, "load_ms": load_ms, "summary": s }));
+            continue;
+        }
+        println!("{}", f.display());
+        println!("  task      {} ({}), rules {}", s.task.name(), s.variant.name(), s.rules.name());
+        println!("  demos     {} (seed {}, fail probability {})", s.count, s.seed, s.fail_prob);
+        println!("  success   {:.1}% ({}/{})", 100.0 * s.success_rate(), s.successes, s.count);
+        println!(
+            "  length    mean {:.2}, min {}, max {}{}",
+            s.mean_len,
+            s.min_len,
+            s.max_len,
+            s.paper_mean_len.map_or(String::new(), |l| format!(" (paper: {l})"))
+        );
+        println!("  file      {:.1} KiB, loaded and replayed in {load_ms:.1} ms", size as f64 / 1024.0);
+    }
+    Ok(())
+}
+
+fn parse_actions(s: &str) -> Result<Vec<Action>> {
+    s.split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|t| !t.is_empty())
+        .enumerate()
+        .map(|(i, tok)| {
+            if let Ok(id) = tok.parse::<u8>() {
+                Action::from_minigrid_id(id).with_context(|| format!("action {i}: `{tok}` is not a MiniGrid action id (0–6)"))
+            } else {
+                Action::from_name(tok).with_context(|| format!("action {i}: unknown action `{tok}`"))
+            }
+        })
+        .collect()
+}
+
+fn write_output(output: Option<&Path>, text: &str) -> Result<()> {
+    match output {
+        Some(p) => abil::fsio_write(p, text.as_bytes()).with_context(|| format!("writing {}", p.display())),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+fn env_command(cmd: EnvCommand) -> Result<()> {
+    match cmd {
+        EnvCommand::Render { source, step, tile, output } => {
+            let world = source_world(&source, step)?;
+            let png = render(&world, tile).to_png().context("encoding PNG")?;
+            abil::fsio_write(&output, &png).with_context(|| format!("writing {}", output.display()))?;
+            eprintln!("wrote {}", output.display());
+            Ok(())
+        }
+        EnvCommand::Replay { level, actions, rules, output } => {
+            let lvl = Level::load(&level)?;
+            let mut world = lvl.to_world(rules, &level.display().to_string())?;
+            let actions = parse_actions(&actions)?;
+            let mut steps = Vec::new();
+            let mut states = vec![ObjectState::of(&world)];
+            let mut prev = world.encode();
+            let mut ignored = 0;
+            for (i, &a) in actions.iter().enumerate() {
+                let out = world.step(a);
+                let now = world.encode();
+                let changed: Vec<[u8; 5]> = (0..world.width as usize)
+                    .flat_map(|x| (0..world.height as usize).map(move |y| (x, y)))
+                    .filter(|&(x, y)| prev[x][y] != now[x][y])
+                    .map(|(x, y)| [x as u8, y as u8, now[x][y][0], now[x][y][1], now[x][y][2]])
+                    .collect();
+                prev = now;
+                states.push(ObjectState::of(&world));
+                steps.push(serde_json::json!({
+                    "action": a.name(),
+                    "agent_pos": [world.agent_pos.x, world.agent_pos.y],
+                    "agent_dir": world.agent_dir.0,
+                    "carrying": world.carrying.map(|c| c.encode()),
+                    "reward": out.reward,
+                    "terminated": out.terminated,
+                    "truncated": out.truncated,
+                    "changed": changed,
+                    "success": lvl.mission.map(|m| m.holds(&world)),
+                }));
+                if out.terminated || out.truncated {
+                    ignored = actions.len() - i - 1;
+                    break;
+                }
+            }
+            if ignored > 0 {
+                eprintln!("note: the episode ended; the last {ignored} actions were not applied");
+            }
+            let doc = serde_json::json!({ "rules": world.rules, "steps": steps, "states": states });
+            write_output(output.as_deref(), &(serde_json::to_string_pretty(&doc)? + "\n"))
+        }
+        EnvCommand::Level { task, variant, seed, output } => {
+            use rand::SeedableRng;
+            if !task.variants().contains(&variant) {
+                bail!("{} has no {} variant", task.name(), variant.name());
+            }
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let ep = tasks::generate(task, variant, RuleSet::Abil, &mut rng);
+            let mut lvl = Level::from_world(&ep.world);
+            lvl.mission = Some(ep.mission);
+            eprintln!("mission: {}", ep.mission.text());
+            write_output(output.as_deref(), &lvl.to_json_pretty())
+        }
+    }
+}
+
+fn source_world(src: &StateSource, step: usize) -> Result<World> {
+    if let Some(task) = src.task {
+        use rand::SeedableRng;
+        let variant = src.variant.unwrap_or(Variant::Basic);
+        if !task.variants().contains(&variant) {
+            bail!("{} has no {} variant", task.name(), variant.name());
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(src.seed);
+        return Ok(tasks::generate(task, variant, RuleSet::Abil, &mut rng).world);
+    }
+    if let Some(level) = &src.level {
+        return Ok(Level::load(level)?.to_world(RuleSet::Minigrid, &level.display().to_string())?);
+    }
+    let Some(file) = &src.demos else { bail!("give --task, --level or --demos") };
+    let ds = Dataset::load(file)?;
+    let n = ds.demos.len();
+    let demo = ds
+        .demos
+        .get(src.demo)
+        .with_context(|| format!("{}: demo {} does not exist ({n} demos)", file.display(), src.demo))?;
+    let worlds = demo.replay();
+    let len = worlds.len();
+    worlds
+        .into_iter()
+        .nth(step)
+        .with_context(|| format!("demo {} has steps 0..={}, not {step}", src.demo, len - 1))
+}

@@ -223,6 +223,7 @@ fn decode_demo(r: &mut Reader, i: usize, header: &DatasetHeader) -> Result<Demo,
         max_steps: (max_steps != 0).then_some(max_steps),
         rules: Some(header.rules),
         box_contents,
+        mission: None,
     };
     let initial = level
         .to_world(header.rules, file)

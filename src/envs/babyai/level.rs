@@ -29,6 +29,9 @@ pub struct Level {
     /// What closed boxes hold (not part of MiniGrid's encoding): `[x, y, type, colour, state]`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub box_contents: Vec<[i32; 5]>,
+    /// The mission, when the level comes from one of the paper's tasks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mission: Option<super::tasks::Mission>,
 }
 
 /// A level that could not be read: the file and the place in it.
@@ -126,6 +129,9 @@ impl Level {
         }
         if !self.box_contents.is_empty() {
             head.insert("box_contents".into(), serde_json::json!(self.box_contents));
+        }
+        if let Some(m) = &self.mission {
+            head.insert("mission".into(), serde_json::json!(m));
         }
         let head = serde_json::to_string(&serde_json::Value::Object(head)).unwrap_or_default();
         format!(
@@ -261,6 +267,7 @@ impl Level {
             max_steps: world.max_steps,
             rules: Some(world.rules),
             box_contents,
+            mission: None,
         }
     }
 }

@@ -26,6 +26,23 @@ pub enum Task {
     Zeroshot,
 }
 
+impl std::str::FromStr for Task {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Task, String> {
+        Task::from_name(s).ok_or_else(|| {
+            let names: Vec<_> = Task::ALL.iter().map(|t| t.name()).collect();
+            format!("unknown task `{s}` (expected one of: {})", names.join(", "))
+        })
+    }
+}
+
+impl std::str::FromStr for Variant {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Variant, String> {
+        Variant::from_name(s).ok_or_else(|| format!("unknown variant `{s}` (expected basic or gen)"))
+    }
+}
+
 impl Task {
     /// The paper's six tasks, in Table 1 order.
     pub const PAPER: [Task; 6] = [
