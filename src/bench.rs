@@ -27,7 +27,11 @@ impl Report {
     pub fn to_markdown(&self) -> String {
         let mut s = String::from("| measurement | value | unit | note |\n|---|---:|---|---|\n");
         for r in &self.rows {
-            let v = if r.value >= 100.0 { format!("{:.0}", r.value) } else { format!("{:.3}", r.value) };
+            let v = if r.value >= 100.0 {
+                format!("{:.0}", r.value)
+            } else {
+                format!("{:.3}", r.value)
+            };
             s += &format!("| {} | {} | {} | {} |\n", r.what, v, r.unit, r.note);
         }
         s
@@ -51,8 +55,14 @@ pub fn run(seconds: f64) -> Report {
 
     // Env steps: a fixed stream of random actions on Pickup layouts, reset every 30 steps.
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let stream: Vec<Action> = (0..4096).map(|_| Action::ALL[rng.random_range(0..7)]).collect();
-    for (task, rules) in [(Task::Pickup, RuleSet::Abil), (Task::Unlock, RuleSet::Abil), (Task::Pickup, RuleSet::Minigrid)] {
+    let stream: Vec<Action> = (0..4096)
+        .map(|_| Action::ALL[rng.random_range(0..7)])
+        .collect();
+    for (task, rules) in [
+        (Task::Pickup, RuleSet::Abil),
+        (Task::Unlock, RuleSet::Abil),
+        (Task::Pickup, RuleSet::Minigrid),
+    ] {
         let initial = tasks::generate(task, Variant::Basic, rules, &mut rng).world;
         let mut k = 0usize;
         let (n, secs) = time_loop(budget, || {
@@ -80,7 +90,8 @@ pub fn run(seconds: f64) -> Report {
             let mut i = 0u64;
             let mut steps = 0usize;
             let (n, secs) = time_loop(budget, || {
-                let d = generate_one(&cfg, demo_seed(0, i), &mut planner).expect("the expert solves the paper's tasks");
+                let d = generate_one(&cfg, demo_seed(0, i), &mut planner)
+                    .expect("the expert solves the paper's tasks");
                 steps += d.len();
                 i += 1;
                 1
@@ -105,7 +116,11 @@ pub fn run(seconds: f64) -> Report {
             note: "initial level + actions per demo".into(),
         });
         let (n, secs) = time_loop(budget, || {
-            black_box(Dataset::from_bytes(&bytes, "bench").map(|d| d.demos.len()).unwrap_or(0));
+            black_box(
+                Dataset::from_bytes(&bytes, "bench")
+                    .map(|d| d.demos.len())
+                    .unwrap_or(0),
+            );
             1
         });
         report.rows.push(Row {
@@ -114,7 +129,12 @@ pub fn run(seconds: f64) -> Report {
             unit: "ms",
             note: "decode + replay every demo to check its success flag".into(),
         });
-        let (n, secs) = time_loop(budget, || ds.demos.iter().map(|d| black_box(d.states()).len() as u64).sum());
+        let (n, secs) = time_loop(budget, || {
+            ds.demos
+                .iter()
+                .map(|d| black_box(d.states()).len() as u64)
+                .sum()
+        });
         report.rows.push(Row {
             what: "object-centric states rebuilt by replay".into(),
             value: n as f64 / secs,

@@ -13,7 +13,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Parser)]
-#[command(name = "abil", version, about = "ABIL Workbench: neuro-symbolic abductive imitation learning")]
+#[command(
+    name = "abil",
+    version,
+    about = "ABIL Workbench: neuro-symbolic abductive imitation learning"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -185,13 +189,22 @@ fn parse_task(s: &str) -> Result<Task> {
 }
 
 fn demos_generate(a: &GenArgs) -> Result<()> {
-    let tasks: Vec<Task> = if a.task == "all" { Task::ALL.to_vec() } else { vec![parse_task(&a.task)?] };
+    let tasks: Vec<Task> = if a.task == "all" {
+        Task::ALL.to_vec()
+    } else {
+        vec![parse_task(&a.task)?]
+    };
     let variants_for = |t: Task| -> Result<Vec<Variant>> {
         match a.variant.as_str() {
             "both" => Ok(t.variants().to_vec()),
             v => {
-                let v = Variant::from_name(v).with_context(|| format!("unknown variant `{v}` (basic, gen, both)"))?;
-                if a.task == "all" && !t.variants().contains(&v) { Ok(vec![]) } else { Ok(vec![v]) }
+                let v = Variant::from_name(v)
+                    .with_context(|| format!("unknown variant `{v}` (basic, gen, both)"))?;
+                if a.task == "all" && !t.variants().contains(&v) {
+                    Ok(vec![])
+                } else {
+                    Ok(vec![v])
+                }
             }
         }
     };
@@ -202,18 +215,37 @@ fn demos_generate(a: &GenArgs) -> Result<()> {
         }
     }
     if a.output.is_some() && jobs.len() != 1 {
-        bail!("--output names one file, but this run makes {} datasets: pick one --task and --variant, or use --out-dir", jobs.len());
+        bail!(
+            "--output names one file, but this run makes {} datasets: pick one --task and --variant, or use --out-dir",
+            jobs.len()
+        );
     }
     let show = !a.quiet && std::io::stderr().is_terminal();
     let mut rows = Vec::new();
     for (task, variant) in jobs {
-        let cfg = GenConfig { task, variant, rules: a.rules, count: a.count, seed: a.seed, fail_prob: a.fail_prob };
-        let path = a.output.clone().unwrap_or_else(|| a.out_dir.join(format!("{}-{}.abd", task.name(), variant.name())));
-        let bar = if show { indicatif::ProgressBar::new(a.count as u64) } else { indicatif::ProgressBar::hidden() };
+        let cfg = GenConfig {
+            task,
+            variant,
+            rules: a.rules,
+            count: a.count,
+            seed: a.seed,
+            fail_prob: a.fail_prob,
+        };
+        let path = a.output.clone().unwrap_or_else(|| {
+            a.out_dir
+                .join(format!("{}-{}.abd", task.name(), variant.name()))
+        });
+        let bar = if show {
+            indicatif::ProgressBar::new(a.count as u64)
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
         bar.set_style(
-            indicatif::ProgressStyle::with_template("{prefix:>14} [{bar:30}] {pos}/{len} demos ({per_sec}, {eta})")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                .progress_chars("=> "),
+            indicatif::ProgressStyle::with_template(
+                "{prefix:>14} [{bar:30}] {pos}/{len} demos ({per_sec}, {eta})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
         );
         bar.set_prefix(format!("{}-{}", task.name(), variant.name()));
         let t0 = Instant::now();
@@ -224,7 +256,9 @@ fn demos_generate(a: &GenArgs) -> Result<()> {
         let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
         rows.push((ds.summary(), path, size, gen_s));
     }
-    println!("| task | variant | demos | expert success | mean len | min | max | paper len | file | size | time |");
+    println!(
+        "| task | variant | demos | expert success | mean len | min | max | paper len | file | size | time |"
+    );
     println!("|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|");
     for (s, path, size, secs) in rows {
         println!(
@@ -253,21 +287,41 @@ fn demos_info(files: &[PathBuf], json: bool) -> Result<()> {
         let s = ds.summary();
         let size = std::fs::metadata(f).map(|m| m.len()).unwrap_or(0);
         if json {
-            println!("{}", serde_json::json!({ "file": f, "bytes": size, "load_ms": load_ms, "summary": s }));
+            println!(
+                "{}",
+                serde_json::json!({ "file": f, "bytes": size, "load_ms": load_ms, "summary": s })
+            );
             continue;
         }
         println!("{}", f.display());
-        println!("  task      {} ({}), rules {}", s.task.name(), s.variant.name(), s.rules.name());
-        println!("  demos     {} (seed {}, fail probability {})", s.count, s.seed, s.fail_prob);
-        println!("  success   {:.1}% ({}/{})", 100.0 * s.success_rate(), s.successes, s.count);
+        println!(
+            "  task      {} ({}), rules {}",
+            s.task.name(),
+            s.variant.name(),
+            s.rules.name()
+        );
+        println!(
+            "  demos     {} (seed {}, fail probability {})",
+            s.count, s.seed, s.fail_prob
+        );
+        println!(
+            "  success   {:.1}% ({}/{})",
+            100.0 * s.success_rate(),
+            s.successes,
+            s.count
+        );
         println!(
             "  length    mean {:.2}, min {}, max {}{}",
             s.mean_len,
             s.min_len,
             s.max_len,
-            s.paper_mean_len.map_or(String::new(), |l| format!(" (paper: {l})"))
+            s.paper_mean_len
+                .map_or(String::new(), |l| format!(" (paper: {l})"))
         );
-        println!("  file      {:.1} KiB, loaded and replayed in {load_ms:.1} ms", size as f64 / 1024.0);
+        println!(
+            "  file      {:.1} KiB, loaded and replayed in {load_ms:.1} ms",
+            size as f64 / 1024.0
+        );
     }
     Ok(())
 }
@@ -278,9 +332,12 @@ fn parse_actions(s: &str) -> Result<Vec<Action>> {
         .enumerate()
         .map(|(i, tok)| {
             if let Ok(id) = tok.parse::<u8>() {
-                Action::from_minigrid_id(id).with_context(|| format!("action {i}: `{tok}` is not a MiniGrid action id (0–6)"))
+                Action::from_minigrid_id(id).with_context(|| {
+                    format!("action {i}: `{tok}` is not a MiniGrid action id (0–6)")
+                })
             } else {
-                Action::from_name(tok).with_context(|| format!("action {i}: unknown action `{tok}`"))
+                Action::from_name(tok)
+                    .with_context(|| format!("action {i}: unknown action `{tok}`"))
             }
         })
         .collect()
@@ -288,7 +345,9 @@ fn parse_actions(s: &str) -> Result<Vec<Action>> {
 
 fn write_output(output: Option<&Path>, text: &str) -> Result<()> {
     match output {
-        Some(p) => abil::fsio_write(p, text.as_bytes()).with_context(|| format!("writing {}", p.display())),
+        Some(p) => {
+            abil::fsio_write(p, text.as_bytes()).with_context(|| format!("writing {}", p.display()))
+        }
         None => {
             print!("{text}");
             Ok(())
@@ -298,14 +357,25 @@ fn write_output(output: Option<&Path>, text: &str) -> Result<()> {
 
 fn env_command(cmd: EnvCommand) -> Result<()> {
     match cmd {
-        EnvCommand::Render { source, step, tile, output } => {
+        EnvCommand::Render {
+            source,
+            step,
+            tile,
+            output,
+        } => {
             let world = source_world(&source, step)?;
             let png = render(&world, tile).to_png().context("encoding PNG")?;
-            abil::fsio_write(&output, &png).with_context(|| format!("writing {}", output.display()))?;
+            abil::fsio_write(&output, &png)
+                .with_context(|| format!("writing {}", output.display()))?;
             eprintln!("wrote {}", output.display());
             Ok(())
         }
-        EnvCommand::Replay { level, actions, rules, output } => {
+        EnvCommand::Replay {
+            level,
+            actions,
+            rules,
+            output,
+        } => {
             let lvl = Level::load(&level)?;
             let mut world = lvl.to_world(rules, &level.display().to_string())?;
             let actions = parse_actions(&actions)?;
@@ -343,9 +413,17 @@ fn env_command(cmd: EnvCommand) -> Result<()> {
                 eprintln!("note: the episode ended; the last {ignored} actions were not applied");
             }
             let doc = serde_json::json!({ "rules": world.rules, "steps": steps, "states": states });
-            write_output(output.as_deref(), &(serde_json::to_string_pretty(&doc)? + "\n"))
+            write_output(
+                output.as_deref(),
+                &(serde_json::to_string_pretty(&doc)? + "\n"),
+            )
         }
-        EnvCommand::Level { task, variant, seed, output } => {
+        EnvCommand::Level {
+            task,
+            variant,
+            seed,
+            output,
+        } => {
             use rand::SeedableRng;
             if !task.variants().contains(&variant) {
                 bail!("{} has no {} variant", task.name(), variant.name());
@@ -373,13 +451,18 @@ fn source_world(src: &StateSource, step: usize) -> Result<World> {
     if let Some(level) = &src.level {
         return Ok(Level::load(level)?.to_world(RuleSet::Minigrid, &level.display().to_string())?);
     }
-    let Some(file) = &src.demos else { bail!("give --task, --level or --demos") };
+    let Some(file) = &src.demos else {
+        bail!("give --task, --level or --demos")
+    };
     let ds = Dataset::load(file)?;
     let n = ds.demos.len();
-    let demo = ds
-        .demos
-        .get(src.demo)
-        .with_context(|| format!("{}: demo {} does not exist ({n} demos)", file.display(), src.demo))?;
+    let demo = ds.demos.get(src.demo).with_context(|| {
+        format!(
+            "{}: demo {} does not exist ({n} demos)",
+            file.display(),
+            src.demo
+        )
+    })?;
     let worlds = demo.replay();
     let len = worlds.len();
     worlds

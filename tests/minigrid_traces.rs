@@ -32,19 +32,36 @@ fn minigrid_rules_reproduce_every_step_of_the_recorded_traces() {
     let mut steps = 0;
     for (line_no, line) in text.lines().enumerate() {
         let trace: Trace = serde_json::from_str(line).unwrap();
-        let level = Level::from_json(line, &format!("traces-visible.jsonl:{}", line_no + 1)).unwrap();
+        let level =
+            Level::from_json(line, &format!("traces-visible.jsonl:{}", line_no + 1)).unwrap();
         let mut world = level.to_world(RuleSet::Minigrid, "trace").unwrap();
         let mut prev = world.encode();
         assert_eq!(trace.actions.len(), trace.steps.len());
         for (t, (&id, want)) in trace.actions.iter().zip(&trace.steps).enumerate() {
-            let ctx = format!("{} seed {} step {t} (action {id})", trace.env_id, trace.seed);
+            let ctx = format!(
+                "{} seed {} step {t} (action {id})",
+                trace.env_id, trace.seed
+            );
             let action = Action::from_minigrid_id(id).unwrap();
             let out = world.step(action);
-            assert_eq!([world.agent_pos.x, world.agent_pos.y], want.agent_pos, "{ctx}: agent_pos");
+            assert_eq!(
+                [world.agent_pos.x, world.agent_pos.y],
+                want.agent_pos,
+                "{ctx}: agent_pos"
+            );
             assert_eq!(world.agent_dir.0, want.agent_dir, "{ctx}: agent_dir");
-            assert_eq!(world.carrying.map(|c| c.encode()), want.carrying, "{ctx}: carrying");
+            assert_eq!(
+                world.carrying.map(|c| c.encode()),
+                want.carrying,
+                "{ctx}: carrying"
+            );
             // The fixture stores rewards rounded to a few decimals (0.397 for 1 - 0.9 * 67/100).
-            assert!((out.reward - want.reward).abs() < 1e-9, "{ctx}: reward {} != {}", out.reward, want.reward);
+            assert!(
+                (out.reward - want.reward).abs() < 1e-9,
+                "{ctx}: reward {} != {}",
+                out.reward,
+                want.reward
+            );
             assert_eq!(out.terminated, want.terminated, "{ctx}: terminated");
             assert_eq!(out.truncated, want.truncated, "{ctx}: truncated");
             let now = world.encode();

@@ -26,13 +26,22 @@ pub const FORMAT_VERSION: u16 = 1;
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
     #[error("{file}: {source}")]
-    Io { file: String, source: std::io::Error },
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
     #[error("{file}: not an ABIL dataset (the file does not start with `ABILDEMO`)")]
     Foreign { file: String },
-    #[error("{file}: dataset format version {found}, but this build reads version {FORMAT_VERSION}")]
+    #[error(
+        "{file}: dataset format version {found}, but this build reads version {FORMAT_VERSION}"
+    )]
     Version { file: String, found: u16 },
     #[error("{file}: truncated: ends at byte {at} while reading {what}")]
-    Truncated { file: String, at: usize, what: String },
+    Truncated {
+        file: String,
+        at: usize,
+        what: String,
+    },
     #[error("{file}: corrupt: {what}")]
     Corrupt { file: String, what: String },
 }
@@ -102,7 +111,11 @@ struct Reader<'a> {
 impl<'a> Reader<'a> {
     fn take(&mut self, n: usize, what: &dyn Fn() -> String) -> Result<&'a [u8], DatasetError> {
         if self.bytes.len() - self.at < n {
-            return Err(DatasetError::Truncated { file: self.file.into(), at: self.bytes.len(), what: what() });
+            return Err(DatasetError::Truncated {
+                file: self.file.into(),
+                at: self.bytes.len(),
+                what: what(),
+            });
         }
         let s = &self.bytes[self.at..self.at + n];
         self.at += n;
@@ -112,26 +125,42 @@ impl<'a> Reader<'a> {
         Ok(self.take(1, what)?[0])
     }
     fn u16(&mut self, what: &dyn Fn() -> String) -> Result<u16, DatasetError> {
-        Ok(u16::from_le_bytes(self.take(2, what)?.try_into().unwrap_or_default()))
+        Ok(u16::from_le_bytes(
+            self.take(2, what)?.try_into().unwrap_or_default(),
+        ))
     }
     fn u32(&mut self, what: &dyn Fn() -> String) -> Result<u32, DatasetError> {
-        Ok(u32::from_le_bytes(self.take(4, what)?.try_into().unwrap_or_default()))
+        Ok(u32::from_le_bytes(
+            self.take(4, what)?.try_into().unwrap_or_default(),
+        ))
     }
     fn u64(&mut self, what: &dyn Fn() -> String) -> Result<u64, DatasetError> {
-        Ok(u64::from_le_bytes(self.take(8, what)?.try_into().unwrap_or_default()))
+        Ok(u64::from_le_bytes(
+            self.take(8, what)?.try_into().unwrap_or_default(),
+        ))
     }
 }
 
 /// Parses a dataset; `file` names the source in errors.
 pub fn decode(bytes: &[u8], file: &str) -> Result<Dataset, DatasetError> {
-    let corrupt = |what: String| DatasetError::Corrupt { file: file.into(), what };
+    let corrupt = |what: String| DatasetError::Corrupt {
+        file: file.into(),
+        what,
+    };
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
         return Err(DatasetError::Foreign { file: file.into() });
     }
-    let mut r = Reader { bytes, at: MAGIC.len(), file };
+    let mut r = Reader {
+        bytes,
+        at: MAGIC.len(),
+        file,
+    };
     let version = r.u16(&|| "the format version".into())?;
     if version != FORMAT_VERSION {
-        return Err(DatasetError::Version { file: file.into(), found: version });
+        return Err(DatasetError::Version {
+            file: file.into(),
+            found: version,
+        });
     }
     let header_len = r.u32(&|| "the header length".into())? as usize;
     let header_bytes = r.take(header_len, &|| "the header".into())?;
@@ -139,15 +168,26 @@ pub fn decode(bytes: &[u8], file: &str) -> Result<Dataset, DatasetError> {
         serde_json::from_slice(header_bytes).map_err(|e| corrupt(format!("header: {e}")))?;
     let count = r.u32(&|| "the demo count".into())? as usize;
     if count != header.count {
-        return Err(corrupt(format!("header says {} demos, body says {count}", header.count)));
+        return Err(corrupt(format!(
+            "header says {} demos, body says {count}",
+            header.count
+        )));
     }
     // The checksum covers everything before its own 8 bytes; check it before trusting the body.
     if bytes.len() < r.at + 8 {
-        return Err(DatasetError::Truncated { file: file.into(), at: bytes.len(), what: "demo 0".into() });
+        return Err(DatasetError::Truncated {
+            file: file.into(),
+            at: bytes.len(),
+            what: "demo 0".into(),
+        });
     }
     let body_end = bytes.len() - 8;
     let stored = u64::from_le_bytes(bytes[body_end..].try_into().unwrap_or_default());
-    let body = Reader { bytes: &bytes[..body_end], at: r.at, file };
+    let body = Reader {
+        bytes: &bytes[..body_end],
+        at: r.at,
+        file,
+    };
     let mut r = body;
     let mut demos = Vec::with_capacity(count.min(1 << 20));
     for i in 0..count {
@@ -162,14 +202,20 @@ pub fn decode(bytes: &[u8], file: &str) -> Result<Dataset, DatasetError> {
         })?);
     }
     if r.at != body_end {
-        return Err(corrupt(format!("{} unexpected bytes after demo {}", body_end - r.at, count)));
+        return Err(corrupt(format!(
+            "{} unexpected bytes after demo {}",
+            body_end - r.at,
+            count
+        )));
     }
     if fnv1a(&bytes[..body_end]) != stored {
         return Err(corrupt("checksum mismatch: the file is damaged".into()));
     }
     for (i, d) in demos.iter().enumerate() {
         if d.replayed_success() != d.success {
-            return Err(corrupt(format!("demo {i}: replaying its actions does not give its recorded success")));
+            return Err(corrupt(format!(
+                "demo {i}: replaying its actions does not give its recorded success"
+            )));
         }
     }
     Ok(Dataset { header, demos })
@@ -177,11 +223,15 @@ pub fn decode(bytes: &[u8], file: &str) -> Result<Dataset, DatasetError> {
 
 fn decode_demo(r: &mut Reader, i: usize, header: &DatasetHeader) -> Result<Demo, DatasetError> {
     let file = r.file;
-    let corrupt = |what: String| DatasetError::Corrupt { file: file.into(), what: format!("demo {i}: {what}") };
+    let corrupt = |what: String| DatasetError::Corrupt {
+        file: file.into(),
+        what: format!("demo {i}: {what}"),
+    };
     let w = |what: &'static str| move || format!("demo {i} ({what})");
     let seed = r.u64(&w("seed"))?;
     let mb: [u8; 4] = r.take(4, &w("mission"))?.try_into().unwrap_or_default();
-    let mission = Mission::from_bytes(mb).ok_or_else(|| corrupt(format!("invalid mission bytes {mb:?}")))?;
+    let mission =
+        Mission::from_bytes(mb).ok_or_else(|| corrupt(format!("invalid mission bytes {mb:?}")))?;
     let success = match r.u8(&w("success flag"))? {
         0 => false,
         1 => true,
@@ -189,7 +239,10 @@ fn decode_demo(r: &mut Reader, i: usize, header: &DatasetHeader) -> Result<Demo,
     };
     let dims = r.take(5, &w("level size and agent"))?;
     let (width, height, ax, ay, dir) = (dims[0], dims[1], dims[2], dims[3], dims[4]);
-    let carried: [u8; 3] = r.take(3, &w("carried object"))?.try_into().unwrap_or_default();
+    let carried: [u8; 3] = r
+        .take(3, &w("carried object"))?
+        .try_into()
+        .unwrap_or_default();
     let max_steps = r.u32(&w("max steps"))?;
     let n = r.u16(&w("cell count"))? as usize;
     let mut grid = vec![vec![[1u8, 0, 0]; height as usize]; width as usize];
@@ -197,7 +250,9 @@ fn decode_demo(r: &mut Reader, i: usize, header: &DatasetHeader) -> Result<Demo,
         let c = r.take(5, &w("cells"))?;
         let (x, y) = (c[0] as usize, c[1] as usize);
         if x >= width as usize || y >= height as usize {
-            return Err(corrupt(format!("cell {k} at ({x}, {y}) outside the {width}×{height} grid")));
+            return Err(corrupt(format!(
+                "cell {k} at ({x}, {y}) outside the {width}×{height} grid"
+            )));
         }
         grid[x][y] = [c[2], c[3], c[4]];
     }
@@ -228,19 +283,32 @@ fn decode_demo(r: &mut Reader, i: usize, header: &DatasetHeader) -> Result<Demo,
     let initial = level
         .to_world(header.rules, file)
         .map_err(|e| corrupt(format!("invalid level: {e}")))?;
-    Ok(Demo { task: header.task, variant: header.variant, seed, mission, initial, actions, success })
+    Ok(Demo {
+        task: header.task,
+        variant: header.variant,
+        seed,
+        mission,
+        initial,
+        actions,
+        success,
+    })
 }
 
 impl Dataset {
     /// Writes the dataset atomically (temp file + rename).
     pub fn save(&self, path: &Path) -> Result<(), DatasetError> {
-        crate::fsio::write_atomic(path, &encode(self))
-            .map_err(|source| DatasetError::Io { file: path.display().to_string(), source })
+        crate::fsio::write_atomic(path, &encode(self)).map_err(|source| DatasetError::Io {
+            file: path.display().to_string(),
+            source,
+        })
     }
     /// Reads and fully validates a dataset.
     pub fn load(path: &Path) -> Result<Dataset, DatasetError> {
         let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| DatasetError::Io { file: file.clone(), source })?;
+        let bytes = std::fs::read(path).map_err(|source| DatasetError::Io {
+            file: file.clone(),
+            source,
+        })?;
         decode(&bytes, &file)
     }
     pub fn to_bytes(&self) -> Vec<u8> {

@@ -27,14 +27,25 @@ pub struct GenConfig {
 
 impl GenConfig {
     pub fn new(task: Task, variant: Variant, count: usize, seed: u64) -> GenConfig {
-        GenConfig { task, variant, rules: RuleSet::Abil, count, seed, fail_prob: 0.0 }
+        GenConfig {
+            task,
+            variant,
+            rules: RuleSet::Abil,
+            count,
+            seed,
+            fail_prob: 0.0,
+        }
     }
 }
 
 #[derive(Debug, thiserror::Error)]
 pub enum GenError {
     #[error("{task} has no {variant} variant (the paper evaluates it in: {available})")]
-    NoSuchVariant { task: &'static str, variant: &'static str, available: String },
+    NoSuchVariant {
+        task: &'static str,
+        variant: &'static str,
+        available: String,
+    },
     #[error("fail probability {0} is not within [0, 1]")]
     FailProb(f64),
     #[error("demo seed {seed}: no solvable {task} layout in {MAX_LAYOUTS} tries")]
@@ -60,7 +71,13 @@ fn check(cfg: &GenConfig) -> Result<(), GenError> {
         return Err(GenError::NoSuchVariant {
             task: cfg.task.name(),
             variant: cfg.variant.name(),
-            available: cfg.task.variants().iter().map(|v| v.name()).collect::<Vec<_>>().join(", "),
+            available: cfg
+                .task
+                .variants()
+                .iter()
+                .map(|v| v.name())
+                .collect::<Vec<_>>()
+                .join(", "),
         });
     }
     if !(0.0..=1.0).contains(&cfg.fail_prob) {
@@ -74,11 +91,16 @@ fn check(cfg: &GenConfig) -> Result<(), GenError> {
 fn expert_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
     match (task, ep.mission) {
         (Task::Unlock, Mission::Open { colour }) => {
-            let mut legs = vec![Leg { goal: LegGoal::Face(Match::of(ObjType::Key, colour)), then: Some(Action::Pickup) }];
+            let mut legs = vec![Leg {
+                goal: LegGoal::Face(Match::of(ObjType::Key, colour)),
+                then: Some(Action::Pickup),
+            }];
             legs.extend(legs_for(&ep.mission));
             legs
         }
-        (_, Mission::Put { a, b }) if rng.random_bool(0.5) => legs_for(&Mission::Put { a: b, b: a }),
+        (_, Mission::Put { a, b }) if rng.random_bool(0.5) => {
+            legs_for(&Mission::Put { a: b, b: a })
+        }
         (_, m) => legs_for(&m),
     }
 }
@@ -87,15 +109,27 @@ fn expert_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
 /// object when none is wrong). Put picks an object up and puts it straight back.
 fn decoy_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
     let w = &ep.world;
-    let pick = |rng: &mut ChaCha8Rng, ok: &dyn Fn(&crate::envs::babyai::Obj) -> bool, wrong: &dyn Fn(&crate::envs::babyai::Obj) -> bool| {
-        let all: Vec<_> = w.grid_objects().filter(|(_, o)| ok(o)).map(|(p, o)| (p, *o)).collect();
+    let pick = |rng: &mut ChaCha8Rng,
+                ok: &dyn Fn(&crate::envs::babyai::Obj) -> bool,
+                wrong: &dyn Fn(&crate::envs::babyai::Obj) -> bool| {
+        let all: Vec<_> = w
+            .grid_objects()
+            .filter(|(_, o)| ok(o))
+            .map(|(p, o)| (p, *o))
+            .collect();
         let wrong_ones: Vec<_> = all.iter().copied().filter(|(_, o)| wrong(o)).collect();
-        let pool = if wrong_ones.is_empty() { all } else { wrong_ones };
+        let pool = if wrong_ones.is_empty() {
+            all
+        } else {
+            wrong_ones
+        };
         pool.get(rng.random_range(0..pool.len().max(1))).copied()
     };
     let not_wall = |o: &crate::envs::babyai::Obj| o.kind != ObjType::Wall;
     let target = |o: &crate::envs::babyai::Obj| match ep.mission {
-        Mission::Goto { kind, colour } | Mission::Pickup { kind, colour } => o.kind == kind && o.colour == colour,
+        Mission::Goto { kind, colour } | Mission::Pickup { kind, colour } => {
+            o.kind == kind && o.colour == colour
+        }
         Mission::Open { colour } => o.colour == colour,
         Mission::Put { .. } => false,
     };
@@ -103,26 +137,44 @@ fn decoy_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
         (Task::Unlock, Mission::Open { colour }) => {
             let key = pick(rng, &|o| o.kind == ObjType::Key, &|o| o.colour != colour);
             let mut legs = key
-                .map(|(_, k)| vec![Leg { goal: LegGoal::Face(Match::id(k.id)), then: Some(Action::Pickup) }])
+                .map(|(_, k)| {
+                    vec![Leg {
+                        goal: LegGoal::Face(Match::id(k.id)),
+                        then: Some(Action::Pickup),
+                    }]
+                })
                 .unwrap_or_default();
             legs.extend(legs_for(&ep.mission));
             legs
         }
         (_, Mission::Put { a, .. }) => match pick(rng, &|o| o.kind == a, &|_| true) {
             Some((p, o)) => vec![
-                Leg { goal: LegGoal::Face(Match::id(o.id)), then: Some(Action::Pickup) },
-                Leg { goal: LegGoal::FaceEmptyAt(p), then: Some(Action::Drop) },
+                Leg {
+                    goal: LegGoal::Face(Match::id(o.id)),
+                    then: Some(Action::Pickup),
+                },
+                Leg {
+                    goal: LegGoal::FaceEmptyAt(p),
+                    then: Some(Action::Drop),
+                },
             ],
             None => Vec::new(),
         },
-        (_, Mission::Open { .. }) => match pick(rng, &|o| o.kind == ObjType::Door, &|o| !target(o)) {
-            Some((_, d)) => vec![Leg { goal: LegGoal::Face(Match::id(d.id)), then: Some(Action::Toggle) }],
+        (_, Mission::Open { .. }) => match pick(rng, &|o| o.kind == ObjType::Door, &|o| !target(o))
+        {
+            Some((_, d)) => vec![Leg {
+                goal: LegGoal::Face(Match::id(d.id)),
+                then: Some(Action::Toggle),
+            }],
             None => Vec::new(),
         },
         (_, m) => match pick(rng, &not_wall, &|o| !target(o)) {
             Some((_, o)) => {
                 let then = matches!(m, Mission::Pickup { .. }).then_some(Action::Pickup);
-                vec![Leg { goal: LegGoal::Face(Match::id(o.id)), then }]
+                vec![Leg {
+                    goal: LegGoal::Face(Match::id(o.id)),
+                    then,
+                }]
             }
             None => Vec::new(),
         },
@@ -140,11 +192,17 @@ pub fn generate_one(cfg: &GenConfig, seed: u64, planner: &mut Planner) -> Result
         if ep.mission.holds(&ep.world) {
             continue;
         }
-        let legs = if fail { decoy_legs(cfg.task, &ep, &mut rng) } else { expert_legs(cfg.task, &ep, &mut rng) };
+        let legs = if fail {
+            decoy_legs(cfg.task, &ep, &mut rng)
+        } else {
+            expert_legs(cfg.task, &ep, &mut rng)
+        };
         if legs.is_empty() {
             continue;
         }
-        let Some(plan) = planner.plan(&ep.world, &legs) else { continue };
+        let Some(plan) = planner.plan(&ep.world, &legs) else {
+            continue;
+        };
         let mut w = ep.world.clone();
         let mut actions = Vec::with_capacity(plan.len());
         let mut success = false;
@@ -157,7 +215,10 @@ pub fn generate_one(cfg: &GenConfig, seed: u64, planner: &mut Planner) -> Result
             }
         }
         if !fail && !success {
-            return Err(GenError::ExpertFailed { task: cfg.task.name(), seed });
+            return Err(GenError::ExpertFailed {
+                task: cfg.task.name(),
+                seed,
+            });
         }
         if actions.is_empty() {
             continue;
@@ -172,7 +233,10 @@ pub fn generate_one(cfg: &GenConfig, seed: u64, planner: &mut Planner) -> Result
             success,
         });
     }
-    Err(GenError::Unsolvable { task: cfg.task.name(), seed })
+    Err(GenError::Unsolvable {
+        task: cfg.task.name(),
+        seed,
+    })
 }
 
 /// Generates a whole dataset in parallel. `progress` is advanced by one per demo.

@@ -125,7 +125,11 @@ impl Dataset {
             fail_prob: self.header.fail_prob,
             count: n,
             successes: self.demos.iter().filter(|d| d.success).count(),
-            mean_len: if n == 0 { 0.0 } else { lens.iter().sum::<usize>() as f64 / n as f64 },
+            mean_len: if n == 0 {
+                0.0
+            } else {
+                lens.iter().sum::<usize>() as f64 / n as f64
+            },
             min_len: lens.iter().copied().min().unwrap_or(0),
             max_len: lens.iter().copied().max().unwrap_or(0),
             paper_mean_len: self.header.task.paper_mean_length(),
@@ -135,6 +139,10 @@ impl Dataset {
 
 impl DatasetSummary {
     pub fn success_rate(&self) -> f64 {
-        if self.count == 0 { 0.0 } else { self.successes as f64 / self.count as f64 }
+        if self.count == 0 {
+            0.0
+        } else {
+            self.successes as f64 / self.count as f64
+        }
     }
 }

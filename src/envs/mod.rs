@@ -37,11 +37,20 @@ impl RgbaImage {
         for _ in 0..width * height {
             pixels.extend_from_slice(&fill);
         }
-        RgbaImage { width, height, pixels }
+        RgbaImage {
+            width,
+            height,
+            pixels,
+        }
     }
     pub fn get(&self, x: u32, y: u32) -> [u8; 4] {
         let i = ((y * self.width + x) * 4) as usize;
-        [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2], self.pixels[i + 3]]
+        [
+            self.pixels[i],
+            self.pixels[i + 1],
+            self.pixels[i + 2],
+            self.pixels[i + 3],
+        ]
     }
     pub fn set(&mut self, x: u32, y: u32, rgba: [u8; 4]) {
         if x < self.width && y < self.height {

@@ -21,16 +21,31 @@ pub struct Match {
 
 impl Match {
     pub fn any() -> Match {
-        Match { kind: None, colour: None, id: None, not_open: false }
+        Match {
+            kind: None,
+            colour: None,
+            id: None,
+            not_open: false,
+        }
     }
     pub fn of(kind: ObjType, colour: Colour) -> Match {
-        Match { kind: Some(kind), colour: Some(colour), ..Match::any() }
+        Match {
+            kind: Some(kind),
+            colour: Some(colour),
+            ..Match::any()
+        }
     }
     pub fn kind(kind: ObjType) -> Match {
-        Match { kind: Some(kind), ..Match::any() }
+        Match {
+            kind: Some(kind),
+            ..Match::any()
+        }
     }
     pub fn id(id: ObjId) -> Match {
-        Match { id: Some(id), ..Match::any() }
+        Match {
+            id: Some(id),
+            ..Match::any()
+        }
     }
     pub fn accepts(&self, o: &Obj) -> bool {
         self.kind.is_none_or(|k| k == o.kind)
@@ -60,17 +75,35 @@ pub enum LegGoal {
 /// The legs that solve a mission.
 pub fn legs_for(mission: &Mission) -> Vec<Leg> {
     match *mission {
-        Mission::Goto { kind, colour } => vec![Leg { goal: LegGoal::Face(Match::of(kind, colour)), then: None }],
+        Mission::Goto { kind, colour } => vec![Leg {
+            goal: LegGoal::Face(Match::of(kind, colour)),
+            then: None,
+        }],
         Mission::Pickup { kind, colour } => {
-            vec![Leg { goal: LegGoal::Face(Match::of(kind, colour)), then: Some(Action::Pickup) }]
+            vec![Leg {
+                goal: LegGoal::Face(Match::of(kind, colour)),
+                then: Some(Action::Pickup),
+            }]
         }
         Mission::Open { colour } => {
-            let door = Match { not_open: true, ..Match::of(ObjType::Door, colour) };
-            vec![Leg { goal: LegGoal::Face(door), then: Some(Action::Toggle) }]
+            let door = Match {
+                not_open: true,
+                ..Match::of(ObjType::Door, colour)
+            };
+            vec![Leg {
+                goal: LegGoal::Face(door),
+                then: Some(Action::Toggle),
+            }]
         }
         Mission::Put { a, b } => vec![
-            Leg { goal: LegGoal::Face(Match::kind(a)), then: Some(Action::Pickup) },
-            Leg { goal: LegGoal::FaceEmptyNextTo(Match::kind(b)), then: Some(Action::Drop) },
+            Leg {
+                goal: LegGoal::Face(Match::kind(a)),
+                then: Some(Action::Pickup),
+            },
+            Leg {
+                goal: LegGoal::FaceEmptyNextTo(Match::kind(b)),
+                then: Some(Action::Drop),
+            },
         ],
     }
 }
@@ -113,7 +146,8 @@ impl Planner {
             self.epoch = 1;
         }
         let encode = |leg: usize, held: usize, p: Pos, d: Dir| -> u32 {
-            ((((leg * n_held + held) * h + p.y as usize) * w + p.x as usize) * 4 + d.0 as usize) as u32
+            ((((leg * n_held + held) * h + p.y as usize) * w + p.x as usize) * 4 + d.0 as usize)
+                as u32
         };
         let decode = |s: u32| -> (usize, usize, Pos, Dir) {
             let s = s as usize;
@@ -126,11 +160,14 @@ impl Planner {
         };
         // The object in a cell once the plan has picked up `held`.
         let cell = |p: Pos, held: usize| -> Option<&Obj> {
-            world.get(p).filter(|o| held == NONE_HELD || o.id as usize != held - 1)
+            world
+                .get(p)
+                .filter(|o| held == NONE_HELD || o.id as usize != held - 1)
         };
         let passable = |p: Pos, held: usize| -> bool {
             world.in_bounds(p)
-                && cell(p, held).is_none_or(|o| o.kind != ObjType::Lava && o.can_overlap(world.rules))
+                && cell(p, held)
+                    .is_none_or(|o| o.kind != ObjType::Lava && o.can_overlap(world.rules))
         };
         let satisfied = |goal: &LegGoal, p: Pos, d: Dir, held: usize| -> bool {
             let front = p.step(d);
@@ -139,9 +176,9 @@ impl Planner {
                 LegGoal::FaceEmptyNextTo(m) => {
                     world.in_bounds(front)
                         && cell(front, held).is_none()
-                        && [Dir(0), Dir(1), Dir(2), Dir(3)].iter().any(|&nd| {
-                            cell(front.step(nd), held).is_some_and(|o| m.accepts(o))
-                        })
+                        && [Dir(0), Dir(1), Dir(2), Dir(3)]
+                            .iter()
+                            .any(|&nd| cell(front.step(nd), held).is_some_and(|o| m.accepts(o)))
                 }
                 LegGoal::FaceEmptyAt(c) => front == *c && cell(front, held).is_none(),
             }

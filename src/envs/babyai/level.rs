@@ -94,7 +94,10 @@ impl Level {
         {
             // width/height may be omitted: they follow from the grid.
             let w = grid.len();
-            let h = grid.first().and_then(|c| c.as_array()).map_or(0, |c| c.len());
+            let h = grid
+                .first()
+                .and_then(|c| c.as_array())
+                .map_or(0, |c| c.len());
             obj.entry("width").or_insert(w.into());
             obj.entry("height").or_insert(h.into());
         }
@@ -179,7 +182,10 @@ impl Level {
                     }
                     _ => {
                         let obj = Obj::decode(code).ok_or_else(|| {
-                            bad(format!("grid[{x}][{y}]"), format!("invalid cell code {code:?}"))
+                            bad(
+                                format!("grid[{x}][{y}]"),
+                                format!("invalid cell code {code:?}"),
+                            )
                         })?;
                         world.put(Pos::new(x as i32, y as i32), obj);
                     }
@@ -210,12 +216,16 @@ impl Level {
         if !world.in_bounds(pos) {
             return Err(bad(
                 "agent_pos".into(),
-                format!("({}, {}) is outside the {}×{} grid", pos.x, pos.y, self.width, self.height),
+                format!(
+                    "({}, {}) is outside the {}×{} grid",
+                    pos.x, pos.y, self.width, self.height
+                ),
             ));
         }
         if let Some(o) = world.get(pos)
             && !o.can_overlap(world.rules)
-            && !(o.kind == ObjType::Key)
+            // A key is allowed: the agent may stand on one under the authors' rules.
+            && o.kind != ObjType::Key
         {
             return Err(bad(
                 "agent_pos".into(),
@@ -231,9 +241,12 @@ impl Level {
         world.agent_pos = pos;
         world.agent_dir = Dir(self.agent_dir);
         if let Some(code) = self.carrying {
-            let obj = Obj::decode(code)
-                .filter(Obj::can_pickup)
-                .ok_or_else(|| bad("carrying".into(), format!("{code:?} is not a pickable object")))?;
+            let obj = Obj::decode(code).filter(Obj::can_pickup).ok_or_else(|| {
+                bad(
+                    "carrying".into(),
+                    format!("{code:?} is not a pickable object"),
+                )
+            })?;
             world.carrying = Some(obj);
         }
         world.max_steps = self.max_steps;
@@ -316,7 +329,10 @@ mod tests {
         lvl.grid[3][1] = [42, 0, 0];
         let text = serde_json::to_string(&lvl).unwrap();
         let err = Level::from_json(&text, "bad.json").unwrap_err().to_string();
-        assert!(err.contains("bad.json") && err.contains("grid[3][1]"), "{err}");
+        assert!(
+            err.contains("bad.json") && err.contains("grid[3][1]"),
+            "{err}"
+        );
         lvl.grid[3][1] = [1, 0, 0];
         lvl.agent_pos = [9, 9];
         let text = serde_json::to_string(&lvl).unwrap();

@@ -30,7 +30,9 @@ impl std::str::FromStr for RuleSet {
         match s {
             "abil" => Ok(RuleSet::Abil),
             "minigrid" => Ok(RuleSet::Minigrid),
-            _ => Err(format!("unknown rule set `{s}` (expected `abil` or `minigrid`)")),
+            _ => Err(format!(
+                "unknown rule set `{s}` (expected `abil` or `minigrid`)"
+            )),
         }
     }
 }
@@ -289,8 +291,8 @@ impl Obj {
         match self.kind {
             ObjType::Door => match self.door {
                 DoorState::Locked => {
-                    let has_key = carrying
-                        .is_some_and(|c| c.kind == ObjType::Key && c.colour == self.colour);
+                    let has_key =
+                        carrying.is_some_and(|c| c.kind == ObjType::Key && c.colour == self.colour);
                     if has_key {
                         self.door = DoorState::Open;
                         Toggled::Changed
@@ -327,7 +329,11 @@ mod tests {
     fn encoding_round_trips_for_every_object_code() {
         for kind in ObjType::ALL {
             for colour in Colour::ALL {
-                let states: &[u8] = if kind == ObjType::Door { &[0, 1, 2] } else { &[0] };
+                let states: &[u8] = if kind == ObjType::Door {
+                    &[0, 1, 2]
+                } else {
+                    &[0]
+                };
                 for &s in states {
                     let code = [kind.idx(), colour.idx(), s];
                     assert_eq!(Obj::decode(code).unwrap().encode(), code);
@@ -336,7 +342,10 @@ mod tests {
         }
         assert!(Obj::decode([1, 0, 0]).is_none(), "empty is not an object");
         assert!(Obj::decode([10, 0, 0]).is_none(), "agent is not an object");
-        assert!(Obj::decode([4, 0, 3]).is_none(), "door state 3 does not exist");
+        assert!(
+            Obj::decode([4, 0, 3]).is_none(),
+            "door state 3 does not exist"
+        );
     }
 
     #[test]

@@ -42,12 +42,24 @@ impl ObjectState {
     pub fn of(world: &World) -> ObjectState {
         let mut objects: Vec<ObjectFeature> = world
             .grid_objects()
-            .map(|(p, o)| ObjectFeature { id: o.id, code: o.encode(), pos: [p.x, p.y] })
-            .chain(world.carrying.map(|o| ObjectFeature { id: o.id, code: o.encode(), pos: CARRIED }))
+            .map(|(p, o)| ObjectFeature {
+                id: o.id,
+                code: o.encode(),
+                pos: [p.x, p.y],
+            })
+            .chain(world.carrying.map(|o| ObjectFeature {
+                id: o.id,
+                code: o.encode(),
+                pos: CARRIED,
+            }))
             .collect();
         objects.sort_unstable_by_key(|o| o.id);
         ObjectState {
-            robot: [world.agent_pos.x, world.agent_pos.y, world.agent_dir.0 as i32],
+            robot: [
+                world.agent_pos.x,
+                world.agent_pos.y,
+                world.agent_dir.0 as i32,
+            ],
             holding: world.carrying.map_or([0, 0, 0], |o| o.encode()),
             objects,
         }
@@ -106,15 +118,32 @@ pub enum Predicate {
     Toggleable,
 }
 
-const LEARNED_TYPES: [ObjType; 5] = [ObjType::Key, ObjType::Ball, ObjType::Box, ObjType::Door, ObjType::Wall];
+const LEARNED_TYPES: [ObjType; 5] = [
+    ObjType::Key,
+    ObjType::Ball,
+    ObjType::Box,
+    ObjType::Door,
+    ObjType::Wall,
+];
 
 /// Every BabyAI predicate with its arity and kind.
 pub fn predicates() -> Vec<(Predicate, PredicateSpec)> {
     let mut out = Vec::new();
-    let learned = |name: String, arity| PredicateSpec { name, arity, kind: PredicateKind::Learned };
-    let given = |name: &str, arity| PredicateSpec { name: name.to_string(), arity, kind: PredicateKind::Given };
+    let learned = |name: String, arity| PredicateSpec {
+        name,
+        arity,
+        kind: PredicateKind::Learned,
+    };
+    let given = |name: &str, arity| PredicateSpec {
+        name: name.to_string(),
+        arity,
+        kind: PredicateKind::Given,
+    };
     for c in Colour::ALL {
-        out.push((Predicate::IsColour(c), learned(format!("is-{}", c.name()), 1)));
+        out.push((
+            Predicate::IsColour(c),
+            learned(format!("is-{}", c.name()), 1),
+        ));
     }
     for t in LEARNED_TYPES {
         out.push((Predicate::IsType(t), learned(format!("is-{}", t.name()), 1)));
@@ -133,7 +162,10 @@ pub fn predicates() -> Vec<(Predicate, PredicateSpec)> {
 
 impl Predicate {
     pub fn from_name(name: &str) -> Option<Predicate> {
-        predicates().into_iter().find(|(_, s)| s.name == name).map(|(p, _)| p)
+        predicates()
+            .into_iter()
+            .find(|(_, s)| s.name == name)
+            .map(|(p, _)| p)
     }
 
     /// The exact truth value on a state. `args` index `state.objects`; a wrong count or index is
@@ -143,7 +175,9 @@ impl Predicate {
         match self {
             Predicate::IsColour(c) => obj(0).is_some_and(|o| o.code[1] == c.idx()),
             Predicate::IsType(t) => obj(0).is_some_and(|o| o.code[0] == t.idx()),
-            Predicate::IsOpen => obj(0).is_some_and(|o| o.code[0] == ObjType::Door.idx() && o.code[2] == 0),
+            Predicate::IsOpen => {
+                obj(0).is_some_and(|o| o.code[0] == ObjType::Door.idx() && o.code[2] == 0)
+            }
             Predicate::NextTo | Predicate::Adjacent => match (obj(0), obj(1)) {
                 (Some(a), Some(b)) => {
                     !a.is_carried()
@@ -156,7 +190,10 @@ impl Predicate {
             Predicate::Holding => obj(0).is_some_and(|o| o.is_carried()),
             Predicate::HandsFree => s.holding == [0, 0, 0],
             Predicate::RobotAt => obj(0).is_some_and(|o| o.pos == [s.robot[0], s.robot[1]]),
-            Predicate::Pickable => obj(0).is_some_and(|o| o.kind().is_some_and(|k| k != ObjType::Wall && k != ObjType::Door)),
+            Predicate::Pickable => obj(0).is_some_and(|o| {
+                o.kind()
+                    .is_some_and(|k| k != ObjType::Wall && k != ObjType::Door)
+            }),
             Predicate::Toggleable => obj(0).is_some_and(|o| o.code[0] == ObjType::Door.idx()),
         }
     }
@@ -180,7 +217,10 @@ mod tests {
     }
 
     fn index_of(s: &ObjectState, kind: ObjType) -> usize {
-        s.objects.iter().position(|o| o.kind() == Some(kind)).unwrap()
+        s.objects
+            .iter()
+            .position(|o| o.kind() == Some(kind))
+            .unwrap()
     }
 
     #[test]
@@ -202,7 +242,11 @@ mod tests {
     fn given_and_learned_predicates_follow_the_state() {
         let mut w = world();
         let s = ObjectState::of(&w);
-        let (k, b, d) = (index_of(&s, ObjType::Key), index_of(&s, ObjType::Ball), index_of(&s, ObjType::Door));
+        let (k, b, d) = (
+            index_of(&s, ObjType::Key),
+            index_of(&s, ObjType::Ball),
+            index_of(&s, ObjType::Door),
+        );
         assert!(Predicate::Facing.holds(&s, &[k]));
         assert!(!Predicate::Facing.holds(&s, &[b]));
         assert!(Predicate::HandsFree.holds(&s, &[]));
@@ -213,7 +257,10 @@ mod tests {
         w.step(Action::Forward); // walk onto the key (abil rules)
         let s = ObjectState::of(&w);
         assert!(Predicate::RobotAt.holds(&s, &[k]));
-        assert!(!Predicate::Facing.holds(&s, &[k]), "standing on the key is not facing it");
+        assert!(
+            !Predicate::Facing.holds(&s, &[k]),
+            "standing on the key is not facing it"
+        );
         w.step(Action::Left);
         w.step(Action::Left);
         w.step(Action::Pickup); // faces (3,3): empty, nothing happens

@@ -39,7 +39,8 @@ impl std::str::FromStr for Task {
 impl std::str::FromStr for Variant {
     type Err = String;
     fn from_str(s: &str) -> Result<Variant, String> {
-        Variant::from_name(s).ok_or_else(|| format!("unknown variant `{s}` (expected basic or gen)"))
+        Variant::from_name(s)
+            .ok_or_else(|| format!("unknown variant `{s}` (expected basic or gen)"))
     }
 }
 
@@ -178,7 +179,9 @@ impl Mission {
     /// The instruction in words, as BabyAI would phrase it.
     pub fn text(&self) -> String {
         match *self {
-            Mission::Goto { kind, colour } => format!("go to the {} {}", colour.name(), kind.name()),
+            Mission::Goto { kind, colour } => {
+                format!("go to the {} {}", colour.name(), kind.name())
+            }
             Mission::Pickup { kind, colour } => {
                 format!("pick up the {} {}", colour.name(), kind.name())
             }
@@ -200,10 +203,19 @@ impl Mission {
         let kind = ObjType::from_idx(b[1]);
         let colour = Colour::from_idx(b[2]);
         match b[0] {
-            0 => Some(Mission::Goto { kind: kind?, colour: colour? }),
-            1 => Some(Mission::Pickup { kind: kind?, colour: colour? }),
+            0 => Some(Mission::Goto {
+                kind: kind?,
+                colour: colour?,
+            }),
+            1 => Some(Mission::Pickup {
+                kind: kind?,
+                colour: colour?,
+            }),
             2 => Some(Mission::Open { colour: colour? }),
-            3 => Some(Mission::Put { a: kind?, b: ObjType::from_idx(b[3])? }),
+            3 => Some(Mission::Put {
+                a: kind?,
+                b: ObjType::from_idx(b[3])?,
+            }),
             _ => None,
         }
     }
@@ -292,7 +304,10 @@ pub fn generate(task: Task, variant: Variant, rules: RuleSet, rng: &mut impl Rng
         Task::GotoSingle => {
             let mut w = room_with_agent_at_centre(rules);
             let objs = scatter(rng, &mut w, 1, &[faced]);
-            let m = Mission::Goto { kind: objs[0].kind, colour: objs[0].colour };
+            let m = Mission::Goto {
+                kind: objs[0].kind,
+                colour: objs[0].colour,
+            };
             (w, m)
         }
         Task::Goto | Task::Pickup => {
@@ -303,9 +318,15 @@ pub fn generate(task: Task, variant: Variant, rules: RuleSet, rng: &mut impl Rng
             let objs = scatter(rng, &mut w, n, excluded);
             let g = objs[rng.random_range(0..n)];
             let m = if task == Task::Goto {
-                Mission::Goto { kind: g.kind, colour: g.colour }
+                Mission::Goto {
+                    kind: g.kind,
+                    colour: g.colour,
+                }
             } else {
-                Mission::Pickup { kind: g.kind, colour: g.colour }
+                Mission::Pickup {
+                    kind: g.kind,
+                    colour: g.colour,
+                }
             };
             (w, m)
         }
@@ -316,7 +337,9 @@ pub fn generate(task: Task, variant: Variant, rules: RuleSet, rng: &mut impl Rng
             for &c in &colours {
                 place_door(rng, &mut w, Obj::door(c, DoorState::Closed));
             }
-            let m = Mission::Open { colour: colours[rng.random_range(0..n)] };
+            let m = Mission::Open {
+                colour: colours[rng.random_range(0..n)],
+            };
             (w, m)
         }
         Task::Put => {
@@ -336,7 +359,13 @@ pub fn generate(task: Task, variant: Variant, rules: RuleSet, rng: &mut impl Rng
                     break;
                 }
             }
-            (w, Mission::Put { a: ObjType::Ball, b: ObjType::Box })
+            (
+                w,
+                Mission::Put {
+                    a: ObjType::Ball,
+                    b: ObjType::Box,
+                },
+            )
         }
         Task::Unlock => {
             let mut w = room_with_agent_anywhere(rng, rules);
@@ -368,7 +397,13 @@ pub fn generate(task: Task, variant: Variant, rules: RuleSet, rng: &mut impl Rng
                     })
                     .collect();
                 let g = objs[rng.random_range(0..2)];
-                (w, Mission::Pickup { kind: g.kind, colour: g.colour })
+                (
+                    w,
+                    Mission::Pickup {
+                        kind: g.kind,
+                        colour: g.colour,
+                    },
+                )
             } else {
                 // Open half: two locked doors, the agent already holds the key of the first.
                 let colours = distinct_colours(rng, 2);
@@ -412,12 +447,21 @@ mod tests {
             assert_eq!(shapes(&e.world), 4);
             let e = generate(Task::Goto, Variant::Gen, RuleSet::Abil, &mut rng);
             assert_eq!(shapes(&e.world), 8);
-            assert!(e.world.get(Pos::new(4, 3)).is_none(), "goto keeps the faced cell free");
+            assert!(
+                e.world.get(Pos::new(4, 3)).is_none(),
+                "goto keeps the faced cell free"
+            );
             let e = generate(Task::Open, Variant::Gen, RuleSet::Abil, &mut rng);
             assert_eq!(count(&e.world, ObjType::Door), 8);
             assert_eq!(count(&e.world, ObjType::Wall), 24 - 8);
             let e = generate(Task::Unlock, Variant::Gen, RuleSet::Abil, &mut rng);
-            assert_eq!((count(&e.world, ObjType::Door), count(&e.world, ObjType::Key)), (3, 3));
+            assert_eq!(
+                (
+                    count(&e.world, ObjType::Door),
+                    count(&e.world, ObjType::Key)
+                ),
+                (3, 3)
+            );
             let e = generate(Task::Put, Variant::Gen, RuleSet::Abil, &mut rng);
             assert_eq!(shapes(&e.world), 3);
             assert!(!e.mission.holds(&e.world), "ball and box start apart");
@@ -432,13 +476,25 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         for _ in 0..200 {
             let e = generate(Task::Unlock, Variant::Basic, RuleSet::Abil, &mut rng);
-            let doors: Vec<Obj> = e.world.grid_objects().filter(|(_, o)| o.kind == ObjType::Door).map(|(_, o)| *o).collect();
+            let doors: Vec<Obj> = e
+                .world
+                .grid_objects()
+                .filter(|(_, o)| o.kind == ObjType::Door)
+                .map(|(_, o)| *o)
+                .collect();
             assert!(doors.iter().all(|d| d.door == DoorState::Locked));
             assert_ne!(doors[0].colour, doors[1].colour);
             for d in &doors {
-                assert!(e.world.grid_objects().any(|(_, o)| o.kind == ObjType::Key && o.colour == d.colour));
+                assert!(
+                    e.world
+                        .grid_objects()
+                        .any(|(_, o)| o.kind == ObjType::Key && o.colour == d.colour)
+                );
             }
-            assert!(e.world.get(e.world.agent_pos).is_none(), "no key under the agent");
+            assert!(
+                e.world.get(e.world.agent_pos).is_none(),
+                "no key under the agent"
+            );
         }
     }
 
@@ -450,20 +506,37 @@ mod tests {
             let e = generate(Task::Zeroshot, Variant::Basic, RuleSet::Abil, &mut rng);
             if let Mission::Open { colour } = e.mission {
                 opens += 1;
-                let key = e.world.carrying.expect("the open half starts with the key in hand");
+                let key = e
+                    .world
+                    .carrying
+                    .expect("the open half starts with the key in hand");
                 assert_eq!((key.kind, key.colour), (ObjType::Key, colour));
             }
         }
-        assert!((400..600).contains(&opens), "{opens} open episodes out of 1000");
+        assert!(
+            (400..600).contains(&opens),
+            "{opens} open episodes out of 1000"
+        );
     }
 
     #[test]
     fn missions_round_trip_through_bytes() {
         for m in [
-            Mission::Goto { kind: ObjType::Ball, colour: Colour::Red },
-            Mission::Pickup { kind: ObjType::Key, colour: Colour::Grey },
-            Mission::Open { colour: Colour::Yellow },
-            Mission::Put { a: ObjType::Ball, b: ObjType::Box },
+            Mission::Goto {
+                kind: ObjType::Ball,
+                colour: Colour::Red,
+            },
+            Mission::Pickup {
+                kind: ObjType::Key,
+                colour: Colour::Grey,
+            },
+            Mission::Open {
+                colour: Colour::Yellow,
+            },
+            Mission::Put {
+                a: ObjType::Ball,
+                b: ObjType::Box,
+            },
         ] {
             assert_eq!(Mission::from_bytes(m.to_bytes()), Some(m));
         }

@@ -178,8 +178,7 @@ impl World {
         p.x >= 0 && p.y >= 0 && p.x < self.width && p.y < self.height
     }
     fn index(&self, p: Pos) -> Option<usize> {
-        self.in_bounds(p)
-            .then(|| (p.y * self.width + p.x) as usize)
+        self.in_bounds(p).then(|| (p.y * self.width + p.x) as usize)
     }
     /// The object at `p` (`None` for an empty or out-of-bounds cell).
     pub fn get(&self, p: Pos) -> Option<&Obj> {
@@ -237,10 +236,10 @@ impl World {
     /// Objects on the grid with their positions, in row-major order.
     pub fn grid_objects(&self) -> impl Iterator<Item = (Pos, &Obj)> + '_ {
         let w = self.width;
-        self.cells
-            .iter()
-            .enumerate()
-            .filter_map(move |(i, c)| c.as_ref().map(|o| (Pos::new(i as i32 % w, i as i32 / w), o)))
+        self.cells.iter().enumerate().filter_map(move |(i, c)| {
+            c.as_ref()
+                .map(|o| (Pos::new(i as i32 % w, i as i32 / w), o))
+        })
     }
 
     /// Where object `id` is: `Some(Some(pos))` on the grid, `Some(None)` carried, `None` gone.

@@ -1,0 +1,226 @@
+//! End to end through the `abil` binary.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn abil(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn demos_then_info_reports_the_dataset() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = abil(
+        &[
+            "demos",
+            "--task",
+            "unlock",
+            "--variant",
+            "gen",
+            "--count",
+            "200",
+            "--seed",
+            "3",
+            "-o",
+            "u.abd",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("| unlock | gen | 200 | 100.0% |"),
+        "{}",
+        stdout(&o)
+    );
+    let o = abil(&["demos", "info", "u.abd"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("unlock (gen)")
+            && out.contains("200 (seed 3")
+            && out.contains("100.0% (200/200)"),
+        "{out}"
+    );
+    assert!(out.contains("(paper: 10)"), "{out}");
+}
+
+#[test]
+fn all_tasks_generate_into_the_out_dir() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = abil(&["demos", "--count", "20", "--out-dir", "d"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let files = std::fs::read_dir(dir.path().join("d")).unwrap().count();
+    assert_eq!(
+        files, 12,
+        "six tasks × variants (gotosingle basic only) + the zero-shot mix"
+    );
+}
+
+#[test]
+fn a_corrupt_dataset_is_a_clear_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.abd"), b"ABILDEMO\x01\x00\xff").unwrap();
+    let o = abil(&["demos", "info", "bad.abd"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.starts_with("error: bad.abd: truncated"), "{err}");
+    assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn wrong_flags_and_values_are_explained() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = abil(&["demos", "--task", "fly"], dir.path());
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("unknown task `fly`"), "{}", stderr(&o));
+    let o = abil(
+        &[
+            "demos",
+            "--task",
+            "gotosingle",
+            "--variant",
+            "gen",
+            "--count",
+            "1",
+        ],
+        dir.path(),
+    );
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("gotosingle has no gen variant"),
+        "{}",
+        stderr(&o)
+    );
+    let o = abil(
+        &[
+            "demos",
+            "--fail-prob",
+            "1.5",
+            "--task",
+            "open",
+            "--variant",
+            "basic",
+        ],
+        dir.path(),
+    );
+    assert!(stderr(&o).contains("not within [0, 1]"), "{}", stderr(&o));
+}
+
+#[test]
+fn level_render_and_replay_work_together() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = abil(
+        &[
+            "env", "level", "--task", "pickup", "--seed", "4", "-o", "lvl.json",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mission: pick up the"));
+    let o = abil(
+        &["env", "render", "--level", "lvl.json", "-o", "lvl.png"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let png = std::fs::read(dir.path().join("lvl.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let o = abil(
+        &[
+            "env",
+            "replay",
+            "--level",
+            "lvl.json",
+            "--actions",
+            "left,forward,2,rturn",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(doc["steps"].as_array().unwrap().len(), 4);
+    assert_eq!(doc["states"].as_array().unwrap().len(), 5);
+    assert_eq!(
+        doc["steps"][0]["agent_dir"], 3,
+        "left from east faces north"
+    );
+    let o = abil(
+        &[
+            "env",
+            "replay",
+            "--level",
+            "lvl.json",
+            "--actions",
+            "left,jump",
+        ],
+        dir.path(),
+    );
+    assert!(
+        stderr(&o).contains("action 1: unknown action `jump`"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_demo_step_renders_and_a_bad_index_is_explained() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(
+        abil(
+            &[
+                "demos",
+                "--task",
+                "open",
+                "--variant",
+                "basic",
+                "--count",
+                "5",
+                "-o",
+                "o.abd"
+            ],
+            dir.path()
+        )
+        .status
+        .success()
+    );
+    let o = abil(
+        &[
+            "env", "render", "--demos", "o.abd", "--demo", "2", "--step", "1", "-o", "s.png",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = abil(
+        &[
+            "env", "render", "--demos", "o.abd", "--demo", "9", "-o", "s.png",
+        ],
+        dir.path(),
+    );
+    assert!(
+        stderr(&o).contains("demo 9 does not exist (5 demos)"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_malformed_level_names_the_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("l.json"),
+        "{\n  \"grid\": [[[2, 5, 0]],\n  oops\n}",
+    )
+    .unwrap();
+    let o = abil(&["env", "render", "--level", "l.json"], dir.path());
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("l.json:3:"), "{}", stderr(&o));
+}
