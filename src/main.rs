@@ -262,7 +262,7 @@ fn demos_generate(a: &GenArgs) -> Result<()> {
     println!("|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|");
     for (s, path, size, secs) in rows {
         println!(
-            "| {} | {} | {} | {:.1}% | {:.2} | {} | {} | {} | {} | {:.0} KiB | {:.2} s |",
+            "| {} | {} | {} | {:.1}% | {:.2} | {} | {} | {} | {} | {:.0} KiB | {:.1} ms |",
             s.task.name(),
             s.variant.name(),
             s.count,
@@ -273,7 +273,7 @@ fn demos_generate(a: &GenArgs) -> Result<()> {
             s.paper_mean_len.map_or("–".into(), |l| format!("{l}")),
             path.display(),
             size as f64 / 1024.0,
-            secs
+            secs * 1e3
         );
     }
     Ok(())
