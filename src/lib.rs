@@ -6,6 +6,8 @@ pub mod bench;
 pub mod demos;
 pub mod envs;
 pub(crate) mod fsio;
+pub mod kb;
+pub mod logic;
 
 pub use demos::{Dataset, DatasetHeader, Demo, GenConfig};
 pub use envs::babyai;

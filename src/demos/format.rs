@@ -9,6 +9,7 @@
 //!   u16 n · n × [x, y, type, colour, state]       (non-empty cells, row-major)
 //!   u16 m · m × [x, y, type, colour, state]       (box contents)
 //!   u16 k · k × action code
+//!   u8 l · l × [u16 end, u16 target, u16 acted-on, u8 terminal]   (the expert's legs)
 //! u64 FNV-1a checksum of every byte before it
 //! ```
 //! Loading replays every demo and checks the stored success flag, so a file whose bytes decode but
@@ -99,6 +100,13 @@ fn encode_demo(out: &mut Vec<u8>, d: &Demo) {
     }
     out.extend_from_slice(&(d.actions.len() as u16).to_le_bytes());
     out.extend(d.actions.iter().map(|a| a.code()));
+    out.push(d.legs.len() as u8);
+    for l in &d.legs {
+        out.extend_from_slice(&l.end.to_le_bytes());
+        out.extend_from_slice(&l.target.to_le_bytes());
+        out.extend_from_slice(&l.acted_on.to_le_bytes());
+        out.push(l.terminal as u8);
+    }
 }
 
 /// A bounds-checked reader that names what it was reading when the bytes ran out.
@@ -268,6 +276,26 @@ fn decode_demo(r: &mut Reader, i: usize, header: &DatasetHeader) -> Result<Demo,
         .iter()
         .map(|&c| Action::from_code(c).ok_or_else(|| corrupt(format!("invalid action code {c}"))))
         .collect::<Result<Vec<_>, _>>()?;
+    let n_legs = r.u8(&w("leg count"))? as usize;
+    let mut legs = Vec::with_capacity(n_legs);
+    for _ in 0..n_legs {
+        let end = r.u16(&w("legs"))?;
+        let target = r.u16(&w("legs"))?;
+        let acted_on = r.u16(&w("legs"))?;
+        let terminal = r.u8(&w("legs"))? != 0;
+        if end as usize > actions.len() {
+            return Err(corrupt(format!(
+                "a leg ends at step {end} of {}",
+                actions.len()
+            )));
+        }
+        legs.push(super::LegTruth {
+            end,
+            target,
+            acted_on,
+            terminal,
+        });
+    }
     let level = Level {
         width: width as i32,
         height: height as i32,
@@ -291,6 +319,7 @@ fn decode_demo(r: &mut Reader, i: usize, header: &DatasetHeader) -> Result<Demo,
         initial,
         actions,
         success,
+        legs,
     })
 }
 

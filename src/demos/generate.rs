@@ -181,6 +181,37 @@ fn decoy_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
     }
 }
 
+/// What a leg aimed at, read off the world at its last pose (`w` before its terminal action).
+fn leg_truth(
+    leg: &Leg,
+    w: &crate::envs::babyai::World,
+    end: usize,
+    terminal: bool,
+) -> super::LegTruth {
+    let front = w.front_pos();
+    let faced = w.get(front).map(|o| o.id);
+    let held = w.carrying.map(|o| o.id);
+    let (target, acted_on) = match leg.goal {
+        LegGoal::Face(_) => (faced, faced),
+        LegGoal::FaceEmptyNextTo(m) => {
+            let next = [0u8, 1, 2, 3]
+                .iter()
+                .filter_map(|&d| w.get(front.step(crate::envs::babyai::Dir(d))))
+                .filter(|o| m.accepts(o))
+                .map(|o| o.id)
+                .min();
+            (next, held)
+        }
+        LegGoal::FaceEmptyAt(_) => (held, held),
+    };
+    super::LegTruth {
+        end: end as u16,
+        target: target.unwrap_or(u16::MAX),
+        acted_on: acted_on.unwrap_or(u16::MAX),
+        terminal,
+    }
+}
+
 /// Generates the demo with seed `seed`. Success is the mission predicate after each step; the demo
 /// stops at the first step where it holds.
 pub fn generate_one(cfg: &GenConfig, seed: u64, planner: &mut Planner) -> Result<Demo, GenError> {
@@ -203,16 +234,36 @@ pub fn generate_one(cfg: &GenConfig, seed: u64, planner: &mut Planner) -> Result
         let Some(plan) = planner.plan(&ep.world, &legs) else {
             continue;
         };
+        let legs_plan = legs;
         let mut w = ep.world.clone();
         let mut actions = Vec::with_capacity(plan.len());
         let mut success = false;
+        let mut legs = Vec::with_capacity(legs_plan.len());
+        let mut leg_i = 0;
         for a in plan {
+            let before = w.clone();
             w.step(a);
             actions.push(a);
+            // A leg ends with its terminal action, or (no terminal) where the plan ends.
+            if let Some(leg) = legs_plan.get(leg_i) {
+                let ends = match leg.then {
+                    Some(t) => a == t,
+                    None => false,
+                };
+                if ends {
+                    legs.push(leg_truth(leg, &before, actions.len(), true));
+                    leg_i += 1;
+                }
+            }
             if ep.mission.holds(&w) {
                 success = true;
                 break;
             }
+        }
+        if let Some(leg) = legs_plan.get(leg_i)
+            && leg.then.is_none()
+        {
+            legs.push(leg_truth(leg, &w, actions.len(), false));
         }
         if !fail && !success {
             return Err(GenError::ExpertFailed {
@@ -231,6 +282,7 @@ pub fn generate_one(cfg: &GenConfig, seed: u64, planner: &mut Planner) -> Result
             initial: ep.world,
             actions,
             success,
+            legs,
         });
     }
     Err(GenError::Unsolvable {

@@ -29,6 +29,21 @@ pub struct Demo {
     pub actions: Vec<Action>,
     /// Whether the mission held after the last action.
     pub success: bool,
+    /// The expert's own account of what it did: its legs in order (ground truth for grading a
+    /// segmentation; never shown to learners).
+    pub legs: Vec<LegTruth>,
+}
+
+/// One leg of the expert's plan: steps `start..end` (the previous leg's end to this one's), aimed at
+/// `target`; when `terminal`, the leg's last step is its primitive action (pickup, toggle, drop).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LegTruth {
+    pub end: u16,
+    /// Object id the navigation aims at (what is faced, or next to which the drop happens).
+    pub target: u16,
+    /// Object id the terminal action is applied to (the picked, toggled or dropped object).
+    pub acted_on: u16,
+    pub terminal: bool,
 }
 
 impl Demo {

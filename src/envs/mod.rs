@@ -72,3 +72,57 @@ impl RgbaImage {
         Ok(out)
     }
 }
+
+/// What a KB may refer to in a domain: its predicates, the sorts of mission parameters, and its
+/// action names.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DomainSpec {
+    pub name: &'static str,
+    pub predicates: Vec<PredicateSpec>,
+    /// Mission parameter sorts and their values (`colour` → red, green, …).
+    pub sorts: Vec<(&'static str, Vec<&'static str>)>,
+    pub actions: Vec<&'static str>,
+}
+
+impl DomainSpec {
+    pub fn predicate(&self, name: &str) -> Option<(usize, &PredicateSpec)> {
+        self.predicates
+            .iter()
+            .enumerate()
+            .find(|(_, p)| p.name == name)
+    }
+    pub fn sort(&self, name: &str) -> Option<&[&'static str]> {
+        self.sorts
+            .iter()
+            .find(|(s, _)| *s == name)
+            .map(|(_, v)| v.as_slice())
+    }
+}
+
+/// The domains a KB can name.
+pub fn domain(name: &str) -> Option<DomainSpec> {
+    match name {
+        "babyai" => Some(babyai::state::domain_spec()),
+        _ => None,
+    }
+}
+
+/// Names of the known domains, for error messages.
+pub const DOMAINS: [&str; 1] = ["babyai"];
+
+/// One demonstration seen through a domain's predicates: what abduction and grading read.
+/// Objects are indexed `0..n_objects()` and keep their index along the demo.
+pub trait Trajectory {
+    /// States `s_0 … s_T` (one more than actions).
+    fn n_states(&self) -> usize;
+    fn n_objects(&self) -> usize;
+    fn object_name(&self, o: usize) -> String;
+    /// Exact truth of domain predicate `pred` (an index into `DomainSpec::predicates`) at step `t`.
+    fn truth(&self, t: usize, pred: u16, args: &[usize]) -> bool;
+    /// The action taken between `s_t` and `s_{t+1}`.
+    fn action(&self, t: usize) -> &'static str;
+    /// Mission parameters by name (`C` → `red`).
+    fn params(&self) -> Vec<(String, String)>;
+    /// Whether the mission held at the end.
+    fn success(&self) -> bool;
+}

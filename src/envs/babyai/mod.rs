@@ -7,6 +7,7 @@ pub mod object;
 pub mod render;
 pub mod state;
 pub mod tasks;
+pub mod trajectory;
 pub mod world;
 
 pub use level::{Level, LevelError};

@@ -114,6 +114,8 @@ pub enum Predicate {
     RobotAt,
     /// Adjacency, exact from the grid (the given twin of the learned `nextto`).
     Adjacent,
+    /// The cell the robot faces is empty and 4-adjacent to the object (where a put drops).
+    FacingAdjacent,
     Pickable,
     Toggleable,
 }
@@ -155,6 +157,7 @@ pub fn predicates() -> Vec<(Predicate, PredicateSpec)> {
     out.push((Predicate::HandsFree, given("hands-free", 0)));
     out.push((Predicate::RobotAt, given("robot-at", 1)));
     out.push((Predicate::Adjacent, given("adjacent", 2)));
+    out.push((Predicate::FacingAdjacent, given("facing-adjacent", 1)));
     out.push((Predicate::Pickable, given("pickable", 1)));
     out.push((Predicate::Toggleable, given("toggleable", 1)));
     out
@@ -187,6 +190,12 @@ impl Predicate {
                 _ => false,
             },
             Predicate::Facing => obj(0).is_some_and(|o| o.pos == s.front()),
+            Predicate::FacingAdjacent => obj(0).is_some_and(|o| {
+                let f = s.front();
+                !o.is_carried()
+                    && (o.pos[0] - f[0]).abs() + (o.pos[1] - f[1]).abs() == 1
+                    && !s.objects.iter().any(|x| x.pos == f)
+            }),
             Predicate::Holding => obj(0).is_some_and(|o| o.is_carried()),
             Predicate::HandsFree => s.holding == [0, 0, 0],
             Predicate::RobotAt => obj(0).is_some_and(|o| o.pos == [s.robot[0], s.robot[1]]),
@@ -274,7 +283,21 @@ mod tests {
         let names = object_names(&world());
         assert_eq!(names.iter().filter(|n| n.starts_with("wall:")).count(), 23);
         assert!(names.contains(&"key:0".to_string()) && names.contains(&"door:0".to_string()));
-        assert_eq!(predicates().len(), 6 + 5 + 2 + 7);
+        assert_eq!(predicates().len(), 6 + 5 + 2 + 8);
         assert_eq!(Predicate::from_name("is-open"), Some(Predicate::IsOpen));
+    }
+}
+
+/// The BabyAI domain as a KB sees it.
+pub fn domain_spec() -> crate::envs::DomainSpec {
+    use super::world::Action;
+    crate::envs::DomainSpec {
+        name: "babyai",
+        predicates: predicates().into_iter().map(|(_, s)| s).collect(),
+        sorts: vec![
+            ("colour", Colour::ALL.iter().map(|c| c.name()).collect()),
+            ("type", vec!["key", "ball", "box", "door"]),
+        ],
+        actions: Action::ALL.iter().map(|a| a.name()).collect(),
     }
 }
