@@ -142,5 +142,34 @@ pub fn run(seconds: f64) -> Report {
             note: "pickup, 28 objects each".into(),
         });
     }
+    // Abduction: 1000 Unlock demos, one core, including the replay that rebuilds their states.
+    let cfg = GenConfig::new(Task::Unlock, Variant::Basic, 1000, 0);
+    if let (Ok(ds), Some(kb)) = (
+        crate::demos::generate(&cfg, &indicatif::ProgressBar::hidden()),
+        crate::kb::bundled("kbs/babyai/unlock.kb"),
+    ) {
+        for perception in [
+            crate::abduce::Synthetic::Oracle,
+            crate::abduce::Synthetic::Noisy(0.3),
+        ] {
+            let mut ab = crate::abduce::Abductor::new(&kb).expect("bundled KB");
+            let (n, secs) = time_loop(budget, || {
+                for i in 0..ds.demos.len() {
+                    black_box(
+                        crate::abduce::run::one(&mut ab, &ds, i, perception)
+                            .outcome
+                            .is_ok(),
+                    );
+                }
+                1
+            });
+            report.rows.push(Row {
+                what: format!("abduce 1000 unlock demos ({perception})"),
+                value: secs / n as f64,
+                unit: "s",
+                note: "one core; replay + DP over bindings + labels + grading".into(),
+            });
+        }
+    }
     report
 }

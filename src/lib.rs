@@ -2,6 +2,7 @@
 //! toolkit. The headless core lives here; the `abil` binary is the CLI over it.
 //! See `ARCHITECTURE.md` for the data flow and the module map.
 
+pub mod abduce;
 pub mod bench;
 pub mod demos;
 pub mod envs;

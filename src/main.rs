@@ -30,8 +30,54 @@ enum Command {
     /// Environment tools: render a state, replay actions, write a level.
     #[command(subcommand)]
     Env(EnvCommand),
-    /// Measure env steps/s, expert demos/s and dataset size and load time; prints a table.
+    /// Knowledge bases: validate, print, export.
+    #[command(subcommand)]
+    Kb(KbCommand),
+    /// Abduce pseudo-labels and segmentations for a dataset with a synthetic perception, graded
+    /// against the env's ground truth.
+    Abduce(AbduceArgs),
+    /// Measure env steps/s, expert demos/s, dataset size and load time, abduction speed; prints a table.
     Bench(BenchArgs),
+}
+
+#[derive(Subcommand)]
+enum KbCommand {
+    /// Validate KB files; prints every problem as file:line:column.
+    Check {
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+    /// Print a KB's state machine and its plan from the start, or export it.
+    Show {
+        file: PathBuf,
+        /// Print Graphviz DOT instead.
+        #[arg(long)]
+        dot: bool,
+        /// Write to this file instead of standard output.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+}
+
+#[derive(Args)]
+struct AbduceArgs {
+    /// The KB file.
+    #[arg(long)]
+    kb: PathBuf,
+    /// The dataset file.
+    #[arg(long)]
+    demos: PathBuf,
+    /// oracle, uniform, or noisy:P (each learned atom on the wrong side with probability P).
+    #[arg(long, default_value = "oracle")]
+    perception: abil::abduce::Synthetic,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+    /// List at most this many misfits.
+    #[arg(long, default_value_t = 5)]
+    show_misfits: usize,
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(Args)]
@@ -172,6 +218,8 @@ fn main() {
             None => demos_generate(&args.gen_args),
         },
         Some(Command::Env(cmd)) => env_command(cmd),
+        Some(Command::Kb(cmd)) => kb_command(cmd),
+        Some(Command::Abduce(args)) => abduce(&args),
         Some(Command::Bench(args)) => {
             let report = abil::bench::run(args.seconds);
             print!("{}", report.to_markdown());
@@ -469,4 +517,136 @@ fn source_world(src: &StateSource, step: usize) -> Result<World> {
         .into_iter()
         .nth(step)
         .with_context(|| format!("demo {} has steps 0..={}, not {step}", src.demo, len - 1))
+}
+
+fn kb_command(cmd: KbCommand) -> Result<()> {
+    use abil::kb::KnowledgeBase;
+    match cmd {
+        KbCommand::Check { files } => {
+            let mut failed = 0;
+            for f in &files {
+                match KnowledgeBase::load(f) {
+                    Ok(kb) => println!(
+                        "{}: ok ({} nodes, {} edges, plan: {})",
+                        f.display(),
+                        kb.nodes.len(),
+                        kb.edges.len(),
+                        kb.plan(kb.start_index(), 1)
+                            .map_or("none".into(), |p| p.operators(&kb).join(" → "))
+                    ),
+                    Err(e) => {
+                        failed += 1;
+                        eprintln!("{e}");
+                    }
+                }
+            }
+            if failed > 0 {
+                bail!("{failed} of {} KB files have errors", files.len());
+            }
+            Ok(())
+        }
+        KbCommand::Show { file, dot, output } => {
+            let kb = KnowledgeBase::load(&file)?;
+            let text = if dot {
+                kb.to_dot()
+            } else {
+                let mut s = format!(
+                    "{} (domain {}): {} nodes, {} edges\n",
+                    kb.name,
+                    kb.domain,
+                    kb.nodes.len(),
+                    kb.edges.len()
+                );
+                for n in &kb.nodes {
+                    let i = kb.node_index(&n.name).unwrap_or(0);
+                    let tag = match (kb.starts.iter().any(|(x, _)| *x == n.name), kb.is_goal(i)) {
+                        (true, true) => " [start, goal]",
+                        (true, false) => " [start]",
+                        (false, true) => " [goal]",
+                        _ => "",
+                    };
+                    s += &format!("  node {}{tag}: {}\n", n.name, n.condition);
+                }
+                for e in &kb.edges {
+                    let how = match &e.behaviour {
+                        abil::kb::Behaviour::Primitive { action, .. } => {
+                            format!("primitive {action}")
+                        }
+                        abil::kb::Behaviour::Learned { actions, .. } => {
+                            format!(
+                                "learned [{}]",
+                                actions
+                                    .iter()
+                                    .map(|(a, _)| a.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            )
+                        }
+                    };
+                    s += &format!("  edge {} -> {}: {} {how}\n", e.from.0, e.to.0, e.label());
+                }
+                for start in kb.start_indices() {
+                    for (i, p) in kb.all_plans(start).iter().enumerate() {
+                        s += &format!("  plan {}: {}\n", i + 1, p.describe(&kb));
+                    }
+                }
+                s
+            };
+            write_output(output.as_deref(), &text)
+        }
+    }
+}
+
+fn abduce(a: &AbduceArgs) -> Result<()> {
+    let kb = abil::kb::KnowledgeBase::load(&a.kb)?;
+    let ds = Dataset::load(&a.demos)?;
+    let show = !a.quiet && std::io::stderr().is_terminal();
+    let bar = if show {
+        indicatif::ProgressBar::new(ds.demos.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let t0 = Instant::now();
+    let results =
+        abil::abduce::run::all(&kb, &ds, a.perception, &bar).map_err(anyhow::Error::msg)?;
+    let secs = t0.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let s = abil::abduce::run::summarise(&results);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&s)?);
+        return Ok(());
+    }
+    println!(
+        "abduction of {} with {} ({} demos, perception {}), {:.2} s",
+        a.demos.display(),
+        a.kb.display(),
+        s.demos,
+        a.perception,
+        secs
+    );
+    println!(
+        "| segmentation acc | pseudo-label acc | perception acc (same atoms) | labels | fit cost p50 / p90 / max | misfits |"
+    );
+    println!("|---:|---:|---:|---:|---:|---:|");
+    println!(
+        "| {:.4} | {:.4} | {:.4} | {} | {:.3} / {:.3} / {:.3} | {} |",
+        s.segmentation_accuracy,
+        s.label_accuracy,
+        s.perception_accuracy,
+        s.labels,
+        s.cost_p50,
+        s.cost_p90,
+        s.cost_max,
+        s.misfits
+    );
+    for r in results
+        .iter()
+        .filter(|r| r.outcome.is_err())
+        .take(a.show_misfits)
+    {
+        if let Err(m) = &r.outcome {
+            println!("misfit: demo {}: {m}", r.index);
+        }
+    }
+    Ok(())
 }

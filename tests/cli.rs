@@ -224,3 +224,106 @@ fn a_malformed_level_names_the_file_and_line() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("l.json:3:"), "{}", stderr(&o));
 }
+
+#[test]
+fn kb_check_passes_on_the_bundled_kbs_and_locates_errors() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let files: Vec<String> = std::fs::read_dir(root.join("kbs/babyai"))
+        .unwrap()
+        .map(|e| e.unwrap().path().display().to_string())
+        .collect();
+    let mut args = vec!["kb", "check"];
+    args.extend(files.iter().map(String::as_str));
+    let o = abil(&args, root);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).matches(": ok (").count(), 7);
+    let o = abil(&["kb", "check", "tests/kbs/broken/dangling-edge.kb"], root);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("tests/kbs/broken/dangling-edge.kb:14:17: error: edge toggle(d): target node `nowhere` does not exist"), "{}", stderr(&o));
+}
+
+#[test]
+fn kb_show_prints_the_machine_and_exports_dot() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let o = abil(&["kb", "show", "kbs/babyai/unlock.kb"], root);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("plan 1: start -goto(k)-> at-key -pickup(k)-> has-key -goto(d)-> at-door -toggle(d)-> goal"), "{}", stdout(&o));
+    let dir = tempfile::tempdir().unwrap();
+    let dot = dir.path().join("u.dot");
+    let o = abil(
+        &[
+            "kb",
+            "show",
+            "kbs/babyai/unlock.kb",
+            "--dot",
+            "-o",
+            dot.to_str().unwrap(),
+        ],
+        root,
+    );
+    assert!(o.status.success());
+    assert!(
+        std::fs::read_to_string(dot)
+            .unwrap()
+            .starts_with("digraph \"unlock\"")
+    );
+}
+
+#[test]
+fn abduce_prints_accuracies_against_the_truth() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let ds = dir.path().join("p.abd");
+    assert!(
+        abil(
+            &[
+                "demos",
+                "--task",
+                "pickup",
+                "--variant",
+                "basic",
+                "--count",
+                "100",
+                "-o",
+                ds.to_str().unwrap()
+            ],
+            root
+        )
+        .status
+        .success()
+    );
+    let o = abil(
+        &[
+            "abduce",
+            "--kb",
+            "kbs/babyai/pickup.kb",
+            "--demos",
+            ds.to_str().unwrap(),
+            "--perception",
+            "noisy:0.3",
+            "--json",
+        ],
+        root,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(s["demos"], 100);
+    assert!(s["label_accuracy"].as_f64().unwrap() > s["perception_accuracy"].as_f64().unwrap());
+    let o = abil(
+        &[
+            "abduce",
+            "--kb",
+            "kbs/babyai/pickup.kb",
+            "--demos",
+            ds.to_str().unwrap(),
+            "--perception",
+            "psychic",
+        ],
+        root,
+    );
+    assert!(
+        stderr(&o).contains("unknown perception `psychic`"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -381,7 +381,7 @@ fn effects_lead_to_target(kb: &KnowledgeBase, e: &super::Edge, out: &mut Vec<Dia
         kb.predicates
             .iter()
             .any(|p| p.name == name && !p.is_static && p.kind == PredicateKind::Learned)
-            || template_params(name).len() > 0
+            || !template_params(name).is_empty()
     };
     let src_lits = literals(&kb.nodes[src].condition);
     let dst_lits = literals(&kb.nodes[dst].condition);

@@ -252,3 +252,40 @@ impl KnowledgeBase {
         g
     }
 }
+
+/// The KBs that ship with the program (`kbs/`), by path: the embedded defaults.
+pub const BUNDLED: [(&str, &str); 7] = [
+    (
+        "kbs/babyai/gotosingle.kb",
+        include_str!("../../kbs/babyai/gotosingle.kb"),
+    ),
+    (
+        "kbs/babyai/goto.kb",
+        include_str!("../../kbs/babyai/goto.kb"),
+    ),
+    (
+        "kbs/babyai/pickup.kb",
+        include_str!("../../kbs/babyai/pickup.kb"),
+    ),
+    (
+        "kbs/babyai/open.kb",
+        include_str!("../../kbs/babyai/open.kb"),
+    ),
+    ("kbs/babyai/put.kb", include_str!("../../kbs/babyai/put.kb")),
+    (
+        "kbs/babyai/unlock.kb",
+        include_str!("../../kbs/babyai/unlock.kb"),
+    ),
+    (
+        "kbs/babyai/zeroshot-unlock.kb",
+        include_str!("../../kbs/babyai/zeroshot-unlock.kb"),
+    ),
+];
+
+/// A bundled KB by its path under `kbs/` (e.g. `kbs/babyai/unlock.kb`).
+pub fn bundled(path: &str) -> Option<KnowledgeBase> {
+    BUNDLED
+        .iter()
+        .find(|(p, _)| *p == path)
+        .and_then(|(p, text)| KnowledgeBase::from_source(text, p).ok())
+}

@@ -134,11 +134,11 @@ pub fn parse(text: &str) -> Result<KnowledgeBase, Diagnostic> {
                     }
                 };
                 let is_static = if c.at_word("static") {
-                    c.next();
+                    c.bump();
                     true
                 } else {
                     if c.at_word("fluent") {
-                        c.next();
+                        c.bump();
                     }
                     false
                 };
@@ -266,7 +266,7 @@ fn name_pattern(c: &mut Cursor) -> Result<Vec<(String, Loc)>, Diagnostic> {
             if any && !w.starts_with('-') {
                 break;
             }
-            c.next();
+            c.bump();
             names.iter_mut().for_each(|n| n.push_str(w));
             any = true;
         } else {
@@ -322,8 +322,7 @@ fn edge(c: &mut Cursor, loc: Loc) -> Result<Edge, Diagnostic> {
     let behaviour = match kind.as_str() {
         "primitive" => {
             let (action, aloc) = c.word("an action").map_err(syntax)?;
-            let _ = aloc;
-            Behaviour::Primitive { action, loc: kloc }
+            Behaviour::Primitive { action, loc: aloc }
         }
         "learned" => {
             c.expect_punct("[").map_err(syntax)?;

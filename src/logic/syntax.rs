@@ -153,7 +153,7 @@ impl<'a> Cursor<'a> {
             .or_else(|| self.toks.last().map(|t| t.loc))
             .unwrap_or_default()
     }
-    pub fn next(&mut self) -> Option<&'a Token> {
+    pub fn bump(&mut self) -> Option<&'a Token> {
         let t = self.toks.get(self.pos);
         self.pos += 1;
         t

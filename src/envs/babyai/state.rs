@@ -208,6 +208,20 @@ impl Predicate {
     }
 }
 
+/// The BabyAI domain as a KB sees it.
+pub fn domain_spec() -> crate::envs::DomainSpec {
+    use super::world::Action;
+    crate::envs::DomainSpec {
+        name: "babyai",
+        predicates: predicates().into_iter().map(|(_, s)| s).collect(),
+        sorts: vec![
+            ("colour", Colour::ALL.iter().map(|c| c.name()).collect()),
+            ("type", vec!["key", "ball", "box", "door"]),
+        ],
+        actions: Action::ALL.iter().map(|a| a.name()).collect(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -285,19 +299,5 @@ mod tests {
         assert!(names.contains(&"key:0".to_string()) && names.contains(&"door:0".to_string()));
         assert_eq!(predicates().len(), 6 + 5 + 2 + 8);
         assert_eq!(Predicate::from_name("is-open"), Some(Predicate::IsOpen));
-    }
-}
-
-/// The BabyAI domain as a KB sees it.
-pub fn domain_spec() -> crate::envs::DomainSpec {
-    use super::world::Action;
-    crate::envs::DomainSpec {
-        name: "babyai",
-        predicates: predicates().into_iter().map(|(_, s)| s).collect(),
-        sorts: vec![
-            ("colour", Colour::ALL.iter().map(|c| c.name()).collect()),
-            ("type", vec!["key", "ball", "box", "door"]),
-        ],
-        actions: Action::ALL.iter().map(|a| a.name()).collect(),
     }
 }

@@ -1,0 +1,248 @@
+//! A KB compiled for one mission: node conditions and effects over resolved domain predicates.
+
+use crate::envs::{DomainSpec, PredicateKind};
+use crate::kb::{Behaviour, ConstraintKind, KnowledgeBase};
+use crate::logic::{Expr, Formula, compile, instantiate};
+
+pub(crate) struct CompiledEdge {
+    pub target: usize,
+    pub learned: bool,
+    /// The primitive action, or the learned module's action subset.
+    pub actions: Vec<String>,
+    /// `(pred, arg slots, value)`: add is true, del is false.
+    pub effects: Vec<(u16, Vec<u8>, bool)>,
+}
+
+pub(crate) struct CompiledKb {
+    pub n_vars: usize,
+    pub node_names: Vec<String>,
+    pub nodes: Vec<Expr>,
+    pub edges: Vec<CompiledEdge>,
+    pub out: Vec<Vec<usize>>,
+    pub starts: Vec<usize>,
+    pub goal: Vec<bool>,
+    /// By domain predicate.
+    pub learned: Vec<bool>,
+    pub is_static: Vec<bool>,
+    pub groups: Vec<(ConstraintKind, Vec<u16>)>,
+    /// For each KB variable: positive given unary literals on it in node conditions (for pruning).
+    pub anchors: Vec<Vec<u16>>,
+    /// `closure[m]`: nodes reachable from `m` by learned edges taken for zero steps, with the edges.
+    pub closure: Vec<Vec<(usize, Vec<usize>)>>,
+}
+
+fn resolver(domain: &DomainSpec) -> impl Fn(&str, usize) -> Result<u16, String> + '_ {
+    move |name: &str, arity: usize| match domain.predicate(name) {
+        Some((i, p)) if p.arity == arity => Ok(i as u16),
+        Some((_, p)) => Err(format!(
+            "`{name}` takes {} arguments, given {arity}",
+            p.arity
+        )),
+        None => Err(format!(
+            "domain `{}` has no predicate `{name}`",
+            domain.name
+        )),
+    }
+}
+
+/// Replaces each positive literal of a constraint group by itself and the negations of the
+/// group's other members.
+fn expand_groups(e: Expr, groups: &[(ConstraintKind, Vec<u16>)]) -> Expr {
+    match e {
+        Expr::Lit {
+            pred,
+            args,
+            neg: false,
+        } if args.len() == 1 => {
+            let others: Vec<u16> = groups
+                .iter()
+                .filter(|(_, g)| g.contains(&pred))
+                .flat_map(|(_, g)| g.iter().copied().filter(|&q| q != pred))
+                .collect();
+            if others.is_empty() {
+                return Expr::Lit {
+                    pred,
+                    args,
+                    neg: false,
+                };
+            }
+            let mut parts = vec![Expr::Lit {
+                pred,
+                args: args.clone(),
+                neg: false,
+            }];
+            parts.extend(others.into_iter().map(|q| Expr::Lit {
+                pred: q,
+                args: args.clone(),
+                neg: true,
+            }));
+            Expr::And(parts)
+        }
+        Expr::And(xs) => Expr::And(xs.into_iter().map(|x| expand_groups(x, groups)).collect()),
+        Expr::Or(xs) => Expr::Or(xs.into_iter().map(|x| expand_groups(x, groups)).collect()),
+        Expr::Exists { slot, body } => Expr::Exists {
+            slot,
+            body: Box::new(expand_groups(*body, groups)),
+        },
+        Expr::Forall { slot, body } => Expr::Forall {
+            slot,
+            body: Box::new(expand_groups(*body, groups)),
+        },
+        other => other,
+    }
+}
+
+/// Positive given unary literals on a KB variable at the top-level conjunction.
+fn anchors_of(e: &Expr, n_vars: usize, learned: &[bool], out: &mut [Vec<u16>]) {
+    match e {
+        Expr::Lit {
+            pred,
+            args,
+            neg: false,
+        } if args.len() == 1 && (args[0] as usize) < n_vars && !learned[*pred as usize] => {
+            let v = &mut out[args[0] as usize];
+            if !v.contains(pred) {
+                v.push(*pred);
+            }
+        }
+        Expr::And(xs) => xs.iter().for_each(|x| anchors_of(x, n_vars, learned, out)),
+        _ => {}
+    }
+}
+
+impl CompiledKb {
+    pub fn new(
+        kb: &KnowledgeBase,
+        domain: &DomainSpec,
+        params: &[(String, String)],
+    ) -> Result<CompiledKb, String> {
+        let vars = kb.var_names();
+        let resolve = resolver(domain);
+        let n_vars = vars.len();
+        let mut nodes = Vec::new();
+        for n in &kb.nodes {
+            let e = compile(&n.condition, &vars, params, &resolve)
+                .map_err(|e| format!("node `{}` at {}: {}", n.name, e.loc, e.message))?;
+            nodes.push(e);
+        }
+        let slot = |v: &str| {
+            vars.iter()
+                .position(|x| x == v)
+                .map(|i| i as u8)
+                .ok_or_else(|| format!("unknown variable `{v}`"))
+        };
+        let mut edges = Vec::new();
+        for (i, e) in kb.edges.iter().enumerate() {
+            let (learned, actions) = match &e.behaviour {
+                Behaviour::Primitive { action, .. } => (false, vec![action.clone()]),
+                Behaviour::Learned { actions, .. } => {
+                    (true, actions.iter().map(|(a, _)| a.clone()).collect())
+                }
+            };
+            let mut effects = Vec::new();
+            for (atoms, value) in [(&e.add, true), (&e.del, false)] {
+                for a in atoms {
+                    let name = instantiate(&a.name, params)?;
+                    let pred = resolve(&name, a.args.len())?;
+                    let args = a
+                        .args
+                        .iter()
+                        .map(|(v, _)| slot(v))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    effects.push((pred, args, value));
+                }
+            }
+            edges.push(CompiledEdge {
+                target: kb.edge_target(i),
+                learned,
+                actions,
+                effects,
+            });
+        }
+        let out: Vec<Vec<usize>> = (0..kb.nodes.len()).map(|n| kb.out_edges(n)).collect();
+        let learned: Vec<bool> = domain
+            .predicates
+            .iter()
+            .map(|p| p.kind == PredicateKind::Learned)
+            .collect();
+        let is_static: Vec<bool> = domain
+            .predicates
+            .iter()
+            .map(|p| kb.predicate(&p.name).is_some_and(|d| d.is_static))
+            .collect();
+
+        let groups = kb
+            .constraints
+            .iter()
+            .map(|c| {
+                Ok((
+                    c.kind,
+                    c.preds
+                        .iter()
+                        .map(|(p, _)| resolve(p, 1))
+                        .collect::<Result<Vec<_>, String>>()?,
+                ))
+            })
+            .collect::<Result<Vec<_>, String>>()?;
+        // Integrity constraints take part in the cost, not only in the labels: asserting `is-red(x)`
+        // also asserts `!is-green(x)` …, so all of a group's perception counts as evidence.
+        let nodes: Vec<Expr> = nodes
+            .into_iter()
+            .map(|e| expand_groups(e, &groups))
+            .collect();
+        let mut anchors = vec![Vec::new(); n_vars];
+        for e in &nodes {
+            anchors_of(e, n_vars, &learned, &mut anchors);
+        }
+        let closure = (0..kb.nodes.len())
+            .map(|m| {
+                let mut seen = vec![false; kb.nodes.len()];
+                seen[m] = true;
+                let mut list = vec![(m, Vec::new())];
+                let mut i = 0;
+                while i < list.len() {
+                    let (n, chain): (usize, Vec<usize>) = list[i].clone();
+                    for &e in &out[n] {
+                        if edges[e].learned && !seen[edges[e].target] {
+                            seen[edges[e].target] = true;
+                            let mut c = chain.clone();
+                            c.push(e);
+                            list.push((edges[e].target, c));
+                        }
+                    }
+                    i += 1;
+                }
+                list
+            })
+            .collect();
+        Ok(CompiledKb {
+            n_vars,
+            node_names: kb.nodes.iter().map(|n| n.name.clone()).collect(),
+            nodes,
+            edges,
+            out,
+            starts: kb.start_indices(),
+            goal: (0..kb.nodes.len()).map(|n| kb.is_goal(n)).collect(),
+            learned,
+            is_static,
+            groups,
+            anchors,
+            closure,
+        })
+    }
+}
+
+/// The goal formula of a KB: its goal nodes' conditions, or-ed (what goal consistency evaluates).
+pub fn goal_formula(kb: &KnowledgeBase) -> Formula {
+    let mut parts: Vec<Formula> = kb
+        .goals
+        .iter()
+        .filter_map(|(g, _)| kb.node_index(g))
+        .map(|n| kb.nodes[n].condition.clone())
+        .collect();
+    if parts.len() == 1 {
+        parts.remove(0)
+    } else {
+        Formula::Or(parts)
+    }
+}

@@ -1,0 +1,136 @@
+//! The abduction cost of a node condition at one step, ‖z − f(s)‖² for the best z that satisfies
+//! it, and that z itself (the pseudo-labels). Given atoms are exact: a false one makes the cost
+//! infinite. And sums, or takes its cheapest branch, forall sums over objects, exists takes the
+//! cheapest object.
+
+use super::perception::Perception;
+use crate::envs::Trajectory;
+use crate::logic::Expr;
+
+pub(crate) struct Scene<'a, T: Trajectory, P: Perception> {
+    pub traj: &'a T,
+    pub perception: &'a P,
+    pub learned: &'a [bool],
+}
+
+impl<T: Trajectory, P: Perception> Scene<'_, T, P> {
+    pub fn cost(&self, e: &Expr, slots: &mut Vec<usize>, t: usize) -> f32 {
+        match e {
+            Expr::Const(b) => {
+                if *b {
+                    0.0
+                } else {
+                    f32::INFINITY
+                }
+            }
+            Expr::Lit { pred, args, neg } => {
+                let objs: [usize; 4] =
+                    std::array::from_fn(|i| args.get(i).map_or(0, |&s| slots[s as usize]));
+                let objs = &objs[..args.len()];
+                // A variable left unbound makes every condition that mentions it impossible.
+                if objs.contains(&super::UNBOUND) {
+                    return f32::INFINITY;
+                }
+                if self.learned[*pred as usize] {
+                    let p = self.perception.prob(t, *pred, objs);
+                    if *neg { p * p } else { (1.0 - p) * (1.0 - p) }
+                } else if self.traj.truth(t, *pred, objs) != *neg {
+                    0.0
+                } else {
+                    f32::INFINITY
+                }
+            }
+            Expr::And(xs) => {
+                let mut s = 0.0;
+                for x in xs {
+                    s += self.cost(x, slots, t);
+                    if s == f32::INFINITY {
+                        break;
+                    }
+                }
+                s
+            }
+            Expr::Or(xs) => xs
+                .iter()
+                .map(|x| self.cost(x, slots, t))
+                .fold(f32::INFINITY, f32::min),
+            Expr::Exists { slot, body } | Expr::Forall { slot, body } => {
+                let s = *slot as usize;
+                if slots.len() <= s {
+                    slots.resize(s + 1, 0);
+                }
+                let exists = matches!(e, Expr::Exists { .. });
+                let mut acc = if exists { f32::INFINITY } else { 0.0 };
+                for o in 0..self.traj.n_objects() {
+                    slots[s] = o;
+                    let c = self.cost(body, slots, t);
+                    if exists {
+                        acc = acc.min(c);
+                    } else {
+                        acc += c;
+                        if acc == f32::INFINITY {
+                            break;
+                        }
+                    }
+                }
+                acc
+            }
+        }
+    }
+
+    /// The learned literals the cheapest satisfying assignment asserts: `(pred, objects, value)`.
+    pub fn labels(
+        &self,
+        e: &Expr,
+        slots: &mut Vec<usize>,
+        t: usize,
+        out: &mut Vec<(u16, Vec<usize>, bool)>,
+    ) {
+        match e {
+            Expr::Const(_) => {}
+            Expr::Lit { pred, args, neg } => {
+                if self.learned[*pred as usize] {
+                    out.push((
+                        *pred,
+                        args.iter().map(|&s| slots[s as usize]).collect(),
+                        !*neg,
+                    ));
+                }
+            }
+            Expr::And(xs) => xs.iter().for_each(|x| self.labels(x, slots, t, out)),
+            Expr::Or(xs) => {
+                let best = xs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, x)| (i, self.cost(x, slots, t)))
+                    .fold((0, f32::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+                if let Some(x) = xs.get(best.0) {
+                    self.labels(x, slots, t, out);
+                }
+            }
+            Expr::Exists { slot, body } | Expr::Forall { slot, body } => {
+                let s = *slot as usize;
+                if slots.len() <= s {
+                    slots.resize(s + 1, 0);
+                }
+                if matches!(e, Expr::Forall { .. }) {
+                    for o in 0..self.traj.n_objects() {
+                        slots[s] = o;
+                        self.labels(body, slots, t, out);
+                    }
+                } else {
+                    let mut best = (0, f32::INFINITY);
+                    for o in 0..self.traj.n_objects() {
+                        slots[s] = o;
+                        let c = self.cost(body, slots, t);
+                        if c < best.1 {
+                            best = (o, c);
+                        }
+                    }
+                    slots[s] = best.0;
+                    self.labels(body, slots, t, out);
+                }
+            }
+        }
+    }
+}

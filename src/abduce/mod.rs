@@ -1,0 +1,542 @@
+//! Generic sequential abduction (paper Eq. 1). For one demonstration and a perception, find the
+//! bindings of the KB's variables and a monotone path through its state machine (start at t = 0,
+//! move only along edges, a goal node at T for a successful demo) minimising Σ_t ‖z_t − f(s_t)‖²,
+//! by dynamic programming over (t, node, edge being executed) for each candidate binding.
+//! Given atoms are exact, so they pin segment boundaries (a primitive edge's action must be the
+//! demo's action at that step) and prune bindings (a variable under `facing` or `holding` can only
+//! be an object that is faced or held at some step).
+//! Architecture invariant: nothing here knows a task or a domain; it reads a `KnowledgeBase`, a
+//! `Trajectory` and a `Perception`.
+
+mod compiled;
+mod cost;
+pub mod grade;
+pub mod perception;
+pub mod run;
+
+pub use compiled::goal_formula;
+pub use perception::{Perception, Synthetic, SyntheticPerception};
+
+use crate::envs::{DomainSpec, Trajectory};
+use crate::kb::{ConstraintKind, KnowledgeBase};
+use compiled::CompiledKb;
+use cost::Scene;
+use serde::Serialize;
+use std::collections::{BTreeMap, HashMap};
+
+/// `(t, predicate, objects)`: one ground atom at one step.
+type AtomAt = (u16, u16, Vec<u16>);
+/// A ground atom without its step.
+type Atom = (u16, Vec<usize>);
+
+/// A label abduction gives one learned ground atom at one step.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PseudoLabel {
+    pub t: u16,
+    /// Domain predicate index.
+    pub pred: u16,
+    pub args: Vec<u16>,
+    pub value: bool,
+    /// 1 normally; 0 where two sources of the KB disagreed (the label is then not to be trained on).
+    pub weight: f32,
+}
+
+/// What abduction found for one demo.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Abduction {
+    /// The object bound to each KB variable; [`UNBOUND`] for one no visited node mentions.
+    pub binding: Vec<usize>,
+    /// The KB node at each state `s_0 … s_T`.
+    pub nodes: Vec<usize>,
+    /// The KB edge (operator) executed at each step `0 … T−1`: the segmentation.
+    pub ops: Vec<usize>,
+    pub labels: Vec<PseudoLabel>,
+    /// Goal-consistency targets per state: false before T, true at T for a successful demo; all
+    /// false for a failed one.
+    pub goal: Vec<bool>,
+    /// Σ_t ‖z_t − f(s_t)‖² of the chosen path (0 for a perfect fit).
+    pub cost: f32,
+    /// False for a failed demo no path short of the goal explains: it then carries its goal labels
+    /// only (its node labels would assert what the failure shows to be false).
+    pub segmented: bool,
+}
+
+/// A demo no path through the KB explains, and why.
+#[derive(Clone, Debug, PartialEq, Serialize, thiserror::Error)]
+pub enum Misfit {
+    #[error("no path through the KB explains the demo: {detail}")]
+    NoPath { detail: String },
+    #[error("the KB cannot be compiled for this mission: {0}")]
+    Compile(String),
+}
+
+/// Abduction for one KB, compiled once per distinct mission.
+pub struct Abductor<'k> {
+    pub kb: &'k KnowledgeBase,
+    domain: DomainSpec,
+    compiled: HashMap<Vec<(String, String)>, CompiledKb>,
+}
+
+const NONE: u32 = u32::MAX;
+/// The binding of a variable the path never needs (no visited node mentions it).
+pub const UNBOUND: usize = usize::MAX;
+
+/// A DP state: a node and what happens next (an outgoing edge, or the end of the demo).
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct St {
+    node: usize,
+    edge: Option<usize>,
+}
+
+impl<'k> Abductor<'k> {
+    pub fn new(kb: &'k KnowledgeBase) -> Result<Abductor<'k>, String> {
+        let domain = crate::envs::domain(&kb.domain)
+            .ok_or_else(|| format!("unknown domain `{}`", kb.domain))?;
+        Ok(Abductor {
+            kb,
+            domain,
+            compiled: HashMap::new(),
+        })
+    }
+
+    pub fn domain(&self) -> &DomainSpec {
+        &self.domain
+    }
+
+    /// Abduces one demo. `Err` names why no path fits.
+    pub fn abduce<T: Trajectory, P: Perception>(
+        &mut self,
+        traj: &T,
+        perception: &P,
+    ) -> Result<Abduction, Misfit> {
+        let params = traj.params();
+        if !self.compiled.contains_key(&params) {
+            let c = CompiledKb::new(self.kb, &self.domain, &params).map_err(Misfit::Compile)?;
+            self.compiled.insert(params.clone(), c);
+        }
+        let ckb = &self.compiled[&params];
+        let scene = Scene {
+            traj,
+            perception,
+            learned: &ckb.learned,
+        };
+        let candidates = self.candidates(ckb, traj)?;
+        let mut best: Option<(f32, Vec<usize>, Path)> = None;
+        let mut furthest = (0usize, String::new());
+        let mut binding = vec![0usize; ckb.n_vars];
+        let mut stack = vec![0usize; ckb.n_vars];
+        // Odometer over the candidate product, distinct objects only.
+        'bindings: loop {
+            let distinct = (0..ckb.n_vars).all(|i| {
+                (0..i).all(|j| {
+                    candidates[i][stack[i]] == UNBOUND
+                        || candidates[i][stack[i]] != candidates[j][stack[j]]
+                })
+            });
+            if distinct {
+                for i in 0..ckb.n_vars {
+                    binding[i] = candidates[i][stack[i]];
+                }
+                match dp(ckb, &scene, &binding) {
+                    Ok(path) => {
+                        if best.as_ref().is_none_or(|b| path.cost < b.0) {
+                            best = Some((path.cost, binding.clone(), path));
+                        }
+                    }
+                    Err((t, why)) => {
+                        if t >= furthest.0 {
+                            furthest = (t, why);
+                        }
+                    }
+                }
+            }
+            let mut i = 0;
+            loop {
+                if i == ckb.n_vars {
+                    break 'bindings;
+                }
+                stack[i] += 1;
+                if stack[i] < candidates[i].len() {
+                    break;
+                }
+                stack[i] = 0;
+                i += 1;
+            }
+        }
+        let n = traj.n_states();
+        let goal = (0..n).map(|t| traj.success() && t + 1 == n).collect();
+        let Some((cost, binding, path)) = best else {
+            if !traj.success() {
+                return Ok(Abduction {
+                    binding: vec![UNBOUND; ckb.n_vars],
+                    nodes: vec![],
+                    ops: vec![],
+                    labels: vec![],
+                    goal,
+                    cost: 0.0,
+                    segmented: false,
+                });
+            }
+            return Err(Misfit::NoPath { detail: furthest.1 });
+        };
+        let labels = self.labels(ckb, &scene, &binding, &path);
+        Ok(Abduction {
+            binding,
+            nodes: path.nodes,
+            ops: path.ops,
+            labels,
+            goal,
+            cost,
+            segmented: true,
+        })
+    }
+
+    /// Candidate objects per variable: those satisfying one of its given anchors at some step (every
+    /// object when the KB gives it no anchor), and [`UNBOUND`] for paths that never mention it.
+    fn candidates<T: Trajectory>(
+        &self,
+        ckb: &CompiledKb,
+        traj: &T,
+    ) -> Result<Vec<Vec<usize>>, Misfit> {
+        (0..ckb.n_vars)
+            .map(|v| {
+                let all: Vec<usize> = (0..traj.n_objects()).collect();
+                let mut c: Vec<usize> = if ckb.anchors[v].is_empty() {
+                    all
+                } else {
+                    all.into_iter()
+                        .filter(|&o| {
+                            ckb.anchors[v]
+                                .iter()
+                                .any(|&p| (0..traj.n_states()).any(|t| traj.truth(t, p, &[o])))
+                        })
+                        .collect()
+                };
+                c.push(UNBOUND);
+                Ok(c)
+            })
+            .collect()
+    }
+
+    fn labels<T: Trajectory, P: Perception>(
+        &self,
+        ckb: &CompiledKb,
+        scene: &Scene<T, P>,
+        binding: &[usize],
+        path: &Path,
+    ) -> Vec<PseudoLabel> {
+        let n = scene.traj.n_states();
+        // (t, pred, args) → (value, weight)
+        let mut map: BTreeMap<AtomAt, (bool, f32)> = BTreeMap::new();
+        fn put(
+            map: &mut BTreeMap<AtomAt, (bool, f32)>,
+            t: usize,
+            pred: u16,
+            args: &[usize],
+            value: bool,
+        ) {
+            let key = (
+                t as u16,
+                pred,
+                args.iter().map(|&a| a as u16).collect::<Vec<_>>(),
+            );
+            match map.get_mut(&key) {
+                None => {
+                    map.insert(key, (value, 1.0));
+                }
+                Some(v) if v.0 != value => v.1 = 0.0,
+                Some(_) => {}
+            }
+        }
+        // 1. What each step's node asserts.
+        let mut slots = binding.to_vec();
+        let mut raw = Vec::new();
+        for t in 0..n {
+            raw.clear();
+            slots.truncate(binding.len());
+            scene.labels(&ckb.nodes[path.nodes[t]], &mut slots, t, &mut raw);
+            for (pred, args, value) in raw.drain(..) {
+                put(&mut map, t, pred, &args, value);
+            }
+        }
+        // 2. Effects: an atom changes where an edge adds or deletes it and keeps its value between.
+        let mut changes: BTreeMap<Atom, Vec<(usize, bool)>> = BTreeMap::new();
+        for &(t, e) in &path.effects {
+            for (pred, args, value) in &ckb.edges[e].effects {
+                let objs: Vec<usize> = args.iter().map(|&s| binding[s as usize]).collect();
+                changes.entry((*pred, objs)).or_default().push((t, *value));
+            }
+        }
+        for ((pred, objs), list) in &changes {
+            for t in 0..n {
+                let value = match list.iter().rev().find(|(at, _)| *at <= t) {
+                    Some(&(_, v)) => v,
+                    None => !list[0].1,
+                };
+                put(&mut map, t, *pred, objs, value);
+            }
+        }
+        // 3. Static predicates hold at every step once labelled at one.
+        let statics: Vec<(AtomAt, bool)> = map
+            .iter()
+            .filter(|(k, v)| ckb.is_static[k.1 as usize] && v.1 > 0.0)
+            .map(|(k, v)| (k.clone(), v.0))
+            .collect();
+        for ((_, pred, args), value) in statics {
+            let objs: Vec<usize> = args.iter().map(|&a| a as usize).collect();
+            for t in 0..n {
+                put(&mut map, t, pred, &objs, value);
+            }
+        }
+        // 4. Integrity constraints: one member true makes the others false; exactly-one with all
+        //    others false makes the last true.
+        for (kind, group) in &ckb.groups {
+            let mut per: BTreeMap<(u16, u16), Vec<(u16, bool)>> = BTreeMap::new();
+            for ((t, pred, args), (value, w)) in &map {
+                if *w > 0.0 && args.len() == 1 && group.contains(pred) {
+                    per.entry((*t, args[0])).or_default().push((*pred, *value));
+                }
+            }
+            for ((t, o), known) in per {
+                if let Some(&(p, _)) = known.iter().find(|(_, v)| *v) {
+                    for &q in group {
+                        if q != p {
+                            put(&mut map, t as usize, q, &[o as usize], false);
+                        }
+                    }
+                } else if *kind == ConstraintKind::ExactlyOne {
+                    let unknown: Vec<u16> = group
+                        .iter()
+                        .copied()
+                        .filter(|q| !known.iter().any(|(p, _)| p == q))
+                        .collect();
+                    if unknown.len() == 1 {
+                        put(&mut map, t as usize, unknown[0], &[o as usize], true);
+                    }
+                }
+            }
+        }
+        map.into_iter()
+            .map(|((t, pred, args), (value, weight))| PseudoLabel {
+                t,
+                pred,
+                args,
+                value,
+                weight,
+            })
+            .collect()
+    }
+}
+
+/// The chosen path of one binding.
+struct Path {
+    nodes: Vec<usize>,
+    ops: Vec<usize>,
+    /// `(t, edge)`: edges whose effects take hold at state t.
+    effects: Vec<(usize, usize)>,
+    cost: f32,
+}
+
+fn allows(ckb: &CompiledKb, e: usize, action: &str) -> bool {
+    ckb.edges[e].actions.iter().any(|a| a == action)
+}
+
+/// Viterbi over (t, node, next edge) for one binding. `Err((t, why))` says how far it got.
+fn dp<T: Trajectory, P: Perception>(
+    ckb: &CompiledKb,
+    scene: &Scene<T, P>,
+    binding: &[usize],
+) -> Result<Path, (usize, String)> {
+    let traj = scene.traj;
+    let n = traj.n_states();
+    let last = n - 1;
+    // State space: each node with each of its outgoing edges, and with END.
+    let mut states = Vec::new();
+    let mut index: Vec<Vec<usize>> = Vec::new();
+    for node in 0..ckb.nodes.len() {
+        let mut row = Vec::new();
+        for &e in &ckb.out[node] {
+            row.push(states.len());
+            states.push(St {
+                node,
+                edge: Some(e),
+            });
+        }
+        row.push(states.len());
+        states.push(St { node, edge: None });
+        index.push(row);
+    }
+    let ns = states.len();
+    // Node costs under this binding, per step, computed on first use.
+    let mut node_cost: Vec<Option<Vec<f32>>> = vec![None; ckb.nodes.len()];
+    let mut slots = binding.to_vec();
+    let mut cost_of = |node: usize, t: usize, slots: &mut Vec<usize>| -> f32 {
+        let row = node_cost[node].get_or_insert_with(|| {
+            (0..n)
+                .map(|t| {
+                    slots.truncate(binding.len());
+                    scene.cost(&ckb.nodes[node], slots, t)
+                })
+                .collect()
+        });
+        row[t]
+    };
+    let mut v = vec![f32::INFINITY; n * ns];
+    // back[t*ns+s] = (previous state at t−1 or NONE, node arrived at before the zero-step closure)
+    let mut back = vec![(NONE, NONE); n * ns];
+    let arrive = |t: usize,
+                  m: usize,
+                  base: f32,
+                  prev: u32,
+                  v: &mut Vec<f32>,
+                  back: &mut Vec<(u32, u32)>,
+                  cost_of: &mut dyn FnMut(usize, usize, &mut Vec<usize>) -> f32,
+                  slots: &mut Vec<usize>| {
+        for (m2, _) in &ckb.closure[m] {
+            let c = cost_of(*m2, t, slots);
+            if c == f32::INFINITY {
+                continue;
+            }
+            for &s in &index[*m2] {
+                let ok = match states[s].edge {
+                    None => t == last,
+                    Some(e) => t < last && allows(ckb, e, traj.action(t)),
+                };
+                if ok && base + c < v[t * ns + s] {
+                    v[t * ns + s] = base + c;
+                    back[t * ns + s] = (prev, m as u32);
+                }
+            }
+        }
+    };
+    for &s0 in &ckb.starts {
+        arrive(
+            0,
+            s0,
+            0.0,
+            NONE,
+            &mut v,
+            &mut back,
+            &mut cost_of,
+            &mut slots,
+        );
+    }
+    for t in 0..last {
+        let mut any = false;
+        for s in 0..ns {
+            let here = v[t * ns + s];
+            if here == f32::INFINITY {
+                continue;
+            }
+            any = true;
+            let Some(e) = states[s].edge else { continue };
+            let edge = &ckb.edges[e];
+            if edge.learned && t + 1 < last && allows(ckb, e, traj.action(t + 1)) {
+                let c = cost_of(states[s].node, t + 1, &mut slots);
+                let i = (t + 1) * ns + s;
+                if here + c < v[i] {
+                    v[i] = here + c;
+                    back[i] = (s as u32, NONE);
+                }
+            }
+            arrive(
+                t + 1,
+                edge.target,
+                here,
+                s as u32,
+                &mut v,
+                &mut back,
+                &mut cost_of,
+                &mut slots,
+            );
+        }
+        if !any {
+            return Err((t, stuck(ckb, traj, t, &states, &v[..], ns)));
+        }
+    }
+    let success = traj.success();
+    let end = (0..ns)
+        .filter(|&s| states[s].edge.is_none() && ckb.goal[states[s].node] == success)
+        .filter(|&s| v[last * ns + s] < f32::INFINITY)
+        .min_by(|&a, &b| v[last * ns + a].total_cmp(&v[last * ns + b]));
+    let Some(mut s) = end else {
+        let why = if (0..ns).any(|s| v[last * ns + s] < f32::INFINITY) {
+            if success {
+                "the demo succeeded but no path ends in a goal node whose condition holds at the last step".to_string()
+            } else {
+                "the demo failed but every path that explains it ends in a goal node".to_string()
+            }
+        } else {
+            stuck(ckb, traj, last, &states, &v[..], ns)
+        };
+        return Err((last, why));
+    };
+    let cost = v[last * ns + s];
+    let mut nodes = vec![0; n];
+    let mut ops = vec![0; last];
+    let mut effects = Vec::new();
+    for t in (0..n).rev() {
+        let st = states[s];
+        nodes[t] = st.node;
+        if let Some(e) = st.edge {
+            ops[t] = e;
+        }
+        let (prev, via) = back[t * ns + s];
+        if via != NONE {
+            // Arrived at `via` (an edge's target, or a start) then took zero-step learned edges.
+            if prev != NONE
+                && let Some(pe) = states[prev as usize].edge
+            {
+                effects.push((t, pe));
+            }
+            if let Some((_, chain)) = ckb.closure[via as usize]
+                .iter()
+                .find(|(m2, _)| *m2 == st.node)
+            {
+                effects.extend(chain.iter().map(|&e| (t, e)));
+            }
+        }
+        if prev == NONE {
+            break;
+        }
+        s = prev as usize;
+    }
+    effects.reverse();
+    Ok(Path {
+        nodes,
+        ops,
+        effects,
+        cost,
+    })
+}
+
+/// Why no state survives at step `dead`: where the demo could still be at `dead − 1`, and the action
+/// at `dead` that nothing there explains.
+fn stuck<T: Trajectory>(
+    ckb: &CompiledKb,
+    traj: &T,
+    dead: usize,
+    states: &[St],
+    v: &[f32],
+    ns: usize,
+) -> String {
+    let t = dead.saturating_sub(1);
+    let mut alive: Vec<usize> = (0..ns)
+        .filter(|&s| v[t * ns + s] < f32::INFINITY)
+        .map(|s| states[s].node)
+        .collect();
+    alive.dedup();
+    let action = if dead + 1 < traj.n_states() {
+        traj.action(dead)
+    } else {
+        "(the end)"
+    };
+    if alive.is_empty() {
+        return format!("no start node's condition holds at step 0 (action `{action}`)");
+    }
+    let names: Vec<&str> = alive.iter().map(|&n| ckb.node_names[n].as_str()).collect();
+    format!(
+        "after step {t} the demo can only be in {}, and no operator from there explains step {dead} (`{action}`) with a node whose condition holds",
+        names.join(" or ")
+    )
+}
