@@ -6,9 +6,13 @@ pub mod abduce;
 pub mod bench;
 pub mod demos;
 pub mod envs;
+pub mod eval;
 pub(crate) mod fsio;
 pub mod kb;
+pub mod learn;
 pub mod logic;
+pub mod nn;
+pub mod policy;
 
 pub use demos::{Dataset, DatasetHeader, Demo, GenConfig};
 pub use envs::babyai;

@@ -38,6 +38,34 @@ enum Command {
     Abduce(AbduceArgs),
     /// Measure env steps/s, expert demos/s, dataset size and load time, abduction speed; prints a table.
     Bench(BenchArgs),
+    /// Reproduce a paper table end to end (demos, perception, behaviour, evaluation).
+    Table(TableArgs),
+}
+
+#[derive(Args)]
+struct TableArgs {
+    /// Which table: babyai (Table 1).
+    which: String,
+    /// Fewer demos, episodes and seeds (for tests and CI).
+    #[arg(long)]
+    quick: bool,
+    /// Only these tasks (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    tasks: Vec<Task>,
+    /// Override the number of training demos.
+    #[arg(long)]
+    demos: Option<usize>,
+    /// Override the number of evaluation episodes per seed.
+    #[arg(long)]
+    episodes: Option<usize>,
+    /// Override the seeds (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    seeds: Vec<u64>,
+    /// Write the report as Markdown, CSV and JSON under this folder.
+    #[arg(long, default_value = "runs/table-babyai")]
+    out_dir: PathBuf,
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(Subcommand)]
@@ -220,6 +248,7 @@ fn main() {
         Some(Command::Env(cmd)) => env_command(cmd),
         Some(Command::Kb(cmd)) => kb_command(cmd),
         Some(Command::Abduce(args)) => abduce(&args),
+        Some(Command::Table(args)) => table(&args),
         Some(Command::Bench(args)) => {
             let report = abil::bench::run(args.seconds);
             print!("{}", report.to_markdown());
@@ -648,5 +677,80 @@ fn abduce(a: &AbduceArgs) -> Result<()> {
             println!("misfit: demo {}: {m}", r.index);
         }
     }
+    Ok(())
+}
+
+fn table(a: &TableArgs) -> Result<()> {
+    use abil::eval::table::{TableConfig, markdown, run_task};
+    if a.which != "babyai" {
+        bail!("unknown table `{}` (available: babyai)", a.which);
+    }
+    let mut cfg = if a.quick {
+        TableConfig::quick()
+    } else {
+        TableConfig::full()
+    };
+    if !a.tasks.is_empty() {
+        cfg.tasks = a.tasks.clone();
+    }
+    if let Some(n) = a.demos {
+        cfg.demos = n;
+    }
+    if let Some(n) = a.episodes {
+        cfg.episodes = n;
+    }
+    if !a.seeds.is_empty() {
+        cfg.seeds = a.seeds.clone();
+    }
+    let t0 = Instant::now();
+    let mut reports = Vec::new();
+    for &task in &cfg.tasks {
+        let path = format!("kbs/babyai/{}.kb", task.name());
+        let kb = match abil::kb::KnowledgeBase::load(Path::new(&path)) {
+            Ok(kb) => kb,
+            Err(_) => {
+                abil::kb::bundled(&path).with_context(|| format!("no KB for {}", task.name()))?
+            }
+        };
+        let per_seed = cfg.perception.rounds + 2 * cfg.behaviour.epochs + task.variants().len();
+        let show = !a.quiet && std::io::stderr().is_terminal();
+        let bar = if show {
+            indicatif::ProgressBar::new((per_seed * cfg.seeds.len()) as u64)
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        bar.set_message(task.name());
+        let r = run_task(task, &kb, &cfg, &bar).map_err(anyhow::Error::msg)?;
+        bar.finish_and_clear();
+        eprintln!(
+            "{}: trained and evaluated in {:.0} s",
+            task.name(),
+            r.train_seconds
+        );
+        reports.push(r);
+    }
+    let md = markdown(&reports);
+    print!("{md}");
+    println!("total wall time: {:.0} s", t0.elapsed().as_secs_f64());
+    let json =
+        serde_json::to_string_pretty(&serde_json::json!({ "config": cfg, "reports": reports }))?;
+    let mut csv = String::from("task,variant,method,mean,std,seconds_per_episode\n");
+    for r in &reports {
+        for c in &r.cells {
+            csv += &format!(
+                "{},{},{},{:.4},{:.4},{:.6}\n",
+                c.task.name(),
+                c.variant.name(),
+                c.method,
+                c.mean,
+                c.std,
+                c.seconds_per_episode
+            );
+        }
+    }
+    abil::fsio_write(&a.out_dir.join("table.md"), md.as_bytes())?;
+    abil::fsio_write(&a.out_dir.join("table.csv"), csv.as_bytes())?;
+    abil::fsio_write(&a.out_dir.join("table.json"), json.as_bytes())?;
+    eprintln!("wrote {}/table.{{md,csv,json}}", a.out_dir.display());
     Ok(())
 }

@@ -1,0 +1,467 @@
+//! Perception training (paper §3.2): N_R rounds of perceive → abduce → update. Each round turns the
+//! current network into lookup tables (unary predicates depend on the object's code only, `nextto`
+//! on two poses), abduces every demo with them, and fits the network to the pseudo-labels with the
+//! positive/negative-balanced BCE. Also the grounding accuracy on held-out demos.
+
+use crate::abduce::{Abductor, Perception};
+use crate::demos::Dataset;
+use crate::envs::Trajectory;
+use crate::envs::babyai::trajectory::BabyAiTrajectory;
+use crate::kb::KnowledgeBase;
+use crate::nn::perception::{N_CODES, PerceptionNet, code_index};
+use crate::nn::{matrix, to_vec};
+use burn::module::Module as _;
+use burn::optim::{AdamWConfig, GradientsParams};
+use burn::prelude::*;
+use burn::tensor::activation::{log_sigmoid, sigmoid};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Poses range over −1 (carried) … `MAX_COORD`.
+const MAX_COORD: i32 = 15;
+const SIDE: usize = (MAX_COORD + 2) as usize;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct PerceptionConfig {
+    pub rounds: usize,
+    pub steps_per_round: usize,
+    pub lr: f64,
+    pub seed: u64,
+}
+
+impl Default for PerceptionConfig {
+    fn default() -> Self {
+        PerceptionConfig {
+            rounds: 3,
+            steps_per_round: 300,
+            lr: 1e-2,
+            seed: 33,
+        }
+    }
+}
+
+/// Which domain predicates the network outputs.
+#[derive(Clone, Debug)]
+pub struct Heads {
+    /// Domain index of each unary column.
+    pub unary: Vec<u16>,
+    pub nextto: Option<u16>,
+}
+
+impl Heads {
+    /// The learned predicates the KB declares.
+    pub fn of(kb: &KnowledgeBase) -> Result<Heads, String> {
+        let domain = crate::envs::domain(&kb.domain).ok_or("unknown domain")?;
+        let mut unary = Vec::new();
+        let mut nextto = None;
+        for p in &kb.predicates {
+            if p.kind != crate::envs::PredicateKind::Learned {
+                continue;
+            }
+            let (i, _) = domain
+                .predicate(&p.name)
+                .ok_or_else(|| format!("unknown predicate {}", p.name))?;
+            match p.arity {
+                1 => unary.push(i as u16),
+                2 => nextto = Some(i as u16),
+                a => return Err(format!("learned predicates of arity {a} are not supported")),
+            }
+        }
+        Ok(Heads { unary, nextto })
+    }
+}
+
+/// The network read out as tables: what abduction and policies consult.
+#[derive(Clone, Debug)]
+pub struct Tables {
+    pub heads: Heads,
+    /// `[N_CODES × unary]` probabilities.
+    pub unary: Vec<f32>,
+    /// Probabilities over `(x1, y1, x2, y2)`, each in −1..=MAX_COORD.
+    pub nextto: Vec<f32>,
+}
+
+fn pose_index(a: [i32; 2], b: [i32; 2]) -> Option<usize> {
+    let c = |v: i32| (v >= -1 && v <= MAX_COORD).then_some((v + 1) as usize);
+    Some(((c(a[0])? * SIDE + c(a[1])?) * SIDE + c(b[0])?) * SIDE + c(b[1])?)
+}
+
+impl Tables {
+    pub fn of(net: &PerceptionNet, heads: &Heads, device: &Device) -> Tables {
+        let codes = Tensor::<1, Int>::from_data(
+            TensorData::new((0..N_CODES as i64).collect::<Vec<_>>(), [N_CODES]),
+            device,
+        );
+        let unary = to_vec(sigmoid(net.unary_logits(codes)));
+        let mut poses = Vec::with_capacity(SIDE.pow(4) * 4);
+        for x1 in -1..=MAX_COORD {
+            for y1 in -1..=MAX_COORD {
+                for x2 in -1..=MAX_COORD {
+                    for y2 in -1..=MAX_COORD {
+                        poses.extend_from_slice(&[x1 as f32, y1 as f32, x2 as f32, y2 as f32]);
+                    }
+                }
+            }
+        }
+        let n = SIDE.pow(4);
+        let mut nextto = to_vec(sigmoid(net.nextto_logits(matrix(poses, n, 4, device))));
+        // nextto(p, p) is false by definition (the authors AND it with ¬equal).
+        for x in -1..=MAX_COORD {
+            for y in -1..=MAX_COORD {
+                if let Some(i) = pose_index([x, y], [x, y]) {
+                    nextto[i] = 0.0;
+                }
+            }
+        }
+        Tables {
+            heads: heads.clone(),
+            unary,
+            nextto,
+        }
+    }
+
+    fn column(&self, pred: u16) -> Option<usize> {
+        self.heads.unary.iter().position(|&p| p == pred)
+    }
+
+    /// P(pred(objects)) in state `s`.
+    pub fn prob(&self, s: &crate::envs::babyai::ObjectState, pred: u16, objs: &[usize]) -> f32 {
+        if let Some(c) = self.column(pred) {
+            return objs
+                .first()
+                .and_then(|&o| s.objects.get(o))
+                .map_or(0.0, |o| {
+                    self.unary[code_index(o.code) * self.heads.unary.len() + c]
+                });
+        }
+        if Some(pred) == self.heads.nextto
+            && let (Some(a), Some(b)) = (
+                objs.first().and_then(|&o| s.objects.get(o)),
+                objs.get(1).and_then(|&o| s.objects.get(o)),
+            )
+        {
+            return pose_index(a.pos, b.pos).map_or(0.0, |i| self.nextto[i]);
+        }
+        0.5
+    }
+}
+
+/// The tables as a `Perception` of one trajectory (object index = id = slot in BabyAI demos).
+pub struct TablePerception<'a, 'd> {
+    pub tables: &'a Tables,
+    pub traj: &'a BabyAiTrajectory<'d>,
+}
+
+impl Perception for TablePerception<'_, '_> {
+    fn prob(&self, t: usize, pred: u16, args: &[usize]) -> f32 {
+        let s = &self.traj.states[t];
+        let slots: Vec<usize> = args
+            .iter()
+            .map(|&id| crate::learn::features::slot_of(s, id).unwrap_or(usize::MAX))
+            .collect();
+        self.tables.prob(s, pred, &slots)
+    }
+}
+
+/// What one round did.
+#[derive(Clone, Debug, Serialize)]
+pub struct RoundReport {
+    pub round: usize,
+    pub demos_fitted: usize,
+    pub labels: usize,
+    pub final_loss: f32,
+}
+
+/// Label counts per unique input: `(n_true, n_false)`.
+#[derive(Default)]
+struct Counts {
+    unary: BTreeMap<(usize, usize), (f32, f32)>,
+    nextto: BTreeMap<[i32; 4], (f32, f32)>,
+}
+
+/// Trains the perception on `ds` (demos, no labels) with the KB's abduction.
+pub fn train(
+    kb: &KnowledgeBase,
+    ds: &Dataset,
+    cfg: &PerceptionConfig,
+    progress: &indicatif::ProgressBar,
+) -> Result<(PerceptionNet, Tables, Vec<RoundReport>), String> {
+    let heads = Heads::of(kb)?;
+    let device = crate::nn::device();
+    crate::nn::seed(&device, cfg.seed);
+    let mut net = PerceptionNet::new(heads.unary.len(), &device);
+    let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
+    let trajs: Vec<BabyAiTrajectory> = ds.demos.iter().map(BabyAiTrajectory::new).collect();
+    let mut tables = Tables::of(&net.valid(), &heads, &Device::flex());
+    let mut reports = Vec::new();
+    let mut ab = Abductor::new(kb)?;
+    for round in 0..cfg.rounds {
+        // Perceive and abduce.
+        let mut counts = Counts::default();
+        let mut fitted = 0;
+        let mut n_labels = 0;
+        for traj in &trajs {
+            let perc = TablePerception {
+                tables: &tables,
+                traj,
+            };
+            let Ok(a) = ab.abduce(traj, &perc) else {
+                continue;
+            };
+            fitted += 1;
+            for l in a.labels.iter().filter(|l| l.weight > 0.0) {
+                let s = &traj.states[l.t as usize];
+                let slots: Vec<Option<usize>> = l
+                    .args
+                    .iter()
+                    .map(|&id| crate::learn::features::slot_of(s, id as usize))
+                    .collect();
+                let entry = if let Some(c) = heads.unary.iter().position(|&p| p == l.pred) {
+                    let Some(Some(o)) = slots.first() else {
+                        continue;
+                    };
+                    counts
+                        .unary
+                        .entry((code_index(s.objects[*o].code), c))
+                        .or_default()
+                } else if Some(l.pred) == heads.nextto {
+                    let (Some(Some(a)), Some(Some(b))) = (slots.first(), slots.get(1)) else {
+                        continue;
+                    };
+                    let (pa, pb) = (s.objects[*a].pos, s.objects[*b].pos);
+                    counts
+                        .nextto
+                        .entry([pa[0], pa[1], pb[0], pb[1]])
+                        .or_default()
+                } else {
+                    continue;
+                };
+                if l.value {
+                    entry.0 += 1.0
+                } else {
+                    entry.1 += 1.0
+                }
+                n_labels += 1;
+            }
+        }
+        // Update.
+        let mut last = 0.0;
+        for step in 0..cfg.steps_per_round {
+            let loss = balanced_loss(&net, &counts, heads.unary.len(), &device);
+            if step + 1 == cfg.steps_per_round {
+                last = to_vec(loss.clone()).first().copied().unwrap_or(0.0);
+            }
+            let grads = GradientsParams::from_grads(loss.backward(), &net);
+            net = optim.step(cfg.lr, net, grads);
+        }
+        tables = Tables::of(&net.valid(), &heads, &Device::flex());
+        reports.push(RoundReport {
+            round,
+            demos_fitted: fitted,
+            labels: n_labels,
+            final_loss: last,
+        });
+        progress.inc(1);
+    }
+    Ok((net, tables, reports))
+}
+
+/// Positive/negative-balanced BCE per predicate (Jacinle's `pn_balanced_binary_cross_entropy`),
+/// averaged over the predicates that have labels.
+fn balanced_loss(
+    net: &PerceptionNet,
+    counts: &Counts,
+    n_unary: usize,
+    device: &Device,
+) -> Tensor<1> {
+    let mut terms: Vec<Tensor<1>> = Vec::new();
+    let mut n_preds = 0usize;
+    if !counts.unary.is_empty() {
+        let codes: Vec<usize> = {
+            let mut c: Vec<usize> = counts.unary.keys().map(|k| k.0).collect();
+            c.dedup();
+            c
+        };
+        let row = |code: usize| codes.binary_search(&code).unwrap_or(0);
+        let (mut pos, mut neg) = (vec![0f32; n_unary], vec![0f32; n_unary]);
+        for (&(_, c), &(t, f)) in &counts.unary {
+            pos[c] += t;
+            neg[c] += f;
+        }
+        let mut w1 = vec![0f32; codes.len() * n_unary];
+        let mut w0 = vec![0f32; codes.len() * n_unary];
+        for (&(code, c), &(t, f)) in &counts.unary {
+            let i = row(code) * n_unary + c;
+            if pos[c] > 0.0 {
+                w1[i] = t / (2.0 * pos[c]);
+            }
+            if neg[c] > 0.0 {
+                w0[i] = f / (2.0 * neg[c]);
+            }
+        }
+        n_preds += (0..n_unary).filter(|&c| pos[c] + neg[c] > 0.0).count();
+        let idx = Tensor::<1, Int>::from_data(
+            TensorData::new(
+                codes.iter().map(|&c| c as i64).collect::<Vec<_>>(),
+                [codes.len()],
+            ),
+            device,
+        );
+        let z = net.unary_logits(idx);
+        let w1 = matrix(w1, codes.len(), n_unary, device);
+        let w0 = matrix(w0, codes.len(), n_unary, device);
+        let l = (w1 * log_sigmoid(z.clone()) + w0 * log_sigmoid(z.neg()))
+            .sum()
+            .neg();
+        terms.push(l);
+    }
+    if !counts.nextto.is_empty() {
+        let (pos, neg) = counts
+            .nextto
+            .values()
+            .fold((0f32, 0f32), |a, v| (a.0 + v.0, a.1 + v.1));
+        let n = counts.nextto.len();
+        let mut poses = Vec::with_capacity(n * 4);
+        let (mut w1, mut w0) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for (p, &(t, f)) in &counts.nextto {
+            poses.extend(p.iter().map(|&v| v as f32));
+            w1.push(if pos > 0.0 { t / (2.0 * pos) } else { 0.0 });
+            w0.push(if neg > 0.0 { f / (2.0 * neg) } else { 0.0 });
+        }
+        n_preds += 1;
+        let z = net.nextto_logits(matrix(poses, n, 4, device));
+        let l = (matrix(w1, n, 1, device) * log_sigmoid(z.clone())
+            + matrix(w0, n, 1, device) * log_sigmoid(z.neg()))
+        .sum()
+        .neg();
+        terms.push(l);
+    }
+    let total = terms
+        .into_iter()
+        .reduce(|a, b| a + b)
+        .unwrap_or_else(|| Tensor::zeros([1], device));
+    total / (n_preds.max(1) as f32)
+}
+
+/// Grounding accuracy on held-out demos: every KB-relevant learned predicate for every non-wall
+/// object (pairs of them for `nextto`) in every state, thresholded at 0.5, against the truth;
+/// micro-averaged. Also per predicate name.
+#[derive(Clone, Debug, Serialize)]
+pub struct Grounding {
+    pub accuracy: f64,
+    pub checked: usize,
+    pub per_predicate: Vec<(String, f64)>,
+}
+
+pub fn grounding(tables: &Tables, kb: &KnowledgeBase, ds: &Dataset) -> Grounding {
+    let domain = crate::envs::babyai::state::domain_spec();
+    let relevant = relevant_predicates(kb);
+    let mut per: BTreeMap<u16, (usize, usize)> = BTreeMap::new();
+    for d in &ds.demos {
+        let traj = BabyAiTrajectory::new(d);
+        for (t, s) in traj.states.iter().enumerate() {
+            let ids: Vec<usize> = s
+                .objects
+                .iter()
+                .filter(|o| o.code[0] != 2)
+                .map(|o| o.id as usize)
+                .collect();
+            for &p in tables.heads.unary.iter().filter(|p| relevant.contains(p)) {
+                for &id in &ids {
+                    let slot = crate::learn::features::slot_of(s, id).unwrap_or(0);
+                    let ok = (tables.prob(s, p, &[slot]) >= 0.5) == traj.truth(t, p, &[id]);
+                    let e = per.entry(p).or_default();
+                    e.0 += ok as usize;
+                    e.1 += 1;
+                }
+            }
+            if let Some(p) = tables.heads.nextto.filter(|p| relevant.contains(p)) {
+                for &a in &ids {
+                    for &b in &ids {
+                        if a == b {
+                            continue;
+                        }
+                        let (sa, sb) = (
+                            crate::learn::features::slot_of(s, a).unwrap_or(0),
+                            crate::learn::features::slot_of(s, b).unwrap_or(0),
+                        );
+                        let ok = (tables.prob(s, p, &[sa, sb]) >= 0.5) == traj.truth(t, p, &[a, b]);
+                        let e = per.entry(p).or_default();
+                        e.0 += ok as usize;
+                        e.1 += 1;
+                    }
+                }
+            }
+        }
+    }
+    let (right, total) = per.values().fold((0, 0), |a, v| (a.0 + v.0, a.1 + v.1));
+    Grounding {
+        accuracy: if total == 0 {
+            1.0
+        } else {
+            right as f64 / total as f64
+        },
+        checked: total,
+        per_predicate: per
+            .iter()
+            .map(|(&p, &(r, n))| {
+                (
+                    domain.predicates[p as usize].name.clone(),
+                    r as f64 / n.max(1) as f64,
+                )
+            })
+            .collect(),
+    }
+}
+
+/// The learned predicates a KB's nodes and effects mention, every mission-parameter instantiation
+/// included, with the constraint groups they belong to: what its abduction can ground.
+pub fn relevant_predicates(kb: &KnowledgeBase) -> Vec<u16> {
+    let Some(domain) = crate::envs::domain(&kb.domain) else {
+        return Vec::new();
+    };
+    let mut names: Vec<String> = Vec::new();
+    let mut add = |a: &crate::logic::AtomExpr| {
+        let mut inst = vec![a.name.clone()];
+        for p in &kb.params {
+            let values = domain.sort(&p.sort).unwrap_or(&[]);
+            inst = inst
+                .iter()
+                .flat_map(|n| {
+                    if n.contains(&format!("?{}", p.name)) {
+                        values
+                            .iter()
+                            .map(|v| n.replace(&format!("?{}", p.name), v))
+                            .collect::<Vec<_>>()
+                    } else {
+                        vec![n.clone()]
+                    }
+                })
+                .collect();
+        }
+        names.extend(inst);
+    };
+    for n in &kb.nodes {
+        let mut atoms = Vec::new();
+        n.condition.atoms(&mut Vec::new(), &mut atoms);
+        atoms.iter().for_each(|(a, _)| add(a));
+    }
+    kb.edges
+        .iter()
+        .flat_map(|e| e.add.iter().chain(&e.del))
+        .for_each(&mut add);
+    for c in &kb.constraints {
+        if c.preds.iter().any(|(p, _)| names.contains(p)) {
+            names.extend(c.preds.iter().map(|(p, _)| p.clone()));
+        }
+    }
+    let mut out: Vec<u16> = names
+        .iter()
+        .filter_map(|n| domain.predicate(n))
+        .filter(|(_, p)| p.kind == crate::envs::PredicateKind::Learned)
+        .map(|(i, _)| i as u16)
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}

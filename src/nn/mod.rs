@@ -1,0 +1,118 @@
+//! burn modules: the Neural Logic Machine encoder, the perception (one object-level classifier per
+//! learned predicate), and the behaviour heads. The backend is chosen here, in one place.
+//! Architecture invariant: modules see tensors and configs only; nothing here knows a KB or a task.
+
+pub mod perception;
+pub mod policy;
+
+use burn::nn::{Linear, LinearConfig};
+use burn::prelude::*;
+use burn::tensor::activation::relu;
+
+/// The training device: burn's pure-Rust CPU backend with autodiff. The one place a backend is
+/// named (a GPU backend would be chosen here behind a feature).
+pub fn device() -> Device {
+    Device::flex().autodiff()
+}
+
+/// Seeds burn's weight initialisation. Flex keeps its RNG process-global, so seeded runs that must
+/// match belong in separate processes (the tests spawn the binary).
+pub fn seed(device: &Device, seed: u64) {
+    device.seed(seed);
+}
+
+/// Linear → ReLU → Linear (Jacinle's `MLPLayer`).
+#[derive(Module, Debug)]
+pub struct Mlp {
+    l1: Linear,
+    l2: Linear,
+}
+
+impl Mlp {
+    pub fn new(d_in: usize, d_hidden: usize, d_out: usize, device: &Device) -> Mlp {
+        Mlp {
+            l1: LinearConfig::new(d_in, d_hidden).init(device),
+            l2: LinearConfig::new(d_hidden, d_out).init(device),
+        }
+    }
+    pub fn forward<const D: usize>(&self, x: Tensor<D>) -> Tensor<D> {
+        self.l2.forward(relu(self.l1.forward(x)))
+    }
+}
+
+/// One NLM layer with nullary and unary groups (breadth 1): the nullary input is the global vector
+/// with the max and min over objects, the unary input each object with the global vector.
+#[derive(Module, Debug)]
+pub struct NlmLayer {
+    nullary: Mlp,
+    unary: Mlp,
+}
+
+impl NlmLayer {
+    pub fn new(
+        d0: usize,
+        d1: usize,
+        o0: usize,
+        o1: usize,
+        hidden: usize,
+        device: &Device,
+    ) -> NlmLayer {
+        NlmLayer {
+            nullary: Mlp::new(d0 + 2 * d1, hidden, o0, device),
+            unary: Mlp::new(d0 + d1, hidden, o1, device),
+        }
+    }
+    /// `g: [B, d0]`, `x: [B, N, d1]` → `([B, o0], [B, N, o1])`.
+    pub fn forward(&self, g: Tensor<2>, x: Tensor<3>) -> (Tensor<2>, Tensor<3>) {
+        let [b, n, _] = x.dims();
+        let mx = x.clone().max_dim(1).reshape([b as i64, -1]);
+        let mn = x.clone().min_dim(1).reshape([b as i64, -1]);
+        let g_in = Tensor::cat(vec![g.clone(), mx, mn], 1);
+        let d0 = g.dims()[1];
+        let gb = g.unsqueeze_dim::<3>(1).expand([b, n, d0]);
+        let x_in = Tensor::cat(vec![gb, x], 2);
+        (
+            relu(self.nullary.forward(g_in)),
+            relu(self.unary.forward(x_in)),
+        )
+    }
+}
+
+/// A depth-2 Neural Logic Machine; its output is the last layer's nullary vector.
+#[derive(Module, Debug)]
+pub struct Nlm {
+    l1: NlmLayer,
+    l2: NlmLayer,
+}
+
+impl Nlm {
+    /// Inputs `(d0, d1)`, outputs `(o0, o1)` per layer, MLP hidden width `hidden`.
+    pub fn new(d0: usize, d1: usize, o0: usize, o1: usize, hidden: usize, device: &Device) -> Nlm {
+        Nlm {
+            l1: NlmLayer::new(d0, d1, o0, o1, hidden, device),
+            l2: NlmLayer::new(o0, o1, o0, o1, hidden, device),
+        }
+    }
+    pub fn forward(&self, g: Tensor<2>, x: Tensor<3>) -> Tensor<2> {
+        let (g, x) = self.l1.forward(g, x);
+        self.l2.forward(g, x).0
+    }
+}
+
+/// A `[rows, cols]` float tensor from row-major values.
+pub fn matrix(values: Vec<f32>, rows: usize, cols: usize, device: &Device) -> Tensor<2> {
+    Tensor::from_data(TensorData::new(values, [rows, cols]), device)
+}
+
+/// A `[a, b, c]` float tensor from row-major values.
+pub fn cube(values: Vec<f32>, a: usize, b: usize, c: usize, device: &Device) -> Tensor<3> {
+    Tensor::from_data(TensorData::new(values, [a, b, c]), device)
+}
+
+/// Reads a tensor back as `f32`s.
+pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data()
+        .convert::<f32>()
+        .try_to_vec::<f32>()
+        .unwrap_or_default()
+}
