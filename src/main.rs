@@ -44,7 +44,7 @@ enum Command {
 
 #[derive(Args)]
 struct TableArgs {
-    /// Which table: babyai (Table 1).
+    /// Which table: babyai (Table 1) or babyai-zeroshot (Table 4, BabyAI part).
     which: String,
     /// Fewer demos, episodes and seeds (for tests and CI).
     #[arg(long)]
@@ -61,6 +61,15 @@ struct TableArgs {
     /// Override the seeds (comma-separated).
     #[arg(long, value_delimiter = ',')]
     seeds: Vec<u64>,
+    /// Data-budget sweep: train with each of these demo counts (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    budgets: Vec<usize>,
+    /// Imperfect grounding: force the perception's accuracy to this value (Table 5: 1, 0.9, 0.75, 0.5).
+    #[arg(long)]
+    grounding_acc: Option<f64>,
+    /// Save the trained weights (burnpack) under OUT_DIR/checkpoints.
+    #[arg(long)]
+    checkpoints: bool,
     /// Write the report as Markdown, CSV and JSON under this folder.
     #[arg(long, default_value = "runs/table-babyai")]
     out_dir: PathBuf,
@@ -680,11 +689,21 @@ fn abduce(a: &AbduceArgs) -> Result<()> {
     Ok(())
 }
 
-fn table(a: &TableArgs) -> Result<()> {
-    use abil::eval::table::{TableConfig, markdown, run_task};
-    if a.which != "babyai" {
-        bail!("unknown table `{}` (available: babyai)", a.which);
+fn load_kb(path: &str) -> Result<abil::kb::KnowledgeBase> {
+    match abil::kb::KnowledgeBase::load(Path::new(path)) {
+        Ok(kb) => Ok(kb),
+        Err(e) if Path::new(path).exists() => Err(e.into()),
+        Err(_) => abil::kb::bundled(path).with_context(|| format!("no KB at {path}")),
     }
+}
+
+fn table(a: &TableArgs) -> Result<()> {
+    use abil::eval::table::{Protocol, TableConfig, markdown, run};
+    let zeroshot = match a.which.as_str() {
+        "babyai" => false,
+        "babyai-zeroshot" => true,
+        other => bail!("unknown table `{other}` (available: babyai, babyai-zeroshot)"),
+    };
     let mut cfg = if a.quick {
         TableConfig::quick()
     } else {
@@ -702,50 +721,113 @@ fn table(a: &TableArgs) -> Result<()> {
     if !a.seeds.is_empty() {
         cfg.seeds = a.seeds.clone();
     }
-    let t0 = Instant::now();
-    let mut reports = Vec::new();
-    for &task in &cfg.tasks {
-        let path = format!("kbs/babyai/{}.kb", task.name());
-        let kb = match abil::kb::KnowledgeBase::load(Path::new(&path)) {
-            Ok(kb) => kb,
-            Err(_) => {
-                abil::kb::bundled(&path).with_context(|| format!("no KB for {}", task.name()))?
-            }
-        };
-        let per_seed = cfg.perception.rounds + 2 * cfg.behaviour.epochs + task.variants().len();
-        let show = !a.quiet && std::io::stderr().is_terminal();
-        let bar = if show {
-            indicatif::ProgressBar::new((per_seed * cfg.seeds.len()) as u64)
-        } else {
-            indicatif::ProgressBar::hidden()
-        };
-        bar.set_message(task.name());
-        let r = run_task(task, &kb, &cfg, &bar).map_err(anyhow::Error::msg)?;
-        bar.finish_and_clear();
-        eprintln!(
-            "{}: trained and evaluated in {:.0} s",
-            task.name(),
-            r.train_seconds
-        );
-        reports.push(r);
+    if let Some(acc) = a.grounding_acc {
+        if !(0.0..=1.0).contains(&acc) {
+            bail!("--grounding-acc {acc} is not within [0, 1]");
+        }
+        cfg.forced_grounding = Some(acc);
     }
-    let md = markdown(&reports);
+    if a.checkpoints {
+        cfg.checkpoints = Some(a.out_dir.join("checkpoints"));
+    }
+    let budgets = if a.budgets.is_empty() {
+        vec![cfg.demos]
+    } else {
+        a.budgets.clone()
+    };
+    let t0 = Instant::now();
+    let show = !a.quiet && std::io::stderr().is_terminal();
+    let mut md = String::new();
+    let mut all = Vec::new();
+    for &budget in &budgets {
+        cfg.demos = budget;
+        let mut reports = Vec::new();
+        let jobs: Vec<(Task, String, Vec<(Task, Variant, String)>)> = if zeroshot {
+            vec![(
+                Task::Zeroshot,
+                "kbs/babyai/zeroshot-unlock.kb".into(),
+                vec![
+                    (
+                        Task::Zeroshot,
+                        Variant::Basic,
+                        "kbs/babyai/zeroshot-unlock.kb".into(),
+                    ),
+                    (Task::Unlock, Variant::Basic, "kbs/babyai/unlock.kb".into()),
+                ],
+            )]
+        } else {
+            cfg.tasks
+                .iter()
+                .map(|&t| {
+                    let kb = format!("kbs/babyai/{}.kb", t.name());
+                    (
+                        t,
+                        kb.clone(),
+                        t.variants().iter().map(|&v| (t, v, kb.clone())).collect(),
+                    )
+                })
+                .collect()
+        };
+        for (task, train_kb, evals) in jobs {
+            let train_kb = load_kb(&train_kb)?;
+            let eval_kbs: Vec<abil::kb::KnowledgeBase> = evals
+                .iter()
+                .map(|(_, _, k)| load_kb(k))
+                .collect::<Result<_>>()?;
+            let proto = Protocol {
+                train_task: task,
+                train_kb: &train_kb,
+                evals: evals
+                    .iter()
+                    .zip(&eval_kbs)
+                    .map(|((t, v, _), k)| (*t, *v, k))
+                    .collect(),
+            };
+            let per_seed = cfg.perception.rounds + 2 * cfg.behaviour.epochs + proto.evals.len();
+            let bar = if show {
+                indicatif::ProgressBar::new((per_seed * cfg.seeds.len()) as u64)
+            } else {
+                indicatif::ProgressBar::hidden()
+            };
+            let r = run(&proto, &cfg, &bar).map_err(anyhow::Error::msg)?;
+            bar.finish_and_clear();
+            eprintln!(
+                "{} ({budget} demos): trained and evaluated in {:.0} s",
+                task.name(),
+                r.train_seconds
+            );
+            reports.push(r);
+        }
+        if budgets.len() > 1 {
+            md += &format!("\n### {budget} demos\n\n");
+        }
+        md += &markdown(&reports);
+        all.push(serde_json::json!({ "demos": budget, "reports": reports }));
+    }
     print!("{md}");
     println!("total wall time: {:.0} s", t0.elapsed().as_secs_f64());
-    let json =
-        serde_json::to_string_pretty(&serde_json::json!({ "config": cfg, "reports": reports }))?;
-    let mut csv = String::from("task,variant,method,mean,std,seconds_per_episode\n");
-    for r in &reports {
-        for c in &r.cells {
-            csv += &format!(
-                "{},{},{},{:.4},{:.4},{:.6}\n",
-                c.task.name(),
-                c.variant.name(),
-                c.method,
-                c.mean,
-                c.std,
-                c.seconds_per_episode
-            );
+    let json = serde_json::to_string_pretty(&serde_json::json!({ "config": cfg, "runs": all }))?;
+    let mut csv = String::from(
+        "demos,train_task,task,variant,method,mean,std,grounding,seconds_per_episode\n",
+    );
+    for run in &all {
+        let budget = run["demos"].as_u64().unwrap_or(0);
+        for r in run["reports"].as_array().into_iter().flatten() {
+            let g = r["grounding"].as_array().map_or(0.0, |g| {
+                g.iter().filter_map(|x| x.as_f64()).sum::<f64>() / g.len().max(1) as f64
+            });
+            for c in r["cells"].as_array().into_iter().flatten() {
+                csv += &format!(
+                    "{budget},{},{},{},{},{:.4},{:.4},{g:.4},{:.6}\n",
+                    r["task"].as_str().unwrap_or(""),
+                    c["task"].as_str().unwrap_or(""),
+                    c["variant"].as_str().unwrap_or(""),
+                    c["method"].as_str().unwrap_or(""),
+                    c["mean"].as_f64().unwrap_or(0.0),
+                    c["std"].as_f64().unwrap_or(0.0),
+                    c["seconds_per_episode"].as_f64().unwrap_or(0.0)
+                );
+            }
         }
     }
     abil::fsio_write(&a.out_dir.join("table.md"), md.as_bytes())?;

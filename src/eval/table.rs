@@ -20,6 +20,10 @@ pub struct TableConfig {
     pub perception: PerceptionConfig,
     pub behaviour: BehaviourConfig,
     pub tasks: Vec<Task>,
+    /// Force the perception's accuracy (flip table entries) before abduction and acting.
+    pub forced_grounding: Option<f64>,
+    /// Save perception, modules and baseline weights (burnpack) under this folder.
+    pub checkpoints: Option<std::path::PathBuf>,
 }
 
 impl TableConfig {
@@ -32,13 +36,15 @@ impl TableConfig {
             perception: PerceptionConfig::default(),
             behaviour: BehaviourConfig::default(),
             tasks: Task::PAPER.to_vec(),
+            forced_grounding: None,
+            checkpoints: None,
         }
     }
     /// Small enough for tests and CI.
     pub fn quick() -> TableConfig {
         TableConfig {
-            demos: 100,
-            episodes: 30,
+            demos: 500,
+            episodes: 40,
             seeds: vec![0],
             perception: PerceptionConfig {
                 rounds: 2,
@@ -46,10 +52,12 @@ impl TableConfig {
                 ..PerceptionConfig::default()
             },
             behaviour: BehaviourConfig {
-                epochs: 15,
+                epochs: 40,
                 ..BehaviourConfig::default()
             },
             tasks: Task::PAPER.to_vec(),
+            forced_grounding: None,
+            checkpoints: None,
         }
     }
 }
@@ -72,6 +80,8 @@ pub struct TaskReport {
     pub cells: Vec<Cell>,
     /// Grounding accuracy per seed on held-out demos.
     pub grounding: Vec<f64>,
+    /// Per seed: fingerprints of the trained weights (perception, BC, then each module).
+    pub weights: Vec<Vec<u64>>,
     pub train_seconds: f64,
 }
 
@@ -95,34 +105,80 @@ pub fn paper(task: Task, variant: Variant) -> Option<[f64; 5]> {
     })
 }
 
-/// Trains and evaluates every method on one task. `kb` is the task's KB; `progress` advances per
-/// training epoch and per evaluation.
+/// What to train on and what to evaluate: usually one task and its KB; for zero-shot, the training
+/// mix with its KB and Unlock with Unlock's KB (the modules are shared by operator name).
+pub struct Protocol<'k> {
+    pub train_task: Task,
+    pub train_kb: &'k KnowledgeBase,
+    /// `(task, variant, KB the ABIL policy runs)`.
+    pub evals: Vec<(Task, Variant, &'k KnowledgeBase)>,
+}
+
+impl<'k> Protocol<'k> {
+    pub fn same(task: Task, kb: &'k KnowledgeBase) -> Protocol<'k> {
+        Protocol {
+            train_task: task,
+            train_kb: kb,
+            evals: task.variants().iter().map(|&v| (task, v, kb)).collect(),
+        }
+    }
+}
+
+/// Trains and evaluates every method on one task. `progress` advances per training round and
+/// epoch and per evaluation.
 pub fn run_task(
     task: Task,
     kb: &KnowledgeBase,
     cfg: &TableConfig,
     progress: &indicatif::ProgressBar,
 ) -> Result<TaskReport, String> {
+    run(&Protocol::same(task, kb), cfg, progress)
+}
+
+/// Flips each perception table entry to the other side of 0.5 with probability `1 − accuracy`
+/// (the paper's imperfect-grounding study, Table 5), deterministically from `seed`.
+pub fn corrupt(tables: &mut crate::learn::perception::Tables, accuracy: f64, seed: u64) {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0xbad_9e0);
+    for p in tables.unary.iter_mut().chain(tables.nextto.iter_mut()) {
+        if rng.random_bool((1.0 - accuracy).clamp(0.0, 1.0)) {
+            *p = 1.0 - *p;
+        }
+    }
+}
+
+pub fn run(
+    proto: &Protocol,
+    cfg: &TableConfig,
+    progress: &indicatif::ProgressBar,
+) -> Result<TaskReport, String> {
     let t0 = std::time::Instant::now();
-    let mut abil: Vec<Vec<EvalResult>> = vec![Vec::new(); task.variants().len()];
-    let mut bc: Vec<Vec<EvalResult>> = vec![Vec::new(); task.variants().len()];
+    let kb = proto.train_kb;
+    let task = proto.train_task;
+    let mut abil: Vec<Vec<EvalResult>> = vec![Vec::new(); proto.evals.len()];
+    let mut bc: Vec<Vec<EvalResult>> = vec![Vec::new(); proto.evals.len()];
     let mut ground = Vec::new();
+    let mut weights = Vec::new();
     for &seed in &cfg.seeds {
+        let hidden = indicatif::ProgressBar::hidden();
         let ds = generate(
             &GenConfig::new(task, Variant::Basic, cfg.demos, seed),
-            &indicatif::ProgressBar::hidden(),
+            &hidden,
         )
         .map_err(|e| e.to_string())?;
         let held_out = generate(
             &GenConfig::new(task, Variant::Basic, 100, seed + 1000),
-            &indicatif::ProgressBar::hidden(),
+            &hidden,
         )
         .map_err(|e| e.to_string())?;
         let pcfg = PerceptionConfig {
             seed,
             ..cfg.perception.clone()
         };
-        let (_, tables, _) = train(kb, &ds, &pcfg, progress)?;
+        let (pnet, mut tables, _) = train(kb, &ds, &pcfg, progress)?;
+        if let Some(acc) = cfg.forced_grounding {
+            corrupt(&mut tables, acc, seed);
+        }
         ground.push(grounding(&tables, kb, &held_out).accuracy);
         let mut ab = Abductor::new(kb)?;
         let abductions: Vec<_> = ds
@@ -152,24 +208,51 @@ pub fn run_task(
             let b = fit_bc(bc_job, &bcfg, progress);
             (m.join().expect("module training panicked"), b)
         });
-        let mut abil_policy = AbilPolicy::new(kb, tables, modules);
+        if let Some(dir) = &cfg.checkpoints {
+            use burn::module::Module as _;
+            let dir = dir.join(format!("{}-seed{seed}", task.name()));
+            std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            let save = |r: Result<(), burn::store::RecordError>, name: &str| {
+                r.map_err(|e| format!("{}/{name}: {e:?}", dir.display()))
+            };
+            save(
+                pnet.valid().save_file(dir.join("perception.bpk")),
+                "perception.bpk",
+            )?;
+            save(bc_net.clone().save_file(dir.join("bc.bpk")), "bc.bpk")?;
+            for m in &modules {
+                save(
+                    m.net
+                        .clone()
+                        .save_file(dir.join(format!("module-{}.bpk", m.op))),
+                    "module",
+                )?;
+            }
+        }
+        let mut w = vec![
+            crate::nn::fingerprint(&pnet),
+            crate::nn::fingerprint(&bc_net),
+        ];
+        w.extend(modules.iter().map(|m| crate::nn::fingerprint(&m.net)));
+        weights.push(w);
         let mut bc_policy = BcPolicy {
             kb,
             net: bc_net,
             actions: bc_actions,
             device: burn::prelude::Device::flex(),
         };
-        for (k, &variant) in task.variants().iter().enumerate() {
+        for (k, &(etask, variant, ekb)) in proto.evals.iter().enumerate() {
+            let mut abil_policy = AbilPolicy::new(ekb, tables.clone(), modules.clone());
             abil[k].push(evaluate(
                 &mut abil_policy,
-                task,
+                etask,
                 variant,
                 cfg.episodes,
                 seed + 1,
             ));
             bc[k].push(evaluate(
                 &mut bc_policy,
-                task,
+                etask,
                 variant,
                 cfg.episodes,
                 seed + 1,
@@ -178,14 +261,14 @@ pub fn run_task(
         }
     }
     let mut cells = Vec::new();
-    for (k, &variant) in task.variants().iter().enumerate() {
+    for (k, &(etask, variant, _)) in proto.evals.iter().enumerate() {
         for (method, results) in [("BC", &bc[k]), ("ABIL-BC", &abil[k])] {
             let rates: Vec<f64> = results.iter().map(EvalResult::rate).collect();
             let (mean, std) = mean_std(&rates);
             let secs = results.iter().map(|r| r.seconds_per_episode).sum::<f64>()
                 / results.len().max(1) as f64;
             cells.push(Cell {
-                task,
+                task: etask,
                 variant,
                 method,
                 mean,
@@ -199,6 +282,7 @@ pub fn run_task(
         task,
         cells,
         grounding: ground,
+        weights,
         train_seconds: t0.elapsed().as_secs_f64(),
     })
 }
@@ -210,20 +294,33 @@ pub fn markdown(reports: &[TaskReport]) -> String {
     );
     for r in reports {
         let (g, _) = mean_std(&r.grounding);
-        for &variant in r.task.variants() {
+        let mut seen = Vec::new();
+        for c in &r.cells {
+            if seen.contains(&(c.task, c.variant)) {
+                continue;
+            }
+            seen.push((c.task, c.variant));
             let cell = |m: &str| {
                 r.cells
                     .iter()
-                    .find(|c| c.variant == variant && c.method == m)
+                    .find(|x| x.task == c.task && x.variant == c.variant && x.method == m)
             };
             let (Some(bc), Some(ab)) = (cell("BC"), cell("ABIL-BC")) else {
                 continue;
             };
-            let p = paper(r.task, variant);
+            let p = if r.task == c.task {
+                paper(c.task, c.variant)
+            } else {
+                paper_zeroshot(c.task)
+            };
+            let label = if r.task == c.task {
+                c.task.name().to_string()
+            } else {
+                format!("{} (trained on {})", c.task.name(), r.task.name())
+            };
             s += &format!(
-                "| {} | {} | {:.3} ± {:.3} | {} | {:.3} ± {:.3} | {} | {:.4} | {:.2} / {:.2} |\n",
-                r.task.name(),
-                variant.name(),
+                "| {label} | {} | {:.3} ± {:.3} | {} | {:.3} ± {:.3} | {} | {:.4} | {:.2} / {:.2} |\n",
+                c.variant.name(),
                 bc.mean,
                 bc.std,
                 p.map_or("–".into(), |p| format!("{:.3}", p[0])),
@@ -237,4 +334,12 @@ pub fn markdown(reports: &[TaskReport]) -> String {
         }
     }
     s
+}
+
+/// Paper Table 4, BabyAI zero-shot Unlock: (BC, DT, PDSketch, ABIL-BC, ABIL-DT).
+pub fn paper_zeroshot(task: Task) -> Option<[f64; 5]> {
+    match task {
+        Task::Unlock => Some([0.120, 0.057, 0.127, 0.980, 0.993]),
+        _ => None,
+    }
 }

@@ -48,6 +48,7 @@ struct Example {
 }
 
 /// A trained module for one operator name.
+#[derive(Clone)]
 pub struct Module {
     pub op: String,
     pub actions: Vec<String>,
@@ -224,6 +225,7 @@ pub fn prepare_modules(
         .map(|(op, actions, examples)| {
             crate::nn::seed(&device, cfg.seed);
             let net = ModuleNet::new(actions.len(), &device);
+            crate::nn::fingerprint(&net); // draw the initial weights now, in order
             ModuleJob {
                 op,
                 actions,
@@ -328,6 +330,7 @@ pub fn prepare_bc(kb: &KnowledgeBase, ds: &Dataset, cfg: &BehaviourConfig) -> Bc
     let device = crate::nn::device();
     crate::nn::seed(&device, cfg.seed);
     let net = BcNet::new(token_vocab(kb).len(), actions.len(), &device);
+    crate::nn::fingerprint(&net); // draw the initial weights now, in order
     BcJob {
         actions,
         examples,

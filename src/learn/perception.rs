@@ -190,6 +190,7 @@ pub fn train(
     let device = crate::nn::device();
     crate::nn::seed(&device, cfg.seed);
     let mut net = PerceptionNet::new(heads.unary.len(), &device);
+    crate::nn::fingerprint(&net); // draw the initial weights now, in order
     let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
     let trajs: Vec<BabyAiTrajectory> = ds.demos.iter().map(BabyAiTrajectory::new).collect();
     let mut tables = Tables::of(&net.valid(), &heads, &Device::flex());

@@ -116,3 +116,23 @@ pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
         .try_to_vec::<f32>()
         .unwrap_or_default()
 }
+
+/// FNV-1a over every float parameter, in the module's field order: a fingerprint of the weights
+/// for reports and reproducibility checks. Reading the parameters also materialises burn's lazily
+/// initialised weights, so calling this right after construction fixes the draw order.
+pub fn fingerprint<M: burn::module::Module>(m: &M) -> u64 {
+    struct Fnv(u64);
+    impl burn::module::ModuleVisitor for Fnv {
+        fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
+            for v in to_vec(p.val()) {
+                for b in v.to_bits().to_le_bytes() {
+                    self.0 ^= b as u64;
+                    self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+                }
+            }
+        }
+    }
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    m.visit(&mut h);
+    h.0
+}

@@ -1,0 +1,105 @@
+//! Learning end to end, through the binary (one process per run: burn's flex RNG is process-global,
+//! so seeded runs that must match live in their own processes).
+
+use std::path::Path;
+use std::process::Command;
+
+fn table(args: &[&str], out: &Path) -> serde_json::Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args(["table"])
+        .args(args)
+        .args(["-q", "--out-dir", out.to_str().unwrap()])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_str(&std::fs::read_to_string(out.join("table.json")).unwrap()).unwrap()
+}
+
+fn cell(doc: &serde_json::Value, variant: &str, method: &str) -> f64 {
+    doc["runs"][0]["reports"][0]["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["variant"] == variant && c["method"] == method)
+        .unwrap()["mean"]
+        .as_f64()
+        .unwrap()
+}
+
+#[test]
+fn quick_training_on_pickup_reaches_its_stated_success_and_grounding() {
+    let dir = tempfile::tempdir().unwrap();
+    let doc = table(&["babyai", "--quick", "--tasks", "pickup"], dir.path());
+    let grounding = doc["runs"][0]["reports"][0]["grounding"][0]
+        .as_f64()
+        .unwrap();
+    assert!(grounding >= 0.98, "grounding accuracy {grounding}");
+    let abil = cell(&doc, "basic", "ABIL-BC");
+    assert!(
+        abil >= 0.6,
+        "ABIL-BC success {abil} on pickup basic (500 demos, 40 epochs)"
+    );
+    let abil_gen = cell(&doc, "gen", "ABIL-BC");
+    assert!(abil_gen >= 0.5, "ABIL-BC success {abil_gen} on pickup gen");
+}
+
+#[test]
+fn the_same_seed_gives_identical_weights_and_reports() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let args = [
+        "babyai",
+        "--tasks",
+        "pickup",
+        "--demos",
+        "60",
+        "--episodes",
+        "10",
+        "--seeds",
+        "4",
+        "--checkpoints",
+    ];
+    let ra = table(&args, a.path());
+    let rb = table(&args, b.path());
+    for method in ["BC", "ABIL-BC"] {
+        for variant in ["basic", "gen"] {
+            assert_eq!(cell(&ra, variant, method), cell(&rb, variant, method));
+        }
+    }
+    assert_eq!(
+        ra["runs"][0]["reports"][0]["grounding"],
+        rb["runs"][0]["reports"][0]["grounding"]
+    );
+    // Fingerprints of every trained network's weights (burnpack files also hold parameter ids,
+    // which differ between processes, so the weights are compared by value).
+    let wa = &ra["runs"][0]["reports"][0]["weights"];
+    assert_eq!(
+        wa.as_array().unwrap()[0].as_array().unwrap().len(),
+        3,
+        "perception, BC, goto module"
+    );
+    assert_eq!(wa, &rb["runs"][0]["reports"][0]["weights"]);
+    for f in ["perception.bpk", "bc.bpk", "module-goto.bpk"] {
+        assert!(
+            std::fs::metadata(a.path().join("checkpoints/pickup-seed4").join(f))
+                .unwrap()
+                .len()
+                > 1000
+        );
+    }
+}
+
+#[test]
+fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
+    let dir = tempfile::tempdir().unwrap();
+    let doc = table(
+        &["babyai-zeroshot", "--demos", "100", "--episodes", "10"],
+        dir.path(),
+    );
+    let cells = doc["runs"][0]["reports"][0]["cells"].as_array().unwrap();
+    assert!(
+        cells
+            .iter()
+            .any(|c| c["task"] == "unlock" && c["method"] == "ABIL-BC")
+    );
+}
