@@ -606,21 +606,7 @@ fn kb_command(cmd: KbCommand) -> Result<()> {
                     s += &format!("  node {}{tag}: {}\n", n.name, n.condition);
                 }
                 for e in &kb.edges {
-                    let how = match &e.behaviour {
-                        abil::kb::Behaviour::Primitive { action, .. } => {
-                            format!("primitive {action}")
-                        }
-                        abil::kb::Behaviour::Learned { actions, .. } => {
-                            format!(
-                                "learned [{}]",
-                                actions
-                                    .iter()
-                                    .map(|(a, _)| a.as_str())
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            )
-                        }
-                    };
+                    let how = e.behaviour.describe();
                     s += &format!("  edge {} -> {}: {} {how}\n", e.from.0, e.to.0, e.label());
                 }
                 for start in kb.start_indices() {

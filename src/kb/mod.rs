@@ -90,6 +90,25 @@ pub struct Edge {
     pub loc: Loc,
 }
 
+impl Behaviour {
+    /// `primitive pickup` or `learned [forward, left, right]`, as written in a KB file.
+    pub fn describe(&self) -> String {
+        match self {
+            Behaviour::Primitive { action, .. } => format!("primitive {action}"),
+            Behaviour::Learned { actions, .. } => {
+                format!(
+                    "learned [{}]",
+                    actions
+                        .iter()
+                        .map(|(a, _)| a.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+        }
+    }
+}
+
 impl Edge {
     /// `goto(k)`.
     pub fn label(&self) -> String {

@@ -55,13 +55,7 @@ impl KnowledgeBase {
         s += "\n";
         for e in &self.edges {
             s += &format!("edge {} -> {} : {} ", e.from.0, e.to.0, e.label());
-            match &e.behaviour {
-                Behaviour::Primitive { action, .. } => s += &format!("primitive {action}"),
-                Behaviour::Learned { actions, .. } => {
-                    let a: Vec<&str> = actions.iter().map(|(a, _)| a.as_str()).collect();
-                    s += &format!("learned [{}]", a.join(", "));
-                }
-            }
+            s += &e.behaviour.describe();
             if !e.add.is_empty() {
                 s += &format!(
                     " add {}",

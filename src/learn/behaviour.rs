@@ -9,7 +9,6 @@ use crate::demos::Dataset;
 use crate::envs::babyai::state::ObjectState;
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::nn::policy::{BcNet, GOAL_TOKENS, ITEM_DIM, ModuleNet, scene_batch};
-use burn::module::Module as _;
 use burn::nn::loss::CrossEntropyLossConfig;
 use burn::optim::{AdamWConfig, GradientsParams};
 use burn::prelude::*;
@@ -242,35 +241,54 @@ pub fn fit_modules(
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
 ) -> Vec<Module> {
+    jobs.into_iter()
+        .map(
+            |ModuleJob {
+                 op,
+                 actions,
+                 examples,
+                 net,
+             }| {
+                let net = fit(net, &examples, cfg, progress, |net, ex, device| {
+                    let (scene, bound, _, _) = batch_tensors(ex, device);
+                    net.forward(scene, bound)
+                });
+                Module { op, actions, net }
+            },
+        )
+        .collect()
+}
+
+/// The shared loop: shuffled mini-batches (seeded), AdamW with weight decay 5e-4, cross-entropy of
+/// `logits` against each example's action. Returns the network without autodiff.
+fn fit<M: burn::module::Module>(
+    mut net: M,
+    examples: &[Example],
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+    logits: impl Fn(&M, &[&Example], &Device) -> Tensor<2>,
+) -> M {
     let device = crate::nn::device();
-    let mut out = Vec::new();
-    for ModuleJob {
-        op,
-        actions,
-        examples,
-        mut net,
-    } in jobs
-    {
-        let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-        let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
-        let ce = CrossEntropyLossConfig::new().init(&device);
-        for _ in 0..cfg.epochs {
-            for chunk in shuffled(examples.len(), &mut rng).chunks(cfg.batch) {
-                let ex: Vec<&Example> = chunk.iter().map(|&i| &examples[i]).collect();
-                let (scene, bound, _, target) = batch_tensors(&ex, &device);
-                let loss = ce.forward(net.forward(scene, bound), target);
-                let grads = GradientsParams::from_grads(loss.backward(), &net);
-                net = optim.step(cfg.lr, net, grads);
-            }
-            progress.inc(1);
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
+    let ce = CrossEntropyLossConfig::new().init(&device);
+    for _ in 0..cfg.epochs {
+        for chunk in shuffled(examples.len(), &mut rng).chunks(cfg.batch) {
+            let ex: Vec<&Example> = chunk.iter().map(|&i| &examples[i]).collect();
+            let target = Tensor::from_data(
+                TensorData::new(
+                    ex.iter().map(|e| e.action as i64).collect::<Vec<_>>(),
+                    [ex.len()],
+                ),
+                &device,
+            );
+            let loss = ce.forward(logits(&net, &ex, &device), target);
+            let grads = GradientsParams::from_grads(loss.backward(), &net);
+            net = optim.step(cfg.lr, net, grads);
         }
-        out.push(Module {
-            op,
-            actions,
-            net: net.valid(),
-        });
+        progress.inc(1);
     }
-    out
+    net.valid()
 }
 
 /// Trains one module per learned operator on the abduced segmentation.
@@ -346,21 +364,11 @@ pub fn fit_bc(
     let BcJob {
         actions,
         examples,
-        mut net,
+        net,
     } = job;
-    let device = crate::nn::device();
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-    let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
-    let ce = CrossEntropyLossConfig::new().init(&device);
-    for _ in 0..cfg.epochs {
-        for chunk in shuffled(examples.len(), &mut rng).chunks(cfg.batch) {
-            let ex: Vec<&Example> = chunk.iter().map(|&i| &examples[i]).collect();
-            let (scene, _, goal, target) = batch_tensors(&ex, &device);
-            let loss = ce.forward(net.forward(scene, goal), target);
-            let grads = GradientsParams::from_grads(loss.backward(), &net);
-            net = optim.step(cfg.lr, net, grads);
-        }
-        progress.inc(1);
-    }
-    (net.valid(), actions)
+    let net = fit(net, &examples, cfg, progress, |net, ex, device| {
+        let (scene, _, goal, _) = batch_tensors(ex, device);
+        net.forward(scene, goal)
+    });
+    (net, actions)
 }
