@@ -728,6 +728,8 @@ fn table(a: &TableArgs) -> Result<()> {
     for &budget in &budgets {
         cfg.demos = budget;
         let mut reports = Vec::new();
+        // (training task, its KB, [(evaluated task, variant, the KB the policy runs)])
+        #[allow(clippy::type_complexity)]
         let jobs: Vec<(Task, String, Vec<(Task, Variant, String)>)> = if zeroshot {
             vec![(
                 Task::Zeroshot,

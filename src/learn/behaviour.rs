@@ -137,13 +137,16 @@ fn batch_tensors(
     )
 }
 
+/// An operator name, its action subset and its examples.
+type OperatorExamples = (String, Vec<String>, Vec<Example>);
+
 /// The examples for each learned operator name, from the abduced segmentations.
 fn module_examples(
     kb: &KnowledgeBase,
     ds: &Dataset,
     abductions: &[Option<Abduction>],
-) -> Result<Vec<(String, Vec<String>, Vec<Example>)>, String> {
-    let mut ops: Vec<(String, Vec<String>, Vec<Example>)> = Vec::new();
+) -> Result<Vec<OperatorExamples>, String> {
+    let mut ops: Vec<OperatorExamples> = Vec::new();
     for e in &kb.edges {
         if let Behaviour::Learned { actions, .. } = &e.behaviour {
             let acts: Vec<String> = actions.iter().map(|(a, _)| a.clone()).collect();

@@ -82,7 +82,7 @@ pub struct Tables {
 }
 
 fn pose_index(a: [i32; 2], b: [i32; 2]) -> Option<usize> {
-    let c = |v: i32| (v >= -1 && v <= MAX_COORD).then_some((v + 1) as usize);
+    let c = |v: i32| (-1..=MAX_COORD).contains(&v).then_some((v + 1) as usize);
     Some(((c(a[0])? * SIDE + c(a[1])?) * SIDE + c(b[0])?) * SIDE + c(b[1])?)
 }
 
