@@ -167,13 +167,7 @@ fn module_examples(
             continue;
         };
         let states = d.states();
-        let params: Vec<(String, String)> = d
-            .mission
-            .params()
-            .into_iter()
-            .map(|(k, v)| (k.into(), v.into()))
-            .collect();
-        let goal = goal_tokens(kb, &params);
+        let goal = goal_tokens(kb, &d.mission.owned_params());
         for (t, &e) in a.ops.iter().enumerate() {
             let edge = &kb.edges[e];
             let Some(entry) = ops.iter_mut().find(|(op, _, _)| *op == edge.op) else {
@@ -330,13 +324,7 @@ pub fn prepare_bc(kb: &KnowledgeBase, ds: &Dataset, cfg: &BehaviourConfig) -> Bc
     let actions = kb_actions(kb);
     let mut examples = Vec::new();
     for d in ds.demos.iter().filter(|d| d.success) {
-        let params: Vec<(String, String)> = d
-            .mission
-            .params()
-            .into_iter()
-            .map(|(k, v)| (k.into(), v.into()))
-            .collect();
-        let goal = goal_tokens(kb, &params);
+        let goal = goal_tokens(kb, &d.mission.owned_params());
         for (t, s) in d.states().into_iter().enumerate().take(d.len()) {
             if let Some(action) = actions.iter().position(|a| a == d.actions[t].name()) {
                 examples.push(Example {

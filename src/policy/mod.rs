@@ -27,13 +27,6 @@ pub trait Policy {
     fn act(&mut self, state: &ObjectState, mission: &Mission) -> Decision;
 }
 
-fn params_of(m: &Mission) -> Vec<(String, String)> {
-    m.params()
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect()
-}
-
 fn argmax(v: &[f32]) -> usize {
     v.iter()
         .enumerate()
@@ -56,7 +49,7 @@ impl Policy for BcPolicy<'_> {
         let mut items = Vec::with_capacity(n * ITEM_DIM);
         features::push_items(s, &objs, n, &mut items);
         let scene = scene_batch(features::robot(s).to_vec(), items, 1, n, &self.device);
-        let goal = goal_tokens(self.kb, &params_of(mission));
+        let goal = goal_tokens(self.kb, &mission.owned_params());
         let goal = Tensor::from_data(
             TensorData::new(goal.to_vec(), [1, GOAL_TOKENS]),
             &self.device,
@@ -228,7 +221,7 @@ fn vars_in(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
 
 impl Policy for AbilPolicy<'_> {
     fn act(&mut self, s: &ObjectState, mission: &Mission) -> Decision {
-        let params = params_of(mission);
+        let params = mission.owned_params();
         let exprs = self.exprs(&params).clone();
         let n_vars = self.kb.vars.len();
         // Evaluate every node with its best binding; the most advanced one that holds wins.

@@ -176,6 +176,14 @@ impl Mission {
         }
     }
 
+    /// [`Mission::params`] as owned pairs, the form KBs are compiled with.
+    pub fn owned_params(&self) -> Vec<(String, String)> {
+        self.params()
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect()
+    }
+
     /// The instruction in words, as BabyAI would phrase it.
     pub fn text(&self) -> String {
         match *self {

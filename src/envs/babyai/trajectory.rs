@@ -64,12 +64,7 @@ impl Trajectory for BabyAiTrajectory<'_> {
         self.demo.actions[t].name()
     }
     fn params(&self) -> Vec<(String, String)> {
-        self.demo
-            .mission
-            .params()
-            .into_iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect()
+        self.demo.mission.owned_params()
     }
     fn success(&self) -> bool {
         self.demo.success
