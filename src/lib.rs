@@ -3,6 +3,7 @@
 //! See `ARCHITECTURE.md` for the data flow and the module map.
 
 pub mod abduce;
+pub mod app;
 pub mod bench;
 pub mod demos;
 pub mod envs;
@@ -13,6 +14,7 @@ pub mod learn;
 pub mod logic;
 pub mod nn;
 pub mod policy;
+pub mod record;
 
 pub use demos::{Dataset, DatasetHeader, Demo, GenConfig};
 pub use envs::babyai;

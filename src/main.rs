@@ -40,6 +40,72 @@ enum Command {
     Bench(BenchArgs),
     /// Reproduce a paper table end to end (demos, perception, behaviour, evaluation).
     Table(TableArgs),
+    /// Open the workbench window (also what `abil` with no subcommand does).
+    Gui(GuiArgs),
+    /// Write Rerun recordings (`.rrd`) of a demo, a dataset's abduction, or policy rollouts.
+    #[command(subcommand)]
+    Record(RecordCommand),
+}
+
+#[derive(Args, Default)]
+struct GuiArgs {
+    /// Open this KB file instead of the bundled Pickup KB.
+    #[arg(long)]
+    kb: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct RecordSource {
+    /// The dataset file.
+    #[arg(long)]
+    demos: PathBuf,
+    /// The KB (a file, or a bundled path such as kbs/babyai/pickup.kb); default: the dataset's task's.
+    #[arg(long)]
+    kb: Option<String>,
+    /// oracle, uniform, or noisy:P.
+    #[arg(long, default_value = "noisy:0.3")]
+    perception: abil::abduce::Synthetic,
+    /// The .rrd file to write (default under recordings/).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum RecordCommand {
+    /// One demo with its abduced pseudo-labels, perception and ground truth per atom.
+    Demo {
+        #[command(flatten)]
+        src: RecordSource,
+        /// Which demo of the dataset.
+        #[arg(long, default_value_t = 0)]
+        demo: usize,
+    },
+    /// The first COUNT demos of a dataset with their abduction, on the `episode` timeline.
+    Abduction {
+        #[command(flatten)]
+        src: RecordSource,
+        #[arg(long, default_value_t = 20)]
+        count: usize,
+    },
+    /// Policy rollouts (the expert, or ABIL-BC / BC from a checkpoint folder).
+    Rollout {
+        #[arg(long)]
+        task: Task,
+        #[arg(long, default_value = "basic")]
+        variant: Variant,
+        /// expert, abil or bc.
+        #[arg(long, default_value = "expert")]
+        agent: String,
+        /// Checkpoint folder for abil / bc (`abil table babyai --checkpoints` writes them).
+        #[arg(long)]
+        checkpoint: Option<PathBuf>,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, default_value_t = 3)]
+        episodes: usize,
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+    },
 }
 
 #[derive(Args)]
@@ -239,17 +305,20 @@ struct BenchArgs {
     /// Seconds spent on each measurement.
     #[arg(long, default_value_t = 1.0)]
     seconds: f64,
+    /// Measure the workbench instead: frame times while scrubbing a long demo in the inspector.
+    #[arg(long)]
+    gui: bool,
+    /// Steps of the demo for --gui.
+    #[arg(long, default_value_t = 1000)]
+    steps: usize,
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => {
-            use clap::CommandFactory;
-            let _ = Cli::command().print_help();
-            println!("\n(the workbench GUI arrives in a later release; use a subcommand above)");
-            Ok(())
-        }
+        None => gui(&GuiArgs::default()),
+        Some(Command::Gui(args)) => gui(&args),
+        Some(Command::Record(cmd)) => record(cmd),
         Some(Command::Demos(args)) => match args.info {
             Some(DemosCommand::Info { files, json }) => demos_info(&files, json),
             None => demos_generate(&args.gen_args),
@@ -258,6 +327,7 @@ fn main() {
         Some(Command::Kb(cmd)) => kb_command(cmd),
         Some(Command::Abduce(args)) => abduce(&args),
         Some(Command::Table(args)) => table(&args),
+        Some(Command::Bench(args)) if args.gui => bench_gui(args.steps),
         Some(Command::Bench(args)) => {
             let report = abil::bench::run(args.seconds);
             print!("{}", report.to_markdown());
@@ -822,5 +892,133 @@ fn table(a: &TableArgs) -> Result<()> {
     abil::fsio_write(&a.out_dir.join("table.csv"), csv.as_bytes())?;
     abil::fsio_write(&a.out_dir.join("table.json"), json.as_bytes())?;
     eprintln!("wrote {}/table.{{md,csv,json}}", a.out_dir.display());
+    Ok(())
+}
+
+fn gui(a: &GuiArgs) -> Result<()> {
+    let mut opts = abil::app::Options::from_env();
+    opts.kb = a.kb.clone();
+    abil::app::run(opts).map_err(anyhow::Error::msg)
+}
+
+fn bench_gui(steps: usize) -> Result<()> {
+    let b = abil::app::bench_scrub(steps, 120).map_err(anyhow::Error::msg)?;
+    let times = b.frame_ms;
+    let mut sorted = times.clone();
+    sorted.sort_by(f64::total_cmp);
+    let q = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
+    println!(
+        "workbench inspector, a demo of {} states × {} atoms, scrubbing (headless: layout + tessellation, one frame per seek)",
+        b.states, b.atoms
+    );
+    println!("| frames | mean ms | p50 ms | p95 ms | max ms | target |");
+    println!("|---:|---:|---:|---:|---:|---:|");
+    println!(
+        "| {} | {:.2} | {:.2} | {:.2} | {:.2} | ≤ 16 |",
+        times.len(),
+        times.iter().sum::<f64>() / times.len().max(1) as f64,
+        q(0.5),
+        q(0.95),
+        q(1.0)
+    );
+    Ok(())
+}
+
+fn dataset_kb(kb: &Option<String>, ds: &Dataset) -> Result<abil::kb::KnowledgeBase> {
+    let path = match kb {
+        Some(p) => p.clone(),
+        None => match ds.header.task {
+            Task::Zeroshot => "kbs/babyai/zeroshot-unlock.kb".into(),
+            t => format!("kbs/babyai/{}.kb", t.name()),
+        },
+    };
+    load_kb(&path)
+}
+
+fn record(cmd: RecordCommand) -> Result<()> {
+    use abil::abduce::{Abductor, SyntheticPerception, inspect::inspect};
+    use abil::babyai::trajectory::BabyAiTrajectory;
+    let out = |o: &Option<PathBuf>, default: String| {
+        o.clone()
+            .unwrap_or_else(|| PathBuf::from("recordings").join(default))
+    };
+    let (path, rec) = match cmd {
+        RecordCommand::Demo { src, demo: i } => {
+            let ds = Dataset::load(&src.demos)?;
+            let kb = dataset_kb(&src.kb, &ds)?;
+            let demo = ds.demos.get(i).with_context(|| {
+                format!("{}: no demo {i} (the dataset has {})", src.demos.display(), ds.demos.len())
+            })?;
+            let path = out(
+                &src.output,
+                format!("demo-{}-{}-{i}.rrd", ds.header.task.name(), ds.header.variant.name()),
+            );
+            let rec = abil::record::to_file("abil-demo", &path)?;
+            let traj = BabyAiTrajectory::new(demo);
+            let perc = SyntheticPerception { kind: src.perception, traj: &traj, seed: demo.seed };
+            let ins = inspect(&mut Abductor::new(&kb).map_err(anyhow::Error::msg)?, &traj, &perc);
+            abil::record::demo(&rec, demo, Some(&kb), Some(&ins))?;
+            (path, rec)
+        }
+        RecordCommand::Abduction { src, count } => {
+            let ds = Dataset::load(&src.demos)?;
+            let kb = dataset_kb(&src.kb, &ds)?;
+            let path = out(
+                &src.output,
+                format!("abduction-{}-{}.rrd", ds.header.task.name(), ds.header.variant.name()),
+            );
+            let rec = abil::record::to_file("abil-abduction", &path)?;
+            let mut ab = Abductor::new(&kb).map_err(anyhow::Error::msg)?;
+            for (i, demo) in ds.demos.iter().take(count).enumerate() {
+                rec.set_time_sequence("episode", i as i64);
+                let traj = BabyAiTrajectory::new(demo);
+                let perc = SyntheticPerception { kind: src.perception, traj: &traj, seed: demo.seed };
+                let ins = inspect(&mut ab, &traj, &perc);
+                abil::record::demo(&rec, demo, Some(&kb), Some(&ins))?;
+            }
+            (path, rec)
+        }
+        RecordCommand::Rollout { task, variant, agent, checkpoint, seed, episodes, output } => {
+            use abil::policy::{AbilPolicy, BcPolicy, ExpertPolicy, Policy};
+            let path = out(&output, format!("rollout-{agent}-{}-{}-s{seed}.rrd", task.name(), variant.name()));
+            let kb_path = match task {
+                Task::Zeroshot => "kbs/babyai/zeroshot-unlock.kb".to_string(),
+                t => format!("kbs/babyai/{}.kb", t.name()),
+            };
+            let kb = load_kb(&kb_path)?;
+            let trained = match agent.as_str() {
+                "expert" => None,
+                "abil" | "bc" => {
+                    let dir = checkpoint.as_ref().context("--checkpoint DIR is needed for abil and bc")?;
+                    Some(abil::learn::checkpoint::load(dir, &kb)?)
+                }
+                other => anyhow::bail!("unknown agent `{other}` (expert, abil or bc)"),
+            };
+            let rec = abil::record::to_file("abil-rollout", &path)?;
+            let mut successes = 0;
+            for i in 0..episodes {
+                let ep = abil::eval::episode(task, variant, seed, i);
+                let mut policy: Box<dyn Policy + '_> = match (&trained, agent.as_str()) {
+                    (Some(t), "abil") => Box::new(AbilPolicy::new(&kb, t.tables.clone(), t.modules.clone())),
+                    (Some(t), _) => Box::new(BcPolicy {
+                        kb: &kb,
+                        net: t.bc.clone(),
+                        actions: t.bc_actions.clone(),
+                        device: burn::prelude::Device::flex(),
+                    }),
+                    (None, _) => Box::new(ExpertPolicy::new(&ep.world, &ep.mission)),
+                };
+                let r = abil::eval::rollout(policy.as_mut(), &ep);
+                successes += r.success as usize;
+                rec.set_time_sequence("episode", i as i64);
+                abil::record::rollout(&rec, &r)?;
+            }
+            eprintln!("{agent}: {successes}/{episodes} episodes succeeded");
+            (path, rec)
+        }
+    };
+    rec.flush_blocking()?;
+    drop(rec);
+    println!("wrote {} (open it with `rerun {}`)", path.display(), path.display());
     Ok(())
 }

@@ -11,6 +11,7 @@
 mod compiled;
 mod cost;
 pub mod grade;
+pub mod inspect;
 pub mod perception;
 pub mod run;
 

@@ -5,8 +5,8 @@ pub mod table;
 
 use crate::envs::babyai::state::ObjectState;
 use crate::envs::babyai::tasks::{self, EVAL_MAX_ACTIONS};
-use crate::envs::babyai::{RuleSet, Task, Variant};
-use crate::policy::Policy;
+use crate::envs::babyai::{Episode, Mission, RuleSet, Task, Variant, World};
+use crate::policy::{Decision, Policy};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -38,12 +38,7 @@ pub fn evaluate(
     let t0 = Instant::now();
     let mut successes = 0;
     for i in 0..episodes {
-        let mut rng =
-            ChaCha8Rng::seed_from_u64(crate::demos::demo_seed(seed ^ 0x5eed_e7a1, i as u64));
-        let mut ep = tasks::generate(task, variant, RuleSet::Abil, &mut rng);
-        while ep.mission.holds(&ep.world) {
-            ep = tasks::generate(task, variant, RuleSet::Abil, &mut rng);
-        }
+        let ep = episode(task, variant, seed, i);
         let mut w = ep.world;
         for _ in 0..EVAL_MAX_ACTIONS {
             let s = ObjectState::of(&w);
@@ -62,6 +57,55 @@ pub fn evaluate(
         successes,
         seconds_per_episode: t0.elapsed().as_secs_f64() / episodes.max(1) as f64,
     }
+}
+
+/// Evaluation episode `i` of seed `seed`: its own random stream, redrawn while the mission already
+/// holds at the start.
+pub fn episode(task: Task, variant: Variant, seed: u64, i: usize) -> Episode {
+    let mut rng = ChaCha8Rng::seed_from_u64(crate::demos::demo_seed(seed ^ 0x5eed_e7a1, i as u64));
+    let mut ep = tasks::generate(task, variant, RuleSet::Abil, &mut rng);
+    while ep.mission.holds(&ep.world) {
+        ep = tasks::generate(task, variant, RuleSet::Abil, &mut rng);
+    }
+    ep
+}
+
+/// One episode played to its end, step by step: what the rollout viewer and `abil record rollout`
+/// show.
+#[derive(Clone, Debug)]
+pub struct Rollout {
+    pub mission: Mission,
+    /// Worlds `w_0 … w_T`.
+    pub worlds: Vec<World>,
+    /// The decision taken in each `w_t`, `t < T`.
+    pub decisions: Vec<Decision>,
+    pub success: bool,
+}
+
+/// Plays `ep` with `policy` (30-action cap).
+pub fn rollout(policy: &mut dyn Policy, ep: &Episode) -> Rollout {
+    let mut w = ep.world.clone();
+    let mut out = Rollout {
+        mission: ep.mission.clone(),
+        worlds: vec![w.clone()],
+        decisions: Vec::new(),
+        success: false,
+    };
+    for _ in 0..EVAL_MAX_ACTIONS {
+        let d = policy.act(&ObjectState::of(&w), &ep.mission);
+        let Some(a) = d.action else {
+            out.decisions.push(d);
+            break;
+        };
+        w.step(a);
+        out.decisions.push(d);
+        out.worlds.push(w.clone());
+        if ep.mission.holds(&w) {
+            out.success = true;
+            break;
+        }
+    }
+    out
 }
 
 /// Mean and (population) standard deviation.

@@ -209,25 +209,10 @@ pub fn run(
             (m.join().expect("module training panicked"), b)
         });
         if let Some(dir) = &cfg.checkpoints {
-            use burn::module::Module as _;
             let dir = dir.join(format!("{}-seed{seed}", task.name()));
-            std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-            let save = |r: Result<(), burn::store::RecordError>, name: &str| {
-                r.map_err(|e| format!("{}/{name}: {e:?}", dir.display()))
-            };
-            save(
-                pnet.valid().save_file(dir.join("perception.bpk")),
-                "perception.bpk",
-            )?;
-            save(bc_net.clone().save_file(dir.join("bc.bpk")), "bc.bpk")?;
-            for m in &modules {
-                save(
-                    m.net
-                        .clone()
-                        .save_file(dir.join(format!("module-{}.bpk", m.op))),
-                    "module",
-                )?;
-            }
+            use burn::module::Module as _;
+            crate::learn::checkpoint::save(&dir, &pnet.valid(), &modules, &bc_net)
+                .map_err(|e| e.to_string())?;
         }
         let mut w = vec![
             crate::nn::fingerprint(&pnet),

@@ -3,5 +3,6 @@
 //! Architecture invariant: no task name; the KB decides the heads, operators and action subsets.
 
 pub mod behaviour;
+pub mod checkpoint;
 pub mod features;
 pub mod perception;

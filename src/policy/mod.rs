@@ -21,10 +21,20 @@ pub struct Decision {
     pub operator: Option<String>,
     pub objects: Vec<usize>,
     pub action: Option<Action>,
+    /// The acting module's action distribution (empty for a primitive or the expert).
+    pub probs: Vec<(String, f32)>,
 }
 
 pub trait Policy {
     fn act(&mut self, state: &ObjectState, mission: &Mission) -> Decision;
+}
+
+/// Softmax of `logits`, named.
+fn named_probs(names: &[String], logits: &[f32]) -> Vec<(String, f32)> {
+    let m = logits.iter().copied().fold(f32::MIN, f32::max);
+    let e: Vec<f32> = logits.iter().map(|x| (x - m).exp()).collect();
+    let z: f32 = e.iter().sum();
+    names.iter().cloned().zip(e.iter().map(|x| x / z)).collect()
 }
 
 fn argmax(v: &[f32]) -> usize {
@@ -61,6 +71,7 @@ impl Policy for BcPolicy<'_> {
             .and_then(|a| Action::from_name(a));
         Decision {
             action: a,
+            probs: named_probs(&self.actions, &logits),
             ..Decision::default()
         }
     }
@@ -158,31 +169,43 @@ impl<'k> AbilPolicy<'k> {
         &self.compiled[params]
     }
 
-    /// The best binding of `vars` (others fixed in `slots`) for `e`, and its value.
+    /// The best binding of `vars` (others fixed in `slots`) over the candidate objects `cands`, for
+    /// the conjunction (fuzzy min) of `terms`, each `(condition, relax_given)`; returns its value.
     fn bind(
         &self,
-        e: &Expr,
+        terms: &[(&Expr, bool)],
         s: &ObjectState,
         slots: &mut Vec<usize>,
         vars: &[usize],
-        relax: bool,
+        cands: &[usize],
     ) -> f32 {
-        let src = OneState {
-            state: s,
-            tables: &self.tables,
-            given: &self.preds,
-            learned: &self.learned,
-            relax_given: relax,
+        let views: Vec<OneState> = terms
+            .iter()
+            .map(|&(_, relax)| OneState {
+                state: s,
+                tables: &self.tables,
+                given: &self.preds,
+                learned: &self.learned,
+                relax_given: relax,
+            })
+            .collect();
+        let value = |sl: &mut Vec<usize>| {
+            terms
+                .iter()
+                .zip(&views)
+                .map(|((e, _), v)| eval(e, &mut sl.clone(), v).0[0])
+                .fold(f32::MAX, f32::min)
         };
-        let n = s.objects.len();
+        if vars.is_empty() || cands.is_empty() {
+            return value(slots);
+        }
         let mut best = (f32::MIN, slots.clone());
         let mut idx = vec![0usize; vars.len()];
         loop {
             for (k, &v) in vars.iter().enumerate() {
-                slots[v] = idx[k];
+                slots[v] = cands[idx[k]];
             }
-            let mut sl = slots.clone();
-            let val = eval(e, &mut sl, &src).0[0];
+            let val = value(slots);
             if val > best.0 {
                 best = (val, slots.clone());
             }
@@ -193,7 +216,7 @@ impl<'k> AbilPolicy<'k> {
                     return best.0;
                 }
                 idx[k] += 1;
-                if idx[k] < n {
+                if idx[k] < cands.len() {
                     break;
                 }
                 idx[k] = 0;
@@ -224,46 +247,62 @@ impl Policy for AbilPolicy<'_> {
         let params = mission.owned_params();
         let exprs = self.exprs(&params).clone();
         let n_vars = self.kb.vars.len();
+        // Variables range over the scene's objects (walls are scenery, as for the networks).
+        let cands = features::scene_objects(s);
         // Evaluate every node with its best binding; the most advanced one that holds wins.
         let mut choice: Option<(usize, usize, Vec<usize>)> = None; // (remaining, node, slots)
         for (n, e) in exprs.iter().enumerate() {
             let Some((remaining, _)) = self.plans[n] else {
                 continue;
             };
+            if choice.as_ref().is_some_and(|c| remaining >= c.0) {
+                continue;
+            }
             let mut vars = Vec::new();
             vars_in(e, n_vars, &mut vars);
-            let mut slots = vec![0usize; n_vars];
-            let v = self.bind(e, s, &mut slots, &vars, false);
-            if v > self.kb.threshold && choice.as_ref().is_none_or(|c| remaining < c.0) {
+            let mut slots = vec![cands[0]; n_vars];
+            let v = self.bind(&[(e, false)], s, &mut slots, &vars, &cands);
+            if v > self.kb.threshold {
                 choice = Some((remaining, n, slots));
             }
         }
         let (node, mut slots) = match choice {
             Some((_, n, sl)) => (n, sl),
-            None => (self.kb.start_index(), vec![0; n_vars]),
+            None => (self.kb.start_index(), vec![cands[0]; n_vars]),
         };
         let Some((_, edge)) = self.plans[node] else {
             return Decision::default();
         };
         let e = &self.kb.edges[edge];
-        // Arguments the node did not bind come from the target's condition, as it will hold.
-        let mut node_vars = Vec::new();
-        vars_in(&exprs[node], n_vars, &mut node_vars);
         let arg_vars: Vec<usize> = e
             .args
             .iter()
             .filter_map(|(v, _)| self.kb.vars.iter().position(|(w, _)| w == v))
             .collect();
-        let free: Vec<usize> = arg_vars
-            .iter()
-            .copied()
-            .filter(|v| !node_vars.contains(v))
-            .collect();
-        if !free.is_empty() {
+        // The operator's arguments are bound jointly with the node's variables: the binding that
+        // best satisfies both the node's condition now and the target's as it will hold once the
+        // operator has run (given atoms relaxed). A node alone under-constrains its variables
+        // (Put's start says only that a and b are apart).
+        if !arg_vars.is_empty() {
             let target = self.kb.edge_target(edge);
-            self.bind(&exprs[target], s, &mut slots, &free, true);
+            let mut vars = Vec::new();
+            vars_in(&exprs[node], n_vars, &mut vars);
+            vars_in(&exprs[target], n_vars, &mut vars);
+            for &v in &arg_vars {
+                if !vars.contains(&v) {
+                    vars.push(v);
+                }
+            }
+            self.bind(
+                &[(&exprs[node], false), (&exprs[target], true)],
+                s,
+                &mut slots,
+                &vars,
+                &cands,
+            );
         }
         let objects: Vec<usize> = arg_vars.iter().map(|&v| slots[v]).collect();
+        let mut probs = Vec::new();
         let action = match &e.behaviour {
             Behaviour::Primitive { action, .. } => Action::from_name(action),
             Behaviour::Learned { .. } => self.modules.iter().find(|m| m.op == e.op).and_then(|m| {
@@ -276,6 +315,7 @@ impl Policy for AbilPolicy<'_> {
                 let scene = scene_batch(features::robot(s).to_vec(), items, 1, n, &self.device);
                 let bound = crate::nn::cube(bound, 1, objects.len().max(1), ITEM_DIM, &self.device);
                 let logits = crate::nn::to_vec(m.net.forward(scene, bound));
+                probs = named_probs(&m.actions, &logits);
                 m.actions
                     .get(argmax(&logits))
                     .and_then(|a| Action::from_name(a))
@@ -289,6 +329,33 @@ impl Policy for AbilPolicy<'_> {
                 .map(|&o| s.objects.get(o).map_or(o, |x| x.id as usize))
                 .collect(),
             action,
+            probs,
+        }
+    }
+}
+
+/// The optimal expert (BFS over the whole world), planned once from the episode's first state:
+/// the reference a rollout viewer compares policies with.
+pub struct ExpertPolicy {
+    plan: std::collections::VecDeque<Action>,
+}
+
+impl ExpertPolicy {
+    pub fn new(world: &crate::envs::babyai::World, mission: &Mission) -> ExpertPolicy {
+        let legs = crate::envs::babyai::expert::legs_for(mission);
+        let plan = crate::envs::babyai::expert::Planner::new()
+            .plan(world, &legs)
+            .unwrap_or_default();
+        ExpertPolicy { plan: plan.into() }
+    }
+}
+
+impl Policy for ExpertPolicy {
+    fn act(&mut self, _: &ObjectState, _: &Mission) -> Decision {
+        Decision {
+            operator: Some("expert".into()),
+            action: self.plan.pop_front(),
+            ..Decision::default()
         }
     }
 }

@@ -1,0 +1,361 @@
+//! The workbench (eframe/egui): a KB editor, a demonstration inspector, a rollout viewer and an
+//! evaluation dashboard, over the headless core. `Workbench::ui` draws everything into one `Ui`,
+//! so the real app and the headless tests (egui_kittest) drive the same state.
+//! Architecture invariant: the core never imports this module; this module decides nothing the
+//! CLI could not (it calls the same core functions).
+
+pub mod dashboard;
+pub mod inspector;
+pub mod jobs;
+pub mod kb_doc;
+pub mod kb_editor;
+pub mod rollout;
+pub mod widgets;
+
+use egui::Color32;
+use std::path::{Path, PathBuf};
+
+/// Where the workbench reads and writes.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Drafts of unsaved edits (restored on the next start).
+    pub state_dir: PathBuf,
+    /// Datasets the workbench generates for itself.
+    pub data_dir: PathBuf,
+    /// Where `abil table` writes reports (the dashboard reads them).
+    pub runs_dir: PathBuf,
+    /// Rerun recordings.
+    pub recordings: PathBuf,
+    /// A KB file to open instead of the bundled Pickup KB.
+    pub kb: Option<PathBuf>,
+}
+
+impl Options {
+    /// The defaults: state under `$ABIL_WORKBENCH_STATE`, else `$XDG_STATE_HOME/abil-workbench`,
+    /// else `~/.local/state/abil-workbench`; data under `runs/`; recordings under `recordings/`.
+    pub fn from_env() -> Options {
+        let state_dir = std::env::var_os("ABIL_WORKBENCH_STATE")
+            .map(PathBuf::from)
+            .or_else(|| std::env::var_os("XDG_STATE_HOME").map(|d| PathBuf::from(d).join("abil-workbench")))
+            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/state/abil-workbench")))
+            .unwrap_or_else(|| PathBuf::from(".abil-workbench"));
+        Options {
+            state_dir,
+            data_dir: PathBuf::from("runs/workbench"),
+            runs_dir: PathBuf::from("runs"),
+            recordings: PathBuf::from("recordings"),
+            kb: None,
+        }
+    }
+
+    /// Everything under one folder (tests).
+    pub fn in_dir(dir: &Path) -> Options {
+        Options {
+            state_dir: dir.join("state"),
+            data_dir: dir.join("data"),
+            runs_dir: dir.join("runs"),
+            recordings: dir.join("recordings"),
+            kb: None,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tab {
+    Kb,
+    Demos,
+    Rollouts,
+    Dashboard,
+}
+
+pub struct Workbench {
+    pub tab: Tab,
+    pub editor: kb_editor::KbEditor,
+    pub inspector: inspector::Inspector,
+    pub rollouts: rollout::RolloutViewer,
+    pub dashboard: dashboard::Dashboard,
+    pub options: Options,
+    /// The quit question is open (unsaved KB edits).
+    pub confirm_quit: bool,
+    allow_close: bool,
+    pub message: Option<String>,
+}
+
+const DEFAULT_KB: &str = "kbs/babyai/pickup.kb";
+
+impl Workbench {
+    pub fn new(options: Options) -> Workbench {
+        let draft = Some(options.state_dir.join("kb-draft.json"));
+        let opened = options.kb.as_ref().and_then(|p| {
+            std::fs::read_to_string(p)
+                .ok()
+                .map(|text| (p.display().to_string(), Some(p.clone()), text))
+        });
+        let (label, path, text) = opened.unwrap_or_else(|| {
+            let text = crate::kb::BUNDLED
+                .iter()
+                .find(|(p, _)| *p == DEFAULT_KB)
+                .map(|(_, t)| t.to_string())
+                .unwrap_or_default();
+            let on_disk = Path::new(DEFAULT_KB).exists().then(|| PathBuf::from(DEFAULT_KB));
+            (DEFAULT_KB.to_string(), on_disk, text)
+        });
+        let mut message = None;
+        if let Some(p) = &options.kb
+            && !p.exists()
+        {
+            message = Some(format!("{}: no such file; opened {DEFAULT_KB}", p.display()));
+        }
+        Workbench {
+            tab: Tab::Kb,
+            editor: kb_editor::KbEditor::new(&label, path, &text, draft),
+            inspector: inspector::Inspector::new(options.data_dir.clone()),
+            rollouts: rollout::RolloutViewer::new(options.recordings.clone()),
+            dashboard: dashboard::Dashboard::new(options.runs_dir.clone()),
+            options,
+            confirm_quit: false,
+            allow_close: false,
+            message,
+        }
+    }
+
+    /// The whole workbench in `ui`.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::top("tabs").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.heading("ABIL Workbench");
+                ui.separator();
+                ui.selectable_value(&mut self.tab, Tab::Kb, "KB editor");
+                ui.selectable_value(&mut self.tab, Tab::Demos, "Demonstrations");
+                ui.selectable_value(&mut self.tab, Tab::Rollouts, "Rollouts");
+                ui.selectable_value(&mut self.tab, Tab::Dashboard, "Dashboard");
+                if self.tab == Tab::Demos
+                    && self.inspector.current().is_some()
+                    && ui.button("Open in Rerun").clicked()
+                {
+                    self.message = Some(match self.record_demo() {
+                        Ok(m) => m,
+                        Err(e) => e,
+                    });
+                }
+                if let Some(m) = &self.message {
+                    ui.weak(m);
+                }
+            });
+        });
+        self.inspector.stale = self
+            .inspector
+            .results
+            .as_ref()
+            .is_some_and(|(kb, _)| self.editor.kb.as_ref() != Some(kb));
+        egui::CentralPanel::default().show(ui, |ui| match self.tab {
+            Tab::Kb => self.editor.ui(ui),
+            Tab::Demos => {
+                let kb = self.editor.kb.clone();
+                let label = self.editor.label.clone();
+                self.inspector.ui(ui, kb.as_ref(), &label);
+            }
+            Tab::Rollouts => self.rollouts.ui(ui),
+            Tab::Dashboard => self.dashboard.ui(ui),
+        });
+        self.quit_dialog(ui.ctx());
+    }
+
+    /// Records the inspected demo with its abduction to `recordings/` and opens it in Rerun.
+    pub fn record_demo(&mut self) -> Result<String, String> {
+        let ds = self.inspector.dataset.clone().ok_or("no dataset")?;
+        let (kb, res) = self.inspector.results.as_ref().ok_or("abduce first")?;
+        let i = self.inspector.selected;
+        let demo = ds.demos.get(i).ok_or("no demo selected")?;
+        let path = self
+            .options
+            .recordings
+            .join(format!("demo-{}-{}-{i}.rrd", demo.task.name(), demo.variant.name()));
+        let rec = crate::record::to_file("abil-demo", &path).map_err(|e| e.to_string())?;
+        crate::record::demo(&rec, demo, Some(kb), res.get(i)).map_err(|e| e.to_string())?;
+        rec.flush_blocking().map_err(|e| e.to_string())?;
+        drop(rec);
+        Ok(open_in_rerun(&path))
+    }
+
+    fn quit_dialog(&mut self, ctx: &egui::Context) {
+        if !self.confirm_quit {
+            return;
+        }
+        egui::Modal::new(egui::Id::new("quit")).show(ctx, |ui| {
+            ui.heading("Unsaved changes");
+            ui.label(format!(
+                "{} has unsaved edits. They are kept as a draft and restored on the next start.",
+                self.editor.label
+            ));
+            ui.horizontal(|ui| {
+                if ui.button("Save and quit").clicked() {
+                    match self.editor.save_to(None) {
+                        Ok(_) => self.quit(ctx),
+                        Err(e) => self.editor.status = e,
+                    }
+                    self.confirm_quit = false;
+                }
+                if ui.button("Quit, keep the draft").clicked() {
+                    self.quit(ctx);
+                }
+                if ui.button("Cancel").clicked() {
+                    self.confirm_quit = false;
+                }
+            });
+        });
+    }
+
+    fn quit(&mut self, ctx: &egui::Context) {
+        self.confirm_quit = false;
+        self.allow_close = true;
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+    }
+}
+
+impl eframe::App for Workbench {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        if ctx.input(|i| i.viewport().close_requested()) && self.editor.is_dirty() && !self.allow_close {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.confirm_quit = true;
+        }
+        self.ui(ui);
+    }
+}
+
+/// Opens the window (`abil`, `abil gui`).
+pub fn run(options: Options) -> Result<(), String> {
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("ABIL Workbench")
+            .with_inner_size([1320.0, 860.0]),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "ABIL Workbench",
+        native,
+        Box::new(move |cc| {
+            cc.egui_ctx.set_visuals(egui::Visuals::dark());
+            Ok(Box::new(Workbench::new(options)))
+        }),
+    )
+    .map_err(|e| format!("cannot open the window: {e} (no display? `abil` needs X11; the CLI works headless)"))
+}
+
+/// Spawns the Rerun viewer on `path` (bound to 127.0.0.1) when `rerun` is on PATH; says where the
+/// file is either way.
+pub fn open_in_rerun(path: &Path) -> String {
+    let spawned = std::process::Command::new("rerun")
+        .args(["--bind", "127.0.0.1"])
+        .arg(path)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn();
+    match spawned {
+        Ok(_) => format!("opened {} in Rerun", path.display()),
+        Err(_) => format!(
+            "saved {} (install the viewer with `pip install rerun-sdk==0.36.3`, then `rerun {}`)",
+            path.display(),
+            path.display()
+        ),
+    }
+}
+
+/// Colour for errors across panels.
+pub const ERROR: Color32 = Color32::from_rgb(220, 80, 80);
+
+/// Frame times (ms) of the inspector scrubbing a demo of `steps` steps, headless: layout and
+/// tessellation per frame, the GPU upload excluded. `abil bench --gui` prints them.
+pub fn bench_scrub(steps: usize, frames: usize) -> Result<ScrubBench, String> {
+    let dir = std::env::temp_dir().join(format!("abil-bench-{}", std::process::id()));
+    let mut wb = Workbench::new(Options::in_dir(&dir));
+    let demo = long_demo(steps)?;
+    let header = crate::demos::DatasetHeader {
+        domain: "babyai".into(),
+        task: demo.task,
+        variant: demo.variant,
+        rules: demo.initial.rules,
+        seed: demo.seed,
+        fail_prob: 0.0,
+        count: 1,
+    };
+    wb.inspector.set_dataset(crate::demos::Dataset { header, demos: vec![demo] }, "long demo".into());
+    let kb = crate::kb::bundled(DEFAULT_KB).ok_or("bundled KB")?;
+    wb.inspector.abduce(kb);
+    wb.inspector.wait();
+    if let Some(e) = &wb.inspector.error {
+        return Err(e.clone());
+    }
+    wb.tab = Tab::Demos;
+    let ctx = egui::Context::default();
+    let mut times = Vec::with_capacity(frames);
+    let n = wb.inspector.current().map_or(1, |r| r.n_states);
+    for f in 0..frames + 5 {
+        wb.inspector.t = (f * 37) % n;
+        let input = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1320.0, 860.0))),
+            time: Some(f as f64 / 60.0),
+            ..Default::default()
+        };
+        let t0 = std::time::Instant::now();
+        let mut out = ctx.run_ui(input, |ui| wb.ui(ui));
+        let _ = ctx.tessellate(std::mem::take(&mut out.shapes), out.pixels_per_point);
+        out.textures_delta.clear(); // no GPU here: the uploads are measured by nothing
+        if f >= 5 {
+            times.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let r = wb.inspector.current().ok_or("no inspection")?;
+    Ok(ScrubBench {
+        frame_ms: times,
+        states: r.n_states,
+        atoms: r.atoms.len(),
+    })
+}
+
+/// What [`bench_scrub`] measured.
+pub struct ScrubBench {
+    pub frame_ms: Vec<f64>,
+    /// States of the demo and atoms in its table.
+    pub states: usize,
+    pub atoms: usize,
+}
+
+/// A successful Pickup demo about `steps` actions long: a seeded random walk, then the expert's
+/// plan to the goal from wherever the walk ended.
+pub fn long_demo(steps: usize) -> Result<crate::demos::Demo, String> {
+    use crate::envs::babyai::{Action, RuleSet, Task, Variant};
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let ep = crate::envs::babyai::tasks::generate(Task::Pickup, Variant::Basic, RuleSet::Abil, &mut rng);
+    let mut w = ep.world.clone();
+    let mut actions = Vec::new();
+    while actions.len() < steps {
+        let a = [Action::Left, Action::Right, Action::Forward][rng.random_range(0..3)];
+        w.step(a);
+        actions.push(a);
+    }
+    let legs = crate::envs::babyai::expert::legs_for(&ep.mission);
+    let plan = crate::envs::babyai::expert::Planner::new()
+        .plan(&w, &legs)
+        .ok_or("no expert plan from the walk's end")?;
+    for a in plan {
+        w.step(a);
+        actions.push(a);
+        if ep.mission.holds(&w) {
+            break;
+        }
+    }
+    Ok(crate::demos::Demo {
+        task: Task::Pickup,
+        variant: Variant::Basic,
+        seed: 7,
+        mission: ep.mission,
+        initial: ep.world,
+        success: ep.mission.holds(&w),
+        actions,
+        legs: vec![],
+    })
+}

@@ -1,0 +1,251 @@
+//! The rollout viewer: pick an agent (the expert, or ABIL-BC / BC from a checkpoint), a task,
+//! variant, seed and episode; play the episode and see, at each step, the KB node the agent
+//! perceives, the operator, its bound objects and the action probabilities; success at the end.
+
+use super::jobs::{Job, Progress, progress_ui};
+use super::widgets::{GridView, Timeline};
+use crate::envs::babyai::{Task, Variant};
+use crate::eval::{Rollout, episode, rollout};
+use crate::kb::KnowledgeBase;
+use crate::policy::{AbilPolicy, BcPolicy, ExpertPolicy};
+use egui::Color32;
+use std::path::PathBuf;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Agent {
+    Expert,
+    AbilBc,
+    Bc,
+}
+
+impl Agent {
+    pub fn name(self) -> &'static str {
+        match self {
+            Agent::Expert => "expert",
+            Agent::AbilBc => "ABIL-BC",
+            Agent::Bc => "BC",
+        }
+    }
+}
+
+pub struct RolloutViewer {
+    pub task: Task,
+    pub variant: Variant,
+    pub seed: u64,
+    pub episode: usize,
+    pub agent: Agent,
+    /// Checkpoint folder for ABIL-BC and BC (`abil table babyai --checkpoints` writes them).
+    pub checkpoint: String,
+    pub rollout: Option<Rollout>,
+    pub t: usize,
+    pub timeline: Timeline,
+    grid: GridView,
+    job: Option<Job<Rollout>>,
+    pub error: Option<String>,
+    pub message: Option<String>,
+    pub recordings: PathBuf,
+    runs: u64,
+}
+
+/// The bundled KB of a task (the zero-shot KB for Unlock from the mix is not implied).
+fn task_kb(task: Task) -> Result<KnowledgeBase, String> {
+    let name = match task {
+        Task::Zeroshot => "zeroshot-unlock".to_string(),
+        t => t.name().to_string(),
+    };
+    let path = format!("kbs/babyai/{name}.kb");
+    crate::kb::bundled(&path).ok_or_else(|| format!("no bundled KB {path}"))
+}
+
+impl RolloutViewer {
+    pub fn new(recordings: PathBuf) -> RolloutViewer {
+        RolloutViewer {
+            task: Task::Pickup,
+            variant: Variant::Basic,
+            seed: 1,
+            episode: 0,
+            agent: Agent::Expert,
+            checkpoint: "runs/table-babyai/checkpoints/pickup-seed0".into(),
+            rollout: None,
+            t: 0,
+            timeline: Timeline::default(),
+            grid: GridView::default(),
+            job: None,
+            error: None,
+            message: None,
+            recordings,
+            runs: 0,
+        }
+    }
+
+    /// Starts the rollout in the background.
+    pub fn run(&mut self) {
+        let (task, variant, seed, i, agent) = (self.task, self.variant, self.seed, self.episode, self.agent);
+        let ckpt = PathBuf::from(self.checkpoint.trim());
+        self.error = None;
+        self.message = None;
+        self.job = Some(Job::spawn(
+            format!("{} on {} {}", agent.name(), task.name(), variant.name()),
+            1,
+            move |p: &Progress| {
+                let ep = episode(task, variant, seed, i);
+                let r = match agent {
+                    Agent::Expert => rollout(&mut ExpertPolicy::new(&ep.world, &ep.mission), &ep),
+                    Agent::AbilBc | Agent::Bc => {
+                        let kb = task_kb(task)?;
+                        let trained = crate::learn::checkpoint::load(&ckpt, &kb).map_err(|e| e.to_string())?;
+                        if agent == Agent::AbilBc {
+                            rollout(&mut AbilPolicy::new(&kb, trained.tables, trained.modules), &ep)
+                        } else {
+                            let mut bc = BcPolicy {
+                                kb: &kb,
+                                net: trained.bc,
+                                actions: trained.bc_actions,
+                                device: burn::prelude::Device::flex(),
+                            };
+                            rollout(&mut bc, &ep)
+                        }
+                    }
+                };
+                p.inc();
+                Ok(r)
+            },
+        ));
+    }
+
+    pub fn poll(&mut self) {
+        if let Some(r) = self.job.as_mut().and_then(Job::poll) {
+            self.job = None;
+            self.accept(r);
+        }
+    }
+
+    /// Waits for a running rollout (tests).
+    pub fn wait(&mut self) {
+        if let Some(j) = self.job.take() {
+            let r = j.wait();
+            self.accept(r);
+        }
+    }
+
+    fn accept(&mut self, r: Result<Rollout, String>) {
+        match r {
+            Ok(r) => {
+                self.rollout = Some(r);
+                self.t = 0;
+                self.runs += 1;
+                self.timeline.playing = true;
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    /// Writes the current rollout to `recordings/` and opens it in the Rerun viewer if installed.
+    pub fn record(&mut self) -> Result<PathBuf, String> {
+        let r = self.rollout.as_ref().ok_or("run a rollout first")?;
+        let path = self.recordings.join(format!(
+            "rollout-{}-{}-{}-s{}-e{}.rrd",
+            self.agent.name().to_lowercase(),
+            self.task.name(),
+            self.variant.name(),
+            self.seed,
+            self.episode
+        ));
+        let rec = crate::record::to_file("abil-rollout", &path).map_err(|e| e.to_string())?;
+        crate::record::rollout(&rec, r).map_err(|e| e.to_string())?;
+        rec.flush_blocking().map_err(|e| e.to_string())?;
+        drop(rec);
+        self.message = Some(super::open_in_rerun(&path));
+        Ok(path)
+    }
+
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        self.poll();
+        ui.horizontal_wrapped(|ui| {
+            egui::ComboBox::from_label("agent")
+                .selected_text(self.agent.name())
+                .show_ui(ui, |ui| {
+                    for a in [Agent::Expert, Agent::AbilBc, Agent::Bc] {
+                        ui.selectable_value(&mut self.agent, a, a.name());
+                    }
+                });
+            if self.agent != Agent::Expert {
+                let l = ui.label("checkpoint:");
+                ui.add(egui::TextEdit::singleline(&mut self.checkpoint).desired_width(260.0))
+                    .labelled_by(l.id);
+            }
+            egui::ComboBox::from_label("task")
+                .selected_text(self.task.name())
+                .show_ui(ui, |ui| {
+                    for t in Task::ALL {
+                        ui.selectable_value(&mut self.task, t, t.name());
+                    }
+                });
+            egui::ComboBox::from_label("variant")
+                .selected_text(self.variant.name())
+                .show_ui(ui, |ui| {
+                    for &v in self.task.variants() {
+                        ui.selectable_value(&mut self.variant, v, v.name());
+                    }
+                });
+            ui.add(egui::DragValue::new(&mut self.seed).prefix("seed "));
+            ui.add(egui::DragValue::new(&mut self.episode).prefix("episode "));
+            if ui.add_enabled(self.job.is_none(), egui::Button::new("Run")).clicked() {
+                self.run();
+            }
+            if ui
+                .add_enabled(self.rollout.is_some(), egui::Button::new("Open in Rerun"))
+                .clicked()
+                && let Err(e) = self.record()
+            {
+                self.error = Some(e);
+            }
+        });
+        if let Some(j) = &self.job
+            && progress_ui(ui, j)
+        {
+            self.job = None;
+        }
+        if let Some(e) = &self.error {
+            ui.colored_label(Color32::from_rgb(220, 80, 80), e);
+        }
+        if let Some(m) = &self.message {
+            ui.label(m);
+        }
+        let Some(r) = &self.rollout else {
+            ui.label("Pick an agent and press Run.");
+            return;
+        };
+        let n = r.worlds.len();
+        let mut t = self.t;
+        self.timeline.ui(ui, &mut t, n);
+        self.t = t;
+        let names = crate::envs::babyai::state::object_names(&r.worlds[0]);
+        ui.horizontal(|ui| {
+            self.grid.show(ui, (self.runs, self.t), &r.worlds[self.t.min(n - 1)], 300.0);
+            ui.vertical(|ui| {
+                ui.strong(r.mission.text());
+                ui.label(format!("step {} / {}", self.t, n - 1));
+                if let Some(d) = r.decisions.get(self.t) {
+                    ui.label(format!("node: {}", d.node.as_deref().unwrap_or("—")));
+                    ui.label(format!("operator: {}", d.operator.as_deref().unwrap_or("—")));
+                    if !d.objects.is_empty() {
+                        let objs: Vec<&str> = d.objects.iter().map(|&o| names.get(o).map_or("?", String::as_str)).collect();
+                        ui.label(format!("objects: {}", objs.join(", ")));
+                    }
+                    ui.label(format!("action: {}", d.action.map_or("none (stop)", |a| a.name())));
+                    for (a, p) in &d.probs {
+                        ui.add(egui::ProgressBar::new(*p).desired_width(180.0).text(format!("{a} {p:.2}")));
+                    }
+                }
+                if self.t + 1 >= n {
+                    if r.success {
+                        ui.colored_label(Color32::from_rgb(80, 190, 80), format!("Success after {} actions", n - 1));
+                    } else {
+                        ui.colored_label(Color32::from_rgb(220, 80, 80), format!("Failure after {} actions", r.decisions.len()));
+                    }
+                }
+            });
+        });
+    }
+}

@@ -1,0 +1,116 @@
+//! Small pieces the panels share: the rendered grid (a texture cached per state), a play/step
+//! timeline, colours for operators.
+
+use crate::envs::babyai::World;
+use egui::{Color32, TextureHandle, TextureOptions};
+
+/// The grid rendered once per (owner, step) and kept as a texture.
+#[derive(Default)]
+pub struct GridView {
+    key: Option<(u64, usize)>,
+    tex: Option<TextureHandle>,
+}
+
+impl GridView {
+    /// Shows `world` at most `side` pixels on its longer edge; `key` identifies the state so the
+    /// texture is rebuilt only when the state changes.
+    pub fn show(&mut self, ui: &mut egui::Ui, key: (u64, usize), world: &World, side: f32) -> egui::Response {
+        if self.key != Some(key) || self.tex.is_none() {
+            let img = crate::envs::babyai::render::render(world, 16);
+            let color = egui::ColorImage::from_rgba_unmultiplied(
+                [img.width as usize, img.height as usize],
+                &img.pixels,
+            );
+            match &mut self.tex {
+                Some(t) => t.set(color, TextureOptions::NEAREST),
+                None => self.tex = Some(ui.ctx().load_texture("grid", color, TextureOptions::NEAREST)),
+            }
+            self.key = Some(key);
+        }
+        let tex = self.tex.as_ref().expect("set above");
+        let [w, h] = tex.size();
+        let s = side / w.max(h) as f32;
+        ui.image((tex.id(), egui::vec2(w as f32 * s, h as f32 * s)))
+    }
+}
+
+/// A step scrubber with play/pause and single steps. `t` is in `0..n`. Returns true if `t`
+/// changed.
+pub struct Timeline {
+    pub playing: bool,
+    last: f64,
+    /// Steps per second while playing.
+    pub speed: f32,
+}
+
+impl Default for Timeline {
+    fn default() -> Timeline {
+        Timeline {
+            playing: false,
+            last: 0.0,
+            speed: 4.0,
+        }
+    }
+}
+
+impl Timeline {
+    pub fn ui(&mut self, ui: &mut egui::Ui, t: &mut usize, n: usize) -> bool {
+        let before = *t;
+        let last = n.saturating_sub(1);
+        ui.horizontal(|ui| {
+            if ui.button("⏮").on_hover_text("First step").clicked() {
+                *t = 0;
+            }
+            if ui.button("◀").on_hover_text("Step back").clicked() {
+                *t = t.saturating_sub(1);
+            }
+            let play = if self.playing { "Pause" } else { "Play" };
+            if ui.button(play).clicked() {
+                self.playing = !self.playing;
+                if self.playing && *t >= last {
+                    *t = 0;
+                }
+                self.last = ui.input(|i| i.time);
+            }
+            if ui.button("▶").on_hover_text("Step forward").clicked() {
+                *t = (*t + 1).min(last);
+            }
+            if ui.button("⏭").on_hover_text("Last step").clicked() {
+                *t = last;
+            }
+            let mut v = *t;
+            ui.add(egui::Slider::new(&mut v, 0..=last).text("step"));
+            *t = v;
+        });
+        if self.playing {
+            let now = ui.input(|i| i.time);
+            if now - self.last >= 1.0 / self.speed as f64 {
+                self.last = now;
+                if *t < last {
+                    *t += 1;
+                } else {
+                    self.playing = false;
+                }
+            }
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_secs_f32(1.0 / self.speed));
+        }
+        *t = (*t).min(last);
+        *t != before
+    }
+}
+
+/// A distinct, stable colour per index (operators in the segmentation bar).
+pub fn palette(i: usize) -> Color32 {
+    const P: [Color32; 8] = [
+        Color32::from_rgb(86, 150, 220),
+        Color32::from_rgb(230, 150, 60),
+        Color32::from_rgb(110, 190, 100),
+        Color32::from_rgb(200, 90, 160),
+        Color32::from_rgb(160, 130, 220),
+        Color32::from_rgb(220, 200, 80),
+        Color32::from_rgb(90, 200, 200),
+        Color32::from_rgb(200, 110, 90),
+    ];
+    P[i % P.len()]
+}

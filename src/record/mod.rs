@@ -1,0 +1,213 @@
+//! Rerun timelines: a demonstration with its abduced pseudo-labels, a whole dataset's abduction, and
+//! policy rollouts, written to `.rrd` files with a blueprint that lays out the views.
+//!
+//! Timelines: `step` (the state index within a demo or episode) and `episode` (the demo or episode
+//! index, for multi-demo recordings). Entity paths (documented in the README):
+//! - `world/grid` the rendered grid (Image), `world/objects` object boxes with their names,
+//!   `world/robot` the robot (Points2D);
+//! - `kb/node`, `kb/operator` the KB node and the operator executing (StateChange lanes),
+//!   `kb/objects` the bound objects (TextLog);
+//! - `atoms/<predicate>/<objects>/{perceived,label,truth}` per learned ground atom: perceived
+//!   probability, abduced label (0/1, absent where none) and ground truth as scalar series;
+//!   `labels/<predicate>/<objects>` the abduced label as a StateChange lane;
+//! - `actions` the action taken (TextLog), `policy/p/<action>` the acting module's probabilities,
+//!   `summary` fit cost, errors and success (TextLog).
+//!
+//! Architecture invariant: a thin layer over the core types; nothing here decides anything.
+
+use crate::abduce::inspect::{Inspection, NO_LABEL};
+use crate::demos::Demo;
+use crate::envs::babyai::World;
+use crate::envs::babyai::render::render;
+use crate::eval::Rollout;
+use crate::kb::KnowledgeBase;
+use rerun::blueprint::{
+    Blueprint, Horizontal, Spatial2DView, StateTimelineView, TextLogView, TimeSeriesView, Vertical,
+};
+use rerun::{RecordingStream, RecordingStreamResult};
+use std::path::Path;
+
+/// Pixels per grid cell in recorded images.
+pub const TILE: u32 = 24;
+
+/// The layout sent with every recording: the grid on the left; label lanes, atom series and the
+/// action log on the right.
+pub fn blueprint() -> Blueprint {
+    Blueprint::new(Horizontal::new([
+        Vertical::new([
+            Spatial2DView::new("grid").with_origin("/world").into(),
+            TextLogView::new("actions")
+                .with_contents(["/actions", "/kb/objects", "/summary"])
+                .into(),
+        ])
+        .with_row_shares([3.0, 1.0])
+        .into(),
+        Vertical::new([
+            StateTimelineView::new("KB and labels")
+                .with_contents(["/kb/node", "/kb/operator", "/labels/**"])
+                .into(),
+            TimeSeriesView::new("atoms").with_origin("/atoms").into(),
+            TimeSeriesView::new("policy").with_origin("/policy").into(),
+        ])
+        .into(),
+    ]))
+}
+
+/// A stream writing to `path` (its folder created), with the blueprint attached.
+pub fn to_file(app: &'static str, path: &Path) -> RecordingStreamResult<RecordingStream> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    rerun::RecordingStreamBuilder::new(app)
+        .with_blueprint(blueprint())
+        .save(path)
+}
+
+/// `is-red(key:0)` → `is-red/key_0`: entity-path safe parts.
+fn atom_path(name: &str) -> String {
+    let clean = |s: &str| -> String {
+        s.trim()
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+            .collect()
+    };
+    match name.split_once('(') {
+        Some((p, rest)) => {
+            let args: Vec<String> = rest.trim_end_matches(')').split(',').map(clean).collect();
+            format!("{}/{}", clean(p), args.join("/"))
+        }
+        None => clean(name),
+    }
+}
+
+fn log_world(rec: &RecordingStream, w: &World, names: &[String]) -> RecordingStreamResult<()> {
+    let img = render(w, TILE);
+    rec.log(
+        "world/grid",
+        &rerun::Image::from_rgba32(img.pixels, [img.width, img.height]),
+    )?;
+    let t = TILE as f32;
+    let (mut mins, mut labels) = (Vec::new(), Vec::new());
+    for (p, o) in w.grid_objects() {
+        if o.kind == crate::envs::babyai::ObjType::Wall {
+            continue;
+        }
+        mins.push((p.x as f32 * t, p.y as f32 * t));
+        labels.push(names.get(o.id as usize).cloned().unwrap_or_default());
+    }
+    let sizes = vec![(t, t); mins.len()];
+    rec.log(
+        "world/objects",
+        &rerun::Boxes2D::from_mins_and_sizes(mins, sizes).with_labels(labels),
+    )?;
+    rec.log(
+        "world/robot",
+        &rerun::Points2D::new([(
+            (w.agent_pos.x as f32 + 0.5) * t,
+            (w.agent_pos.y as f32 + 0.5) * t,
+        )])
+        .with_radii([t * 0.3]),
+    )
+}
+
+/// Logs one demo on the current `episode` (if any): grid, actions and, with an inspection, the KB
+/// path and every atom's perceived / abduced / true values.
+pub fn demo(
+    rec: &RecordingStream,
+    demo: &Demo,
+    kb: Option<&KnowledgeBase>,
+    inspection: Option<&Inspection>,
+) -> RecordingStreamResult<()> {
+    let worlds = demo.replay();
+    let names = demo.object_names();
+    for (t, w) in worlds.iter().enumerate() {
+        rec.set_time_sequence("step", t as i64);
+        log_world(rec, w, &names)?;
+        if let Some(a) = demo.actions.get(t) {
+            rec.log("actions", &rerun::TextLog::new(a.name()))?;
+        }
+        let (Some(kb), Some(ins)) = (kb, inspection) else {
+            continue;
+        };
+        if let Some(&n) = ins.nodes.get(t) {
+            rec.log("kb/node", &rerun::StateChange::single(kb.nodes[n].name.as_str()))?;
+        }
+        if let Some(&e) = ins.ops.get(t) {
+            rec.log("kb/operator", &rerun::StateChange::single(kb.edges[e].label()))?;
+        }
+        for (a, row) in ins.atoms.iter().enumerate() {
+            let c = ins.cell(a, t);
+            let base = format!("atoms/{}", atom_path(&row.name));
+            rec.log(
+                format!("{base}/perceived"),
+                &rerun::Scalars::single(ins.prob[c] as f64),
+            )?;
+            rec.log(
+                format!("{base}/truth"),
+                &rerun::Scalars::single(ins.truth[c] as u8 as f64),
+            )?;
+            if ins.label[c] != NO_LABEL {
+                rec.log(
+                    format!("{base}/label"),
+                    &rerun::Scalars::single(ins.label[c] as f64),
+                )?;
+                let lane = if ins.label[c] == 1 { "true" } else { "false" };
+                rec.log(
+                    format!("labels/{}", atom_path(&row.name)),
+                    &rerun::StateChange::single(lane),
+                )?;
+            }
+        }
+    }
+    if let Some(ins) = inspection {
+        let text = match &ins.misfit {
+            Some(m) => format!("misfit: {m}"),
+            None => format!(
+                "fit cost {:.3}; perception errors {}; label errors {}",
+                ins.cost, ins.perception_errors, ins.label_errors
+            ),
+        };
+        rec.log("summary", &rerun::TextLog::new(text))?;
+    }
+    Ok(())
+}
+
+/// Logs one rollout on the current `episode`: grid, decisions (node, operator, bound objects,
+/// action and its probabilities) and the outcome.
+pub fn rollout(rec: &RecordingStream, r: &Rollout) -> RecordingStreamResult<()> {
+    let names = crate::envs::babyai::state::object_names(&r.worlds[0]);
+    for (t, w) in r.worlds.iter().enumerate() {
+        rec.set_time_sequence("step", t as i64);
+        log_world(rec, w, &names)?;
+        let Some(d) = r.decisions.get(t) else {
+            continue;
+        };
+        if let Some(n) = &d.node {
+            rec.log("kb/node", &rerun::StateChange::single(n.as_str()))?;
+        }
+        if let Some(o) = &d.operator {
+            rec.log("kb/operator", &rerun::StateChange::single(o.as_str()))?;
+        }
+        if !d.objects.is_empty() {
+            let objs: Vec<&str> = d
+                .objects
+                .iter()
+                .map(|&o| names.get(o).map_or("?", String::as_str))
+                .collect();
+            rec.log("kb/objects", &rerun::TextLog::new(objs.join(", ")))?;
+        }
+        if let Some(a) = d.action {
+            rec.log("actions", &rerun::TextLog::new(a.name()))?;
+        }
+        for (a, p) in &d.probs {
+            rec.log(format!("policy/p/{a}"), &rerun::Scalars::single(*p as f64))?;
+        }
+    }
+    let text = format!(
+        "{}: {} after {} actions",
+        r.mission.text(),
+        if r.success { "success" } else { "failure" },
+        r.decisions.len()
+    );
+    rec.log("summary", &rerun::TextLog::new(text))
+}
