@@ -8,9 +8,11 @@ if ! command -v cargo >/dev/null 2>&1; then
   exit 1
 fi
 
-# System packages (Debian). None are needed by the current crate set; the GUI issue adds the X11/Mesa
-# libraries here. Listed in one place so CI and developers install the same things.
-APT_PACKAGES=()
+# System packages (Debian), in one place so CI and developers install the same things:
+# the X11 / Mesa (software OpenGL) libraries the workbench window loads at run time, and Xvfb +
+# ImageMagick for headless screenshots (scripts/screenshots.sh). The build and the tests need none.
+APT_PACKAGES=(libgl1-mesa-dri libegl1 libxkbcommon-x11-0 libx11-xcb1 libxcursor1 libxrandr2 libxi6
+  xvfb xauth imagemagick)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
@@ -18,8 +20,10 @@ done
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${missing[*]}"
   export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq "${missing[@]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
 # Fetch crates now so a build failure later is a build failure, not a network one.

@@ -47,11 +47,14 @@ enum Command {
     Record(RecordCommand),
 }
 
-#[derive(Args, Default)]
+#[derive(Args)]
 struct GuiArgs {
     /// Open this KB file instead of the bundled Pickup KB.
     #[arg(long)]
     kb: Option<PathBuf>,
+    /// The panel to show first: kb, demos, rollouts or dashboard.
+    #[arg(long, default_value = "kb")]
+    tab: String,
 }
 
 #[derive(Args)]
@@ -316,7 +319,10 @@ struct BenchArgs {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => gui(&GuiArgs::default()),
+        None => gui(&GuiArgs {
+            kb: None,
+            tab: "kb".into(),
+        }),
         Some(Command::Gui(args)) => gui(&args),
         Some(Command::Record(cmd)) => record(cmd),
         Some(Command::Demos(args)) => match args.info {
@@ -898,7 +904,14 @@ fn table(a: &TableArgs) -> Result<()> {
 fn gui(a: &GuiArgs) -> Result<()> {
     let mut opts = abil::app::Options::from_env();
     opts.kb = a.kb.clone();
-    abil::app::run(opts).map_err(anyhow::Error::msg)
+    let tab = match a.tab.as_str() {
+        "kb" => abil::app::Tab::Kb,
+        "demos" => abil::app::Tab::Demos,
+        "rollouts" => abil::app::Tab::Rollouts,
+        "dashboard" => abil::app::Tab::Dashboard,
+        t => anyhow::bail!("unknown tab `{t}` (kb, demos, rollouts or dashboard)"),
+    };
+    abil::app::run(opts, tab).map_err(anyhow::Error::msg)
 }
 
 fn bench_gui(steps: usize) -> Result<()> {
@@ -1006,7 +1019,7 @@ fn record(cmd: RecordCommand) -> Result<()> {
                         actions: t.bc_actions.clone(),
                         device: burn::prelude::Device::flex(),
                     }),
-                    (None, _) => Box::new(ExpertPolicy::new(&ep.world, &ep.mission)),
+                    (None, _) => Box::new(ExpertPolicy::new(task, &ep)),
                 };
                 let r = abil::eval::rollout(policy.as_mut(), &ep);
                 successes += r.success as usize;

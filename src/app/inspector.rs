@@ -62,6 +62,8 @@ pub struct Inspector {
     started: bool,
     /// Set when results are older than the KB in the editor.
     pub stale: bool,
+    /// A dataset's first abduction starts by itself.
+    auto_abduced: bool,
 }
 
 impl Inspector {
@@ -88,6 +90,7 @@ impl Inspector {
             data_dir,
             started: false,
             stale: false,
+            auto_abduced: false,
         }
     }
 
@@ -104,6 +107,7 @@ impl Inspector {
         self.t = 0;
         self.worlds = None;
         self.started = true;
+        self.auto_abduced = false;
     }
 
     pub fn load(&mut self, path: &std::path::Path) -> Result<(), String> {
@@ -251,6 +255,15 @@ impl Inspector {
     pub fn ui(&mut self, ui: &mut egui::Ui, editor_kb: Option<&KnowledgeBase>, editor_label: &str) {
         self.poll();
         self.ensure_default();
+        if !self.auto_abduced
+            && self.results.is_none()
+            && self.dataset.is_some()
+            && !self.busy()
+            && let Some(kb) = editor_kb
+        {
+            self.auto_abduced = true;
+            self.abduce(kb.clone());
+        }
         self.controls(ui, editor_kb, editor_label);
         if let Some(e) = &self.error {
             ui.colored_label(Color32::from_rgb(220, 80, 80), e);

@@ -638,6 +638,7 @@ impl KbEditor {
             let mid = start + (end - start) * 0.5 + vec2(-dir.y, dir.x) * 9.0;
             let label = painter.text(mid, Align2::CENTER_CENTER, &e.operator, FontId::proportional(12.0), if bad { colour } else { text });
             let r = ui.interact(label.expand(3.0), ui.id().with(("edge", k)), Sense::click());
+            r.widget_info(|| egui::WidgetInfo::labeled(egui::WidgetType::Button, true, format!("edge {}", e.operator)));
             if r.clicked() {
                 clicked_edge = Some(k);
             }
@@ -651,6 +652,7 @@ impl KbEditor {
         let mut drag_end = false;
         for (i, (n, rect)) in nodes.iter().zip(&rects).enumerate() {
             let r = ui.interact(*rect, ui.id().with(("node", i)), Sense::click_and_drag());
+            r.widget_info(|| egui::WidgetInfo::labeled(egui::WidgetType::Button, true, format!("node {}", n.name)));
             if r.clicked() {
                 clicked_node = Some(i);
             }

@@ -225,7 +225,7 @@ impl eframe::App for Workbench {
 }
 
 /// Opens the window (`abil`, `abil gui`).
-pub fn run(options: Options) -> Result<(), String> {
+pub fn run(options: Options, tab: Tab) -> Result<(), String> {
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("ABIL Workbench")
@@ -237,7 +237,9 @@ pub fn run(options: Options) -> Result<(), String> {
         native,
         Box::new(move |cc| {
             cc.egui_ctx.set_visuals(egui::Visuals::dark());
-            Ok(Box::new(Workbench::new(options)))
+            let mut wb = Workbench::new(options);
+            wb.tab = tab;
+            Ok(Box::new(wb))
         }),
     )
     .map_err(|e| format!("cannot open the window: {e} (no display? `abil` needs X11; the CLI works headless)"))

@@ -45,6 +45,8 @@ pub struct RolloutViewer {
     pub message: Option<String>,
     pub recordings: PathBuf,
     runs: u64,
+    /// The first view runs the expert by itself, so the panel is never empty.
+    auto_ran: bool,
 }
 
 /// The bundled KB of a task (the zero-shot KB for Unlock from the mix is not implied).
@@ -75,6 +77,7 @@ impl RolloutViewer {
             message: None,
             recordings,
             runs: 0,
+            auto_ran: false,
         }
     }
 
@@ -90,7 +93,7 @@ impl RolloutViewer {
             move |p: &Progress| {
                 let ep = episode(task, variant, seed, i);
                 let r = match agent {
-                    Agent::Expert => rollout(&mut ExpertPolicy::new(&ep.world, &ep.mission), &ep),
+                    Agent::Expert => rollout(&mut ExpertPolicy::new(task, &ep), &ep),
                     Agent::AbilBc | Agent::Bc => {
                         let kb = task_kb(task)?;
                         let trained = crate::learn::checkpoint::load(&ckpt, &kb).map_err(|e| e.to_string())?;
@@ -134,7 +137,7 @@ impl RolloutViewer {
                 self.rollout = Some(r);
                 self.t = 0;
                 self.runs += 1;
-                self.timeline.playing = true;
+                self.timeline.play();
             }
             Err(e) => self.error = Some(e),
         }
@@ -161,6 +164,10 @@ impl RolloutViewer {
 
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         self.poll();
+        if !self.auto_ran && self.rollout.is_none() && self.job.is_none() {
+            self.auto_ran = true;
+            self.run();
+        }
         ui.horizontal_wrapped(|ui| {
             egui::ComboBox::from_label("agent")
                 .selected_text(self.agent.name())

@@ -41,6 +41,7 @@ pub struct Timeline {
     last: f64,
     /// Steps per second while playing.
     pub speed: f32,
+    restart: bool,
 }
 
 impl Default for Timeline {
@@ -49,14 +50,25 @@ impl Default for Timeline {
             playing: false,
             last: 0.0,
             speed: 4.0,
+            restart: false,
         }
     }
 }
 
 impl Timeline {
+    /// Starts playing; the first step comes one period after the next frame.
+    pub fn play(&mut self) {
+        self.playing = true;
+        self.restart = true;
+    }
+
     pub fn ui(&mut self, ui: &mut egui::Ui, t: &mut usize, n: usize) -> bool {
         let before = *t;
         let last = n.saturating_sub(1);
+        if self.restart {
+            self.restart = false;
+            self.last = ui.input(|i| i.time);
+        }
         ui.horizontal(|ui| {
             if ui.button("⏮").on_hover_text("First step").clicked() {
                 *t = 0;

@@ -88,7 +88,9 @@ fn check(cfg: &GenConfig) -> Result<(), GenError> {
 
 /// The expert's legs for a task (Unlock fetches the key first; Put carries ball or box, 50/50,
 /// as the authors' expert does).
-fn expert_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
+/// The legs the expert follows for `task` in `ep` (Unlock fetches the door's key first; Put carries
+/// either object to the other, chosen by `rng`).
+pub fn expert_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
     match (task, ep.mission) {
         (Task::Unlock, Mission::Open { colour }) => {
             let mut legs = vec![Leg {

@@ -341,10 +341,12 @@ pub struct ExpertPolicy {
 }
 
 impl ExpertPolicy {
-    pub fn new(world: &crate::envs::babyai::World, mission: &Mission) -> ExpertPolicy {
-        let legs = crate::envs::babyai::expert::legs_for(mission);
+    pub fn new(task: crate::envs::babyai::Task, ep: &crate::envs::babyai::Episode) -> ExpertPolicy {
+        use rand::SeedableRng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        let legs = crate::demos::expert_legs(task, ep, &mut rng);
         let plan = crate::envs::babyai::expert::Planner::new()
-            .plan(world, &legs)
+            .plan(&ep.world, &legs)
             .unwrap_or_default();
         ExpertPolicy { plan: plan.into() }
     }

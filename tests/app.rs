@@ -1,0 +1,221 @@
+//! The workbench driven headlessly (egui_kittest: clicks and queries through the accessibility
+//! tree, no display, no GPU) on the real app state.
+
+use abil::app::kb_doc::Item;
+use abil::app::{Options, Tab, Workbench};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use std::path::Path;
+
+fn harness(wb: Workbench) -> Harness<'static, Workbench> {
+    Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(|ui, wb: &mut Workbench| wb.ui(ui), wb)
+}
+
+/// A workbench whose files all live in `dir`, editing a copy of the bundled Pickup KB.
+fn workbench(dir: &Path) -> (Workbench, std::path::PathBuf) {
+    let kb_path = dir.join("pickup.kb");
+    if !kb_path.exists() {
+        let (_, text) = abil::kb::BUNDLED
+            .iter()
+            .find(|(p, _)| p.ends_with("pickup.kb"))
+            .unwrap();
+        std::fs::write(&kb_path, text).unwrap();
+    }
+    let mut opts = Options::in_dir(dir);
+    opts.kb = Some(kb_path.clone());
+    (Workbench::new(opts), kb_path)
+}
+
+#[test]
+fn kb_editor_add_validate_undo_save_reload() {
+    let dir = tempfile::tempdir().unwrap();
+    let (wb, kb_path) = workbench(dir.path());
+    let mut h = harness(wb);
+    h.run_steps(3);
+    h.get_by_label("✔ valid");
+    let nodes0 = h.state().editor.doc.node_count();
+    let edges0 = h.state().editor.doc.edge_count();
+
+    // Add a node: it is selected and its condition is editable.
+    h.get_by_label("Add node").click();
+    h.run_steps(2);
+    assert_eq!(h.state().editor.doc.node_count(), nodes0 + 1);
+    assert_eq!(h.state().editor.selected, Some(Item::Node(nodes0)));
+    // A condition naming an unknown variable: the checker's error appears inline.
+    h.get_by_label("Condition").focus();
+    h.run_steps(1);
+    h.get_by_label("Condition").type_text(" & holding(zz)");
+    h.run_steps(2);
+    assert!(!h.state().editor.diagnostics.is_empty());
+    assert!(h.query_by_label_contains("problem(s)").is_some());
+    assert!(h.query_all_by_label_contains("zz").next().is_some(), "the diagnostic names the variable");
+    // Undo the typing (one step for the whole edit): valid again, the node still there.
+    h.get_by_label("Undo").click();
+    h.run_steps(2);
+    assert!(h.state().editor.diagnostics.is_empty(), "{:?}", h.state().editor.diagnostics);
+    assert!(h.query_by_label_contains("problem(s)").is_none());
+    assert_eq!(h.state().editor.doc.node_count(), nodes0 + 1);
+
+    // Connect: select the new node, press Connect, click the goal node.
+    let new_name = h.state().editor.doc.nodes().last().unwrap().name.clone();
+    h.get_by_label(&format!("node {new_name}")).click();
+    h.run_steps(1);
+    h.get_by_label("Connect").click();
+    h.run_steps(1);
+    h.get_by_label("node goal").click();
+    h.run_steps(2);
+    assert_eq!(h.state().editor.doc.edge_count(), edges0 + 1);
+    assert_eq!(h.state().editor.selected, Some(Item::Edge(edges0)));
+    let e = h.state().editor.doc.edges().last().unwrap().clone();
+    assert_eq!((e.from.as_str(), e.to.as_str()), (new_name.as_str(), "goal"));
+    // The new edge's placeholder operator `op()` takes no argument: valid as it stands.
+    assert!(h.state().editor.diagnostics.is_empty(), "{:?}", h.state().editor.diagnostics);
+
+    // Undo / redo the edge.
+    h.get_by_label("Undo").click();
+    h.run_steps(1);
+    assert_eq!(h.state().editor.doc.edge_count(), edges0);
+    h.get_by_label("Redo").click();
+    h.run_steps(1);
+    assert_eq!(h.state().editor.doc.edge_count(), edges0 + 1);
+    assert!(h.state().editor.is_dirty());
+    // The unsaved edit is already in the draft.
+    assert!(dir.path().join("state/kb-draft.json").exists());
+
+    // Save, reload from disk, compare.
+    h.get_by_label("Save").click();
+    h.run_steps(2);
+    assert!(!h.state().editor.is_dirty());
+    assert!(!dir.path().join("state/kb-draft.json").exists(), "saving drops the draft");
+    let saved = std::fs::read_to_string(&kb_path).unwrap();
+    assert_eq!(saved, h.state().editor.doc.source());
+    let kb = abil::kb::KnowledgeBase::load(&kb_path).unwrap();
+    assert_eq!(kb.nodes.len(), nodes0 + 1);
+    assert_eq!(kb.edges.len(), edges0 + 1);
+    let (wb2, _) = workbench(dir.path());
+    assert_eq!(wb2.editor.doc, h.state().editor.doc);
+    assert!(!wb2.editor.restored_draft);
+}
+
+#[test]
+fn unsaved_edits_survive_a_restart_and_need_confirmation_to_discard() {
+    let dir = tempfile::tempdir().unwrap();
+    let (wb, kb_path) = workbench(dir.path());
+    let original = std::fs::read_to_string(&kb_path).unwrap();
+    let mut h = harness(wb);
+    h.run_steps(2);
+    h.get_by_label("Add node").click();
+    h.run_steps(2);
+    let edited = h.state().editor.doc.clone();
+    drop(h); // the app goes away without saving
+
+    // Next start: the draft comes back, the file is untouched.
+    let (wb, _) = workbench(dir.path());
+    assert!(wb.editor.restored_draft);
+    assert_eq!(wb.editor.doc, edited);
+    assert!(wb.editor.is_dirty());
+    assert_eq!(std::fs::read_to_string(&kb_path).unwrap(), original);
+
+    // Opening another KB asks first; Cancel keeps the edits.
+    let mut h = harness(wb);
+    h.run_steps(2);
+    let (p, text) = abil::kb::BUNDLED[0];
+    h.state_mut().editor.request_open(p, None, text.to_string());
+    h.run_steps(2);
+    assert!(h.state().editor.confirming());
+    h.get_by_label("Cancel").click();
+    h.run_steps(2);
+    assert!(!h.state().editor.confirming());
+    assert_eq!(h.state().editor.doc, edited);
+    // Discard: the other KB opens.
+    h.state_mut().editor.request_open(p, None, text.to_string());
+    h.run_steps(2);
+    h.get_by_label("Discard and continue").click();
+    h.run_steps(2);
+    assert_eq!(h.state().editor.label, p);
+    assert!(!h.state().editor.is_dirty());
+}
+
+#[test]
+fn inspector_scrubs_a_demo_and_reabducts_after_an_edit() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut wb, _) = workbench(dir.path());
+    wb.tab = Tab::Demos;
+    wb.inspector.gen_count = 30;
+    let mut h = harness(wb);
+    // First view: the default dataset is generated, then abduced, both off the UI thread.
+    h.run_steps(2);
+    h.state_mut().inspector.wait();
+    h.run_steps(2);
+    h.state_mut().inspector.wait();
+    h.run_steps(2);
+    assert!(dir.path().join("data/pickup-basic-30.abd").exists(), "the generated dataset is kept");
+    let n = h.state().inspector.current().expect("abduced").n_states;
+    assert!(n > 2);
+    assert_eq!(h.state().inspector.results.as_ref().unwrap().1.len(), 30);
+
+    // Scrub to the last step: the pseudo-label table follows.
+    h.get_by_label("⏭").click();
+    h.run_steps(2);
+    assert_eq!(h.state().inspector.t, n - 1);
+    h.get_by_label(&format!("Pseudo-labels at step {}", n - 1));
+    // The goal holds at the end: the target's type and colour atoms are labelled true there.
+    let r = h.state().inspector.current().unwrap().clone();
+    assert!(r.misfit.is_none());
+    let true_at_end = (0..r.atoms.len()).filter(|&a| r.label[r.cell(a, n - 1)] == 1).count();
+    assert!(true_at_end >= 2, "{true_at_end}");
+
+    // Sort by perception errors: worst first.
+    h.get_by_label("perception errors").click();
+    h.run_steps(2);
+    let res = &h.state().inspector.results.as_ref().unwrap().1;
+    let order = h.state().inspector.order().to_vec();
+    let errs: Vec<usize> = order.iter().map(|&i| res[i].perception_errors).collect();
+    assert!(errs.windows(2).all(|w| w[0] >= w[1]), "{errs:?}");
+
+    // Edit the KB (drop the pickup edge): the results are marked stale, re-abduction misfits every demo.
+    h.state_mut().editor.edit(|d| d.delete_edge(1));
+    h.run_steps(2);
+    assert!(h.state().editor.kb.is_none(), "goal unreachable is a diagnostic");
+    h.state_mut().editor.undo();
+    h.state_mut()
+        .editor
+        .edit(|d| d.node_mut(1).unwrap().condition = "hands-free & facing(o) & is-?T(o)".into());
+    h.run_steps(2);
+    h.get_by_label("KB edited since this abduction");
+    h.get_by_label("Re-abduce").click();
+    h.run_steps(1);
+    h.state_mut().inspector.wait();
+    h.run_steps(2);
+    assert!(h.query_by_label("KB edited since this abduction").is_none());
+    let kb = &h.state().inspector.results.as_ref().unwrap().0;
+    assert_eq!(kb.nodes[1].condition.to_string().matches("is-").count(), 1, "the edited KB was used");
+}
+
+#[test]
+fn rollout_viewer_plays_the_expert_to_success() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut wb, _) = workbench(dir.path());
+    wb.tab = Tab::Rollouts;
+    let mut h = harness(wb);
+    h.run_steps(2); // the first view runs the expert
+    h.state_mut().rollouts.wait();
+    h.run_steps(2);
+    let r = h.state().rollouts.rollout.clone().expect("a rollout");
+    assert!(r.success);
+    h.get_by_label("⏭").click();
+    h.run_steps(2);
+    h.get_by_label(&format!("Success after {} actions", r.worlds.len() - 1));
+    assert_eq!(h.state().rollouts.t, r.worlds.len() - 1);
+    // Another task, run from the button.
+    h.state_mut().rollouts.task = abil::babyai::Task::Unlock;
+    h.get_by_label("Run").click();
+    h.run_steps(1);
+    h.state_mut().rollouts.wait();
+    h.run_steps(2);
+    let r = h.state().rollouts.rollout.clone().unwrap();
+    assert!(r.success && r.worlds.len() > 5);
+    assert!(h.state().rollouts.t <= 1, "a new rollout plays from its start");
+}

@@ -1,0 +1,102 @@
+//! Rerun recordings read back with the SDK's own decoder: the expected entities, one grid per step,
+//! the label lanes and the blueprint.
+
+use abil::abduce::inspect::inspect;
+use abil::abduce::{Abductor, Synthetic, SyntheticPerception};
+use abil::babyai::trajectory::BabyAiTrajectory;
+use abil::babyai::{Task, Variant};
+use abil::demos::{GenConfig, generate};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+/// Entity path → distinct `step` values, for the recording store; and whether a blueprint came along.
+fn read_back(path: &Path) -> (BTreeMap<String, BTreeSet<i64>>, bool, Vec<String>) {
+    let mut f = std::fs::File::open(path).unwrap();
+    let stores = rerun::ChunkStore::from_rrd_reader(&rerun::ChunkStoreConfig::DEFAULT, &mut f).unwrap();
+    let mut entities: BTreeMap<String, BTreeSet<i64>> = BTreeMap::new();
+    let mut blueprint = false;
+    let mut states = Vec::new();
+    for (id, store) in &stores {
+        if id.kind() == rerun::StoreKind::Blueprint {
+            blueprint = true;
+            continue;
+        }
+        for chunk in store.iter_physical_chunks() {
+            let name = chunk.entity_path().to_string();
+            let steps = entities.entry(name.clone()).or_default();
+            for (tl, col) in chunk.timelines() {
+                if tl.as_str() == "step" {
+                    steps.extend(col.times_raw().iter().copied());
+                }
+            }
+            if name == "/kb/operator" {
+                for batch in chunk.iter_component::<rerun::components::Text>(rerun::StateChange::descriptor_state().component) {
+                    states.extend(batch.iter().map(|t| t.as_str().to_string()));
+                }
+            }
+        }
+    }
+    (entities, blueprint, states)
+}
+
+#[test]
+fn demo_recording_has_grid_kb_lanes_and_atoms_per_step() {
+    let ds = generate(&GenConfig::new(Task::Pickup, Variant::Basic, 3, 4), &indicatif::ProgressBar::hidden()).unwrap();
+    let kb = abil::kb::bundled("kbs/babyai/pickup.kb").unwrap();
+    let demo = &ds.demos[0];
+    let traj = BabyAiTrajectory::new(demo);
+    let perc = SyntheticPerception { kind: Synthetic::Noisy(0.2), traj: &traj, seed: demo.seed };
+    let ins = inspect(&mut Abductor::new(&kb).unwrap(), &traj, &perc);
+    assert!(ins.misfit.is_none());
+
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("sub/demo.rrd");
+    let rec = abil::record::to_file("abil-test", &path).unwrap();
+    abil::record::demo(&rec, demo, Some(&kb), Some(&ins)).unwrap();
+    rec.flush_blocking().unwrap();
+    drop(rec);
+
+    let (entities, blueprint, ops) = read_back(&path);
+    assert!(blueprint, "the blueprint travels in the file");
+    let n = demo.len() + 1;
+    let steps_of = |e: &str| entities.get(e).map_or(0, BTreeSet::len);
+    assert_eq!(steps_of("/world/grid"), n, "{entities:?}");
+    assert_eq!(steps_of("/world/robot"), n);
+    assert_eq!(steps_of("/kb/node"), n);
+    assert_eq!(steps_of("/kb/operator"), n - 1);
+    assert_eq!(steps_of("/actions"), n - 1);
+    // The segmentation as lane values: goto(o) then pickup(o).
+    assert_eq!(ops.first().map(String::as_str), Some("goto(o)"));
+    assert_eq!(ops.last().map(String::as_str), Some("pickup(o)"));
+    // Every atom of the inspection has its three series, over every step.
+    for row in &ins.atoms {
+        let base = format!("/atoms/{}", row.name.replace(['(', ')'], "/").replace(':', "_").replace(", ", "/").trim_end_matches('/'));
+        assert_eq!(steps_of(&format!("{base}/perceived")), n, "{base} in {:?}", entities.keys().collect::<Vec<_>>());
+        assert_eq!(steps_of(&format!("{base}/truth")), n, "{base}");
+        assert!(steps_of(&format!("{base}/label")) > 0, "{base}");
+    }
+    assert!(entities.keys().any(|e| e.starts_with("/labels/")));
+}
+
+#[test]
+fn rollout_recording_covers_every_episode() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("rollout.rrd");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args(["record", "rollout", "--task", "unlock", "--episodes", "2", "-o"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("2/2 episodes succeeded"));
+    let (entities, blueprint, ops) = read_back(&path);
+    assert!(blueprint);
+    assert!(entities.contains_key("/world/grid") && entities.contains_key("/summary"));
+    assert!(ops.iter().all(|o| o == "expert"), "{ops:?}");
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args(["record", "rollout", "--task", "unlock", "--agent", "abil"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--checkpoint"));
+}
