@@ -10,9 +10,10 @@ fi
 
 # System packages (Debian), in one place so CI and developers install the same things:
 # the X11 / Mesa (software OpenGL) libraries the workbench window loads at run time, and Xvfb +
-# ImageMagick for headless screenshots (scripts/screenshots.sh). The build and the tests need none.
+# ImageMagick for headless screenshots (scripts/screenshots.sh), Vulkan on the CPU (lavapipe) for the
+# Rerun viewer. The build and the tests need none.
 APT_PACKAGES=(libgl1-mesa-dri libegl1 libxkbcommon-x11-0 libx11-xcb1 libxcursor1 libxrandr2 libxi6
-  xvfb xauth imagemagick)
+  xvfb xauth imagemagick mesa-vulkan-drivers libvulkan1)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

@@ -199,6 +199,7 @@ fn rollout_viewer_plays_the_expert_to_success() {
     let dir = tempfile::tempdir().unwrap();
     let (mut wb, _) = workbench(dir.path());
     wb.tab = Tab::Rollouts;
+    wb.rollouts.agent = abil::app::rollout::Agent::Expert;
     let mut h = harness(wb);
     h.run_steps(2); // the first view runs the expert
     h.state_mut().rollouts.wait();

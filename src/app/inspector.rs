@@ -77,7 +77,7 @@ impl Inspector {
             results: None,
             selected: 0,
             t: 0,
-            sort: SortKey::Index,
+            sort: SortKey::PerceptionErrors,
             order: Vec::new(),
             timeline: Timeline::default(),
             grid: GridView::default(),
@@ -188,9 +188,14 @@ impl Inspector {
             self.abduce_job = None;
             match r {
                 Ok(res) => {
+                    let first = self.results.is_none();
                     self.results = Some(res);
                     self.stale = false;
                     self.resort();
+                    // A first abduction opens on the worst demo.
+                    if first && let Some(&i) = self.order.first() {
+                        self.select(i);
+                    }
                 }
                 Err(e) => self.error = Some(e),
             }
@@ -561,7 +566,7 @@ fn segmentation_bar(ui: &mut egui::Ui, kb: &KnowledgeBase, r: &Inspection, t: us
 }
 
 const NAME_W: f32 = 170.0;
-const CELL_W: f32 = 16.0;
+const MIN_CELL_W: f32 = 16.0;
 const CELL_H: f32 = 16.0;
 
 /// Atoms × time around step `t`: fill = perceived probability (dark → blue), inner dot = abduced
@@ -569,8 +574,10 @@ const CELL_H: f32 = 16.0;
 /// disagreement. Only the visible columns are drawn, so long demos cost what short ones do.
 fn atom_table(ui: &mut egui::Ui, r: &Inspection, t: usize) -> Option<usize> {
     ui.label("Atoms over time — fill: perceived P; dot: abduced label (green true, grey false); bar: truth; red frame: disagreement. Click to seek.");
-    let width = ui.available_width().max(NAME_W + CELL_W * 4.0);
-    let cols = (((width - NAME_W) / CELL_W) as usize).max(1).min(r.n_states);
+    let width = ui.available_width().max(NAME_W + MIN_CELL_W * 4.0);
+    // Short demos get wide cells; long ones show a window of columns around t.
+    let cell_w = ((width - NAME_W) / r.n_states as f32).clamp(MIN_CELL_W, 40.0);
+    let cols = (((width - NAME_W) / cell_w) as usize).max(1).min(r.n_states);
     let first = t.saturating_sub(cols / 2).min(r.n_states - cols);
     let rows = r.atoms.len();
     let height = (rows as f32 * CELL_H + 18.0).min(360.0);
@@ -579,14 +586,14 @@ fn atom_table(ui: &mut egui::Ui, r: &Inspection, t: usize) -> Option<usize> {
         .id_salt("atoms")
         .max_height(height)
         .show(ui, |ui| {
-            let (rect, resp) = ui.allocate_exact_size(vec2(NAME_W + cols as f32 * CELL_W, rows as f32 * CELL_H + 16.0), Sense::click());
+            let (rect, resp) = ui.allocate_exact_size(vec2(NAME_W + cols as f32 * cell_w, rows as f32 * CELL_H + 16.0), Sense::click());
             let p = ui.painter_at(rect);
             let text = ui.visuals().text_color();
             let clip = ui.clip_rect();
             for k in 0..cols {
                 let step = first + k;
                 if step % 5 == 0 {
-                    let x = rect.left() + NAME_W + k as f32 * CELL_W;
+                    let x = rect.left() + NAME_W + k as f32 * cell_w;
                     p.text(pos2(x, rect.top()), Align2::LEFT_TOP, step.to_string(), FontId::monospace(9.0), text);
                 }
             }
@@ -599,8 +606,8 @@ fn atom_table(ui: &mut egui::Ui, r: &Inspection, t: usize) -> Option<usize> {
                 for k in 0..cols {
                     let step = first + k;
                     let c = r.cell(a, step);
-                    let x = rect.left() + NAME_W + k as f32 * CELL_W;
-                    let cell = Rect::from_min_size(pos2(x, y), vec2(CELL_W - 1.0, CELL_H - 1.0));
+                    let x = rect.left() + NAME_W + k as f32 * cell_w;
+                    let cell = Rect::from_min_size(pos2(x, y), vec2(cell_w - 1.0, CELL_H - 1.0));
                     let pr = r.prob[c].clamp(0.0, 1.0);
                     let fill = Color32::from_rgb((30.0 + 20.0 * pr) as u8, (30.0 + 110.0 * pr) as u8, (40.0 + 200.0 * pr) as u8);
                     p.rect_filled(cell, 1.0, fill);
@@ -616,13 +623,13 @@ fn atom_table(ui: &mut egui::Ui, r: &Inspection, t: usize) -> Option<usize> {
                     }
                 }
             }
-            let x = rect.left() + NAME_W + (t - first) as f32 * CELL_W;
-            p.rect_stroke(Rect::from_min_max(pos2(x - 1.0, rect.top() + 14.0), pos2(x + CELL_W, rect.bottom())), 0.0, Stroke::new(1.0, Color32::YELLOW), egui::StrokeKind::Outside);
+            let x = rect.left() + NAME_W + (t - first) as f32 * cell_w;
+            p.rect_stroke(Rect::from_min_max(pos2(x - 1.0, rect.top() + 14.0), pos2(x + cell_w, rect.bottom())), 0.0, Stroke::new(1.0, Color32::YELLOW), egui::StrokeKind::Outside);
             if resp.clicked()
                 && let Some(pos) = resp.interact_pointer_pos()
                 && pos.x > rect.left() + NAME_W
             {
-                seek = Some((first + ((pos.x - rect.left() - NAME_W) / CELL_W) as usize).min(r.n_states - 1));
+                seek = Some((first + ((pos.x - rect.left() - NAME_W) / cell_w) as usize).min(r.n_states - 1));
             }
         });
     seek

@@ -563,8 +563,9 @@ impl KbEditor {
         }
         let (mut lo, mut hi) = (pos2(f32::MAX, f32::MAX), pos2(f32::MIN, f32::MIN));
         for n in &nodes {
-            lo = lo.min(pos2(n.pos[0], n.pos[1]));
-            hi = hi.max(pos2(n.pos[0] + node_width(&n.name), n.pos[1] + NODE_H));
+            // The node and the condition text under it.
+            lo = lo.min(pos2(n.pos[0] - 60.0, n.pos[1]));
+            hi = hi.max(pos2(n.pos[0] + node_width(&n.name) + 60.0, n.pos[1] + NODE_H + 30.0));
         }
         let ext = (hi - lo).max(vec2(1.0, 1.0));
         let margin = 40.0;
@@ -682,6 +683,16 @@ impl KbEditor {
             };
             painter.rect(*rect, 6.0, fill, border, egui::StrokeKind::Inside);
             painter.text(rect.center(), Align2::CENTER_CENTER, &n.name, FontId::proportional(13.0), text);
+            // The condition under the node, small and wrapped.
+            let wrap = (rect.width() + 120.0 * self.scale).max(140.0);
+            let galley = painter.layout(
+                n.condition.clone(),
+                FontId::proportional((10.5 * self.scale.sqrt()).clamp(8.0, 12.0)),
+                ui.visuals().weak_text_color(),
+                wrap,
+            );
+            let at = pos2(rect.center().x - galley.size().x / 2.0, rect.bottom() + 3.0);
+            painter.galley(at, galley, Color32::PLACEHOLDER);
             r.on_hover_text(&n.condition);
         }
         if let Some((i, delta)) = drag {

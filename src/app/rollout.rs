@@ -61,13 +61,16 @@ fn task_kb(task: Task) -> Result<KnowledgeBase, String> {
 
 impl RolloutViewer {
     pub fn new(recordings: PathBuf) -> RolloutViewer {
+        let checkpoint = "runs/table-babyai/checkpoints/pickup-seed0";
+        // The trained agent when `abil table babyai --checkpoints` has left one, else the expert.
+        let agent = if std::path::Path::new(checkpoint).is_dir() { Agent::AbilBc } else { Agent::Expert };
         RolloutViewer {
             task: Task::Pickup,
             variant: Variant::Basic,
             seed: 1,
             episode: 0,
-            agent: Agent::Expert,
-            checkpoint: "runs/table-babyai/checkpoints/pickup-seed0".into(),
+            agent,
+            checkpoint: checkpoint.into(),
             rollout: None,
             t: 0,
             timeline: Timeline::default(),
@@ -169,7 +172,8 @@ impl RolloutViewer {
             self.run();
         }
         ui.horizontal_wrapped(|ui| {
-            egui::ComboBox::from_label("agent")
+            ui.label("agent:");
+            egui::ComboBox::from_id_salt("agent")
                 .selected_text(self.agent.name())
                 .show_ui(ui, |ui| {
                     for a in [Agent::Expert, Agent::AbilBc, Agent::Bc] {
@@ -181,14 +185,16 @@ impl RolloutViewer {
                 ui.add(egui::TextEdit::singleline(&mut self.checkpoint).desired_width(260.0))
                     .labelled_by(l.id);
             }
-            egui::ComboBox::from_label("task")
+            ui.label("task:");
+            egui::ComboBox::from_id_salt("task")
                 .selected_text(self.task.name())
                 .show_ui(ui, |ui| {
                     for t in Task::ALL {
                         ui.selectable_value(&mut self.task, t, t.name());
                     }
                 });
-            egui::ComboBox::from_label("variant")
+            ui.label("variant:");
+            egui::ComboBox::from_id_salt("variant")
                 .selected_text(self.variant.name())
                 .show_ui(ui, |ui| {
                     for &v in self.task.variants() {

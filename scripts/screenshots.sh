@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Screenshots of each workbench panel in a real window under Xvfb, and of the Rerun viewer showing
+# a recording, into assets/screenshots/. Needs scripts/setup.sh (Xvfb, Mesa, ImageMagick) and, for
+# the Rerun one, `pip install rerun-sdk==0.36.3`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --quiet
+BIN=${CARGO_TARGET_DIR:-target}/debug/abil
+OUT=assets/screenshots
+mkdir -p "$OUT"
+export DISPLAY=:97
+Xvfb "$DISPLAY" -screen 0 1400x900x24 >/dev/null 2>&1 &
+XVFB=$!
+trap 'kill $XVFB 2>/dev/null || true' EXIT
+sleep 1
+export XDG_RUNTIME_DIR=$(mktemp -d)
+export ABIL_WORKBENCH_STATE=$(mktemp -d)
+export LIBGL_ALWAYS_SOFTWARE=1
+for tab in kb demos rollouts dashboard; do
+  KB=(); [ "$tab" = kb ] && KB=(--kb kbs/babyai/put.kb)
+  "$BIN" gui --tab "$tab" "${KB[@]}" >/dev/null 2>&1 &
+  APP=$!
+  sleep "${WAIT:-6}"
+  import -window root "$OUT/$tab.png"
+  kill "$APP" 2>/dev/null || true
+  wait "$APP" 2>/dev/null || true
+done
+if command -v rerun >/dev/null 2>&1; then
+  "$BIN" record demo --demos runs/workbench/pickup-basic-100.abd --demo 0 -o recordings/screenshot-demo.rrd
+  rerun --bind 127.0.0.1 --window-size 1400x900 --screenshot-to "$OUT/rerun.png" recordings/screenshot-demo.rrd >/dev/null 2>&1 || true
+  test -s "$OUT/rerun.png" && echo "wrote $OUT/rerun.png"
+fi
+ls -la "$OUT"
