@@ -12,6 +12,9 @@ pub struct NodeLine {
     pub name: String,
     pub condition: String,
     pub pos: [f32; 2],
+    /// The statement as read, printed back as long as the fields still say the same (so an
+    /// unedited statement keeps its layout and alignment).
+    pub raw: Option<String>,
 }
 
 /// An edge statement: `edge FROM -> TO : OPERATOR BEHAVIOUR EFFECTS`.
@@ -25,6 +28,8 @@ pub struct EdgeLine {
     pub behaviour: String,
     /// `add nextto(a, b)`, `del …`, `rebind …` (may be empty).
     pub effects: String,
+    /// The statement as read (see [`NodeLine::raw`]).
+    pub raw: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -63,6 +68,7 @@ fn parse_node(s: &str) -> Option<NodeLine> {
         name: name.trim().to_string(),
         condition: cond.trim().to_string(),
         pos,
+        raw: None,
     })
 }
 
@@ -90,6 +96,7 @@ fn parse_edge(s: &str) -> Option<EdgeLine> {
         operator,
         behaviour: behaviour.trim().to_string(),
         effects: effects.trim().to_string(),
+        raw: None,
     })
 }
 
@@ -102,7 +109,21 @@ fn fmt_num(v: f32) -> String {
     }
 }
 
+fn join(raw: &str) -> String {
+    raw.split('\n').map(str::trim).collect::<Vec<_>>().join(" ")
+}
+
 impl NodeLine {
+    fn same(&self, o: &NodeLine) -> bool {
+        (&self.name, &self.condition, self.pos) == (&o.name, &o.condition, o.pos)
+    }
+    /// The raw text while it still parses to these fields, else a fresh line.
+    fn print(&self) -> String {
+        match &self.raw {
+            Some(r) if parse_node(&join(r)).is_some_and(|p| p.same(self)) => r.clone(),
+            _ => self.to_line(),
+        }
+    }
     pub fn to_line(&self) -> String {
         format!(
             "node {} : {} @ ({}, {})",
@@ -115,6 +136,16 @@ impl NodeLine {
 }
 
 impl EdgeLine {
+    fn same(&self, o: &EdgeLine) -> bool {
+        (&self.from, &self.to, &self.operator, &self.behaviour, &self.effects)
+            == (&o.from, &o.to, &o.operator, &o.behaviour, &o.effects)
+    }
+    fn print(&self) -> String {
+        match &self.raw {
+            Some(r) if parse_edge(&join(r)).is_some_and(|p| p.same(self)) => r.clone(),
+            _ => self.to_line(),
+        }
+    }
     pub fn to_line(&self) -> String {
         let mut s = format!(
             "edge {} -> {} : {} {}",
@@ -148,11 +179,17 @@ impl KbDoc {
         let statements = logical
             .into_iter()
             .map(|l| {
-                let joined = l.split('\n').map(str::trim).collect::<Vec<_>>().join(" ");
+                let joined = join(&l);
                 if l.starts_with("node ") {
-                    parse_node(&joined).map_or(Statement::Text(l), Statement::Node)
+                    match parse_node(&joined) {
+                        Some(n) => Statement::Node(NodeLine { raw: Some(l), ..n }),
+                        None => Statement::Text(l),
+                    }
                 } else if l.starts_with("edge ") {
-                    parse_edge(&joined).map_or(Statement::Text(l), Statement::Edge)
+                    match parse_edge(&joined) {
+                        Some(e) => Statement::Edge(EdgeLine { raw: Some(l), ..e }),
+                        None => Statement::Text(l),
+                    }
                 } else {
                     Statement::Text(l)
                 }
@@ -171,11 +208,11 @@ impl KbDoc {
                 Statement::Text(t) => (t.clone(), Item::Other),
                 Statement::Node(x) => {
                     n += 1;
-                    (x.to_line(), Item::Node(n - 1))
+                    (x.print(), Item::Node(n - 1))
                 }
                 Statement::Edge(x) => {
                     e += 1;
-                    (x.to_line(), Item::Edge(e - 1))
+                    (x.print(), Item::Edge(e - 1))
                 }
             };
             for line in text.split('\n') {
@@ -254,6 +291,7 @@ impl KbDoc {
                 name,
                 condition: "true".into(),
                 pos,
+                raw: None,
             }),
         );
         self.node_count() - 1 - self.statements[at + 1..]
@@ -276,6 +314,7 @@ impl KbDoc {
                 operator: "op()".into(),
                 behaviour: "learned [forward, left, right]".into(),
                 effects: String::new(),
+                raw: None,
             }),
         );
         self.statements[..=at]
@@ -382,6 +421,7 @@ mod tests {
         for (path, text) in crate::kb::BUNDLED {
             let doc = KbDoc::parse(text);
             assert!(doc.node_count() > 0, "{path}");
+            assert_eq!(doc.source(), *text, "{path}: an unedited KB prints back byte for byte");
             let (kb, diags) = doc.validate(path);
             assert!(diags.is_empty(), "{path}: {diags:?}");
             let original = KnowledgeBase::from_source(text, path).unwrap();
