@@ -6,8 +6,8 @@
 
 use crate::kb::{Diagnostic, KnowledgeBase};
 
-/// A node statement: `node NAME : CONDITION @ (x, y)`.
-#[derive(Clone, Debug, PartialEq)]
+/// A node statement: `node NAME : CONDITION @ (x, y)`. Equality is by content (not `raw`).
+#[derive(Clone, Debug)]
 pub struct NodeLine {
     pub name: String,
     pub condition: String,
@@ -17,8 +17,8 @@ pub struct NodeLine {
     pub raw: Option<String>,
 }
 
-/// An edge statement: `edge FROM -> TO : OPERATOR BEHAVIOUR EFFECTS`.
-#[derive(Clone, Debug, PartialEq)]
+/// An edge statement: `edge FROM -> TO : OPERATOR BEHAVIOUR EFFECTS`. Equality is by content.
+#[derive(Clone, Debug)]
 pub struct EdgeLine {
     pub from: String,
     pub to: String,
@@ -106,6 +106,18 @@ fn fmt_num(v: f32) -> String {
         format!("{}", r as i64)
     } else {
         format!("{v:.1}")
+    }
+}
+
+impl PartialEq for NodeLine {
+    fn eq(&self, o: &NodeLine) -> bool {
+        self.same(o)
+    }
+}
+
+impl PartialEq for EdgeLine {
+    fn eq(&self, o: &EdgeLine) -> bool {
+        self.same(o)
     }
 }
 
