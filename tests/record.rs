@@ -100,3 +100,29 @@ fn rollout_recording_covers_every_episode() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--checkpoint"));
 }
+
+#[test]
+fn bad_record_and_gui_arguments_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let ds = dir.path().join("p.abd");
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
+            .args(args)
+            .current_dir(dir.path())
+            .output()
+            .unwrap()
+    };
+    let out = run(&["demos", "--task", "pickup", "--variant", "basic", "--count", "3", "-o", ds.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(&["record", "demo", "--demos", ds.to_str().unwrap(), "--demo", "7"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no demo 7 (the dataset has 3)"), "{err}");
+    let out = run(&["gui", "--tab", "nowhere"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown tab `nowhere`"));
+    // A good one writes its file where asked.
+    let out = run(&["record", "abduction", "--demos", ds.to_str().unwrap(), "-o", "a.rrd"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(dir.path().join("a.rrd").metadata().unwrap().len() > 1000);
+}
