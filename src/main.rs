@@ -960,16 +960,32 @@ fn record(cmd: RecordCommand) -> Result<()> {
             let ds = Dataset::load(&src.demos)?;
             let kb = dataset_kb(&src.kb, &ds)?;
             let demo = ds.demos.get(i).with_context(|| {
-                format!("{}: no demo {i} (the dataset has {})", src.demos.display(), ds.demos.len())
+                format!(
+                    "{}: no demo {i} (the dataset has {})",
+                    src.demos.display(),
+                    ds.demos.len()
+                )
             })?;
             let path = out(
                 &src.output,
-                format!("demo-{}-{}-{i}.rrd", ds.header.task.name(), ds.header.variant.name()),
+                format!(
+                    "demo-{}-{}-{i}.rrd",
+                    ds.header.task.name(),
+                    ds.header.variant.name()
+                ),
             );
             let rec = abil::record::to_file("abil-demo", &path)?;
             let traj = BabyAiTrajectory::new(demo);
-            let perc = SyntheticPerception { kind: src.perception, traj: &traj, seed: demo.seed };
-            let ins = inspect(&mut Abductor::new(&kb).map_err(anyhow::Error::msg)?, &traj, &perc);
+            let perc = SyntheticPerception {
+                kind: src.perception,
+                traj: &traj,
+                seed: demo.seed,
+            };
+            let ins = inspect(
+                &mut Abductor::new(&kb).map_err(anyhow::Error::msg)?,
+                &traj,
+                &perc,
+            );
             abil::record::demo(&rec, demo, Some(&kb), Some(&ins))?;
             (path, rec)
         }
@@ -978,22 +994,45 @@ fn record(cmd: RecordCommand) -> Result<()> {
             let kb = dataset_kb(&src.kb, &ds)?;
             let path = out(
                 &src.output,
-                format!("abduction-{}-{}.rrd", ds.header.task.name(), ds.header.variant.name()),
+                format!(
+                    "abduction-{}-{}.rrd",
+                    ds.header.task.name(),
+                    ds.header.variant.name()
+                ),
             );
             let rec = abil::record::to_file("abil-abduction", &path)?;
             let mut ab = Abductor::new(&kb).map_err(anyhow::Error::msg)?;
             for (i, demo) in ds.demos.iter().take(count).enumerate() {
                 rec.set_time_sequence("episode", i as i64);
                 let traj = BabyAiTrajectory::new(demo);
-                let perc = SyntheticPerception { kind: src.perception, traj: &traj, seed: demo.seed };
+                let perc = SyntheticPerception {
+                    kind: src.perception,
+                    traj: &traj,
+                    seed: demo.seed,
+                };
                 let ins = inspect(&mut ab, &traj, &perc);
                 abil::record::demo(&rec, demo, Some(&kb), Some(&ins))?;
             }
             (path, rec)
         }
-        RecordCommand::Rollout { task, variant, agent, checkpoint, seed, episodes, output } => {
+        RecordCommand::Rollout {
+            task,
+            variant,
+            agent,
+            checkpoint,
+            seed,
+            episodes,
+            output,
+        } => {
             use abil::policy::{AbilPolicy, BcPolicy, ExpertPolicy, Policy};
-            let path = out(&output, format!("rollout-{agent}-{}-{}-s{seed}.rrd", task.name(), variant.name()));
+            let path = out(
+                &output,
+                format!(
+                    "rollout-{agent}-{}-{}-s{seed}.rrd",
+                    task.name(),
+                    variant.name()
+                ),
+            );
             let kb_path = match task {
                 Task::Zeroshot => "kbs/babyai/zeroshot-unlock.kb".to_string(),
                 t => format!("kbs/babyai/{}.kb", t.name()),
@@ -1002,7 +1041,9 @@ fn record(cmd: RecordCommand) -> Result<()> {
             let trained = match agent.as_str() {
                 "expert" => None,
                 "abil" | "bc" => {
-                    let dir = checkpoint.as_ref().context("--checkpoint DIR is needed for abil and bc")?;
+                    let dir = checkpoint
+                        .as_ref()
+                        .context("--checkpoint DIR is needed for abil and bc")?;
                     Some(abil::learn::checkpoint::load(dir, &kb)?)
                 }
                 other => anyhow::bail!("unknown agent `{other}` (expert, abil or bc)"),
@@ -1012,7 +1053,9 @@ fn record(cmd: RecordCommand) -> Result<()> {
             for i in 0..episodes {
                 let ep = abil::eval::episode(task, variant, seed, i);
                 let mut policy: Box<dyn Policy + '_> = match (&trained, agent.as_str()) {
-                    (Some(t), "abil") => Box::new(AbilPolicy::new(&kb, t.tables.clone(), t.modules.clone())),
+                    (Some(t), "abil") => {
+                        Box::new(AbilPolicy::new(&kb, t.tables.clone(), t.modules.clone()))
+                    }
                     (Some(t), _) => Box::new(BcPolicy {
                         kb: &kb,
                         net: t.bc.clone(),
@@ -1032,6 +1075,10 @@ fn record(cmd: RecordCommand) -> Result<()> {
     };
     rec.flush_blocking()?;
     drop(rec);
-    println!("wrote {} (open it with `rerun {}`)", path.display(), path.display());
+    println!(
+        "wrote {} (open it with `rerun {}`)",
+        path.display(),
+        path.display()
+    );
     Ok(())
 }

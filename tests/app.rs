@@ -50,11 +50,18 @@ fn kb_editor_add_validate_undo_save_reload() {
     h.run_steps(2);
     assert!(!h.state().editor.diagnostics.is_empty());
     assert!(h.query_by_label_contains("problem(s)").is_some());
-    assert!(h.query_all_by_label_contains("zz").next().is_some(), "the diagnostic names the variable");
+    assert!(
+        h.query_all_by_label_contains("zz").next().is_some(),
+        "the diagnostic names the variable"
+    );
     // Undo the typing (one step for the whole edit): valid again, the node still there.
     h.get_by_label("Undo").click();
     h.run_steps(2);
-    assert!(h.state().editor.diagnostics.is_empty(), "{:?}", h.state().editor.diagnostics);
+    assert!(
+        h.state().editor.diagnostics.is_empty(),
+        "{:?}",
+        h.state().editor.diagnostics
+    );
     assert!(h.query_by_label_contains("problem(s)").is_none());
     assert_eq!(h.state().editor.doc.node_count(), nodes0 + 1);
 
@@ -69,9 +76,16 @@ fn kb_editor_add_validate_undo_save_reload() {
     assert_eq!(h.state().editor.doc.edge_count(), edges0 + 1);
     assert_eq!(h.state().editor.selected, Some(Item::Edge(edges0)));
     let e = h.state().editor.doc.edges().last().unwrap().clone();
-    assert_eq!((e.from.as_str(), e.to.as_str()), (new_name.as_str(), "goal"));
+    assert_eq!(
+        (e.from.as_str(), e.to.as_str()),
+        (new_name.as_str(), "goal")
+    );
     // The new edge's placeholder operator `op()` takes no argument: valid as it stands.
-    assert!(h.state().editor.diagnostics.is_empty(), "{:?}", h.state().editor.diagnostics);
+    assert!(
+        h.state().editor.diagnostics.is_empty(),
+        "{:?}",
+        h.state().editor.diagnostics
+    );
 
     // Undo / redo the edge.
     h.get_by_label("Undo").click();
@@ -88,7 +102,10 @@ fn kb_editor_add_validate_undo_save_reload() {
     h.get_by_label("Save").click();
     h.run_steps(2);
     assert!(!h.state().editor.is_dirty());
-    assert!(!dir.path().join("state/kb-draft.json").exists(), "saving drops the draft");
+    assert!(
+        !dir.path().join("state/kb-draft.json").exists(),
+        "saving drops the draft"
+    );
     let saved = std::fs::read_to_string(&kb_path).unwrap();
     assert_eq!(saved, h.state().editor.doc.source());
     let kb = abil::kb::KnowledgeBase::load(&kb_path).unwrap();
@@ -151,7 +168,10 @@ fn inspector_scrubs_a_demo_and_reabducts_after_an_edit() {
     h.run_steps(2);
     h.state_mut().inspector.wait();
     h.run_steps(2);
-    assert!(dir.path().join("data/pickup-basic-30.abd").exists(), "the generated dataset is kept");
+    assert!(
+        dir.path().join("data/pickup-basic-30.abd").exists(),
+        "the generated dataset is kept"
+    );
     let n = h.state().inspector.current().expect("abduced").n_states;
     assert!(n > 2);
     assert_eq!(h.state().inspector.results.as_ref().unwrap().1.len(), 30);
@@ -164,7 +184,9 @@ fn inspector_scrubs_a_demo_and_reabducts_after_an_edit() {
     // The goal holds at the end: the target's type and colour atoms are labelled true there.
     let r = h.state().inspector.current().unwrap().clone();
     assert!(r.misfit.is_none());
-    let true_at_end = (0..r.atoms.len()).filter(|&a| r.label[r.cell(a, n - 1)] == 1).count();
+    let true_at_end = (0..r.atoms.len())
+        .filter(|&a| r.label[r.cell(a, n - 1)] == 1)
+        .count();
     assert!(true_at_end >= 2, "{true_at_end}");
 
     // Sort by perception errors: worst first.
@@ -178,7 +200,10 @@ fn inspector_scrubs_a_demo_and_reabducts_after_an_edit() {
     // Edit the KB (drop the pickup edge): the results are marked stale, re-abduction misfits every demo.
     h.state_mut().editor.edit(|d| d.delete_edge(1));
     h.run_steps(2);
-    assert!(h.state().editor.kb.is_none(), "goal unreachable is a diagnostic");
+    assert!(
+        h.state().editor.kb.is_none(),
+        "goal unreachable is a diagnostic"
+    );
     h.state_mut().editor.undo();
     h.state_mut()
         .editor
@@ -191,7 +216,11 @@ fn inspector_scrubs_a_demo_and_reabducts_after_an_edit() {
     h.run_steps(2);
     assert!(h.query_by_label("KB edited since this abduction").is_none());
     let kb = &h.state().inspector.results.as_ref().unwrap().0;
-    assert_eq!(kb.nodes[1].condition.to_string().matches("is-").count(), 1, "the edited KB was used");
+    assert_eq!(
+        kb.nodes[1].condition.to_string().matches("is-").count(),
+        1,
+        "the edited KB was used"
+    );
 }
 
 #[test]
@@ -218,5 +247,8 @@ fn rollout_viewer_plays_the_expert_to_success() {
     h.run_steps(2);
     let r = h.state().rollouts.rollout.clone().unwrap();
     assert!(r.success && r.worlds.len() > 5);
-    assert!(h.state().rollouts.t <= 1, "a new rollout plays from its start");
+    assert!(
+        h.state().rollouts.t <= 1,
+        "a new rollout plays from its start"
+    );
 }

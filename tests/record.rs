@@ -12,7 +12,8 @@ use std::path::Path;
 /// Entity path → distinct `step` values, for the recording store; and whether a blueprint came along.
 fn read_back(path: &Path) -> (BTreeMap<String, BTreeSet<i64>>, bool, Vec<String>) {
     let mut f = std::fs::File::open(path).unwrap();
-    let stores = rerun::ChunkStore::from_rrd_reader(&rerun::ChunkStoreConfig::DEFAULT, &mut f).unwrap();
+    let stores =
+        rerun::ChunkStore::from_rrd_reader(&rerun::ChunkStoreConfig::DEFAULT, &mut f).unwrap();
     let mut entities: BTreeMap<String, BTreeSet<i64>> = BTreeMap::new();
     let mut blueprint = false;
     let mut states = Vec::new();
@@ -30,7 +31,9 @@ fn read_back(path: &Path) -> (BTreeMap<String, BTreeSet<i64>>, bool, Vec<String>
                 }
             }
             if name == "/kb/operator" {
-                for batch in chunk.iter_component::<rerun::components::Text>(rerun::StateChange::descriptor_state().component) {
+                for batch in chunk.iter_component::<rerun::components::Text>(
+                    rerun::StateChange::descriptor_state().component,
+                ) {
                     states.extend(batch.iter().map(|t| t.as_str().to_string()));
                 }
             }
@@ -41,11 +44,19 @@ fn read_back(path: &Path) -> (BTreeMap<String, BTreeSet<i64>>, bool, Vec<String>
 
 #[test]
 fn demo_recording_has_grid_kb_lanes_and_atoms_per_step() {
-    let ds = generate(&GenConfig::new(Task::Pickup, Variant::Basic, 3, 4), &indicatif::ProgressBar::hidden()).unwrap();
+    let ds = generate(
+        &GenConfig::new(Task::Pickup, Variant::Basic, 3, 4),
+        &indicatif::ProgressBar::hidden(),
+    )
+    .unwrap();
     let kb = abil::kb::bundled("kbs/babyai/pickup.kb").unwrap();
     let demo = &ds.demos[0];
     let traj = BabyAiTrajectory::new(demo);
-    let perc = SyntheticPerception { kind: Synthetic::Noisy(0.2), traj: &traj, seed: demo.seed };
+    let perc = SyntheticPerception {
+        kind: Synthetic::Noisy(0.2),
+        traj: &traj,
+        seed: demo.seed,
+    };
     let ins = inspect(&mut Abductor::new(&kb).unwrap(), &traj, &perc);
     assert!(ins.misfit.is_none());
 
@@ -70,8 +81,20 @@ fn demo_recording_has_grid_kb_lanes_and_atoms_per_step() {
     assert_eq!(ops.last().map(String::as_str), Some("pickup(o)"));
     // Every atom of the inspection has its three series, over every step.
     for row in &ins.atoms {
-        let base = format!("/atoms/{}", row.name.replace(['(', ')'], "/").replace(':', "_").replace(", ", "/").trim_end_matches('/'));
-        assert_eq!(steps_of(&format!("{base}/perceived")), n, "{base} in {:?}", entities.keys().collect::<Vec<_>>());
+        let base = format!(
+            "/atoms/{}",
+            row.name
+                .replace(['(', ')'], "/")
+                .replace(':', "_")
+                .replace(", ", "/")
+                .trim_end_matches('/')
+        );
+        assert_eq!(
+            steps_of(&format!("{base}/perceived")),
+            n,
+            "{base} in {:?}",
+            entities.keys().collect::<Vec<_>>()
+        );
         assert_eq!(steps_of(&format!("{base}/truth")), n, "{base}");
         assert!(steps_of(&format!("{base}/label")) > 0, "{base}");
     }
@@ -83,11 +106,23 @@ fn rollout_recording_covers_every_episode() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("rollout.rrd");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
-        .args(["record", "rollout", "--task", "unlock", "--episodes", "2", "-o"])
+        .args([
+            "record",
+            "rollout",
+            "--task",
+            "unlock",
+            "--episodes",
+            "2",
+            "-o",
+        ])
         .arg(&path)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("2/2 episodes succeeded"));
     let (entities, blueprint, ops) = read_back(&path);
     assert!(blueprint);
@@ -112,9 +147,30 @@ fn bad_record_and_gui_arguments_are_clear_errors() {
             .output()
             .unwrap()
     };
-    let out = run(&["demos", "--task", "pickup", "--variant", "basic", "--count", "3", "-o", ds.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let out = run(&["record", "demo", "--demos", ds.to_str().unwrap(), "--demo", "7"]);
+    let out = run(&[
+        "demos",
+        "--task",
+        "pickup",
+        "--variant",
+        "basic",
+        "--count",
+        "3",
+        "-o",
+        ds.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = run(&[
+        "record",
+        "demo",
+        "--demos",
+        ds.to_str().unwrap(),
+        "--demo",
+        "7",
+    ]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no demo 7 (the dataset has 3)"), "{err}");
@@ -122,7 +178,18 @@ fn bad_record_and_gui_arguments_are_clear_errors() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown tab `nowhere`"));
     // A good one writes its file where asked.
-    let out = run(&["record", "abduction", "--demos", ds.to_str().unwrap(), "-o", "a.rrd"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(&[
+        "record",
+        "abduction",
+        "--demos",
+        ds.to_str().unwrap(),
+        "-o",
+        "a.rrd",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(dir.path().join("a.rrd").metadata().unwrap().len() > 1000);
 }

@@ -52,7 +52,8 @@ impl Inspection {
     pub fn disagrees(&self, atom: usize, t: usize) -> bool {
         let c = self.cell(atom, t);
         let truth = self.truth[c];
-        (self.prob[c] >= 0.5) != truth || (self.label[c] != NO_LABEL && (self.label[c] == 1) != truth)
+        (self.prob[c] >= 0.5) != truth
+            || (self.label[c] != NO_LABEL && (self.label[c] == 1) != truth)
     }
 }
 
@@ -115,7 +116,11 @@ pub fn inspect<T: Trajectory, P: Perception>(
             label[k * n + l.t as usize] = l.value as i8;
         }
     }
-    let perception_errors = prob.iter().zip(&truth).filter(|(p, t)| (**p >= 0.5) != **t).count();
+    let perception_errors = prob
+        .iter()
+        .zip(&truth)
+        .filter(|(p, t)| (**p >= 0.5) != **t)
+        .count();
     let label_errors = label
         .iter()
         .zip(&truth)

@@ -32,7 +32,11 @@ pub fn parse_csv(text: &str, file: &str) -> Result<Vec<Row>, String> {
         if f.len() != 9 {
             return Err(bad());
         }
-        let num = |s: &str| s.trim().parse::<f64>().map_err(|_| format!("{file}:{}: `{s}` is not a number", i + 1));
+        let num = |s: &str| {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("{file}:{}: `{s}` is not a number", i + 1))
+        };
         rows.push(Row {
             demos: num(f[0])? as u64,
             train_task: f[1].into(),
@@ -123,7 +127,10 @@ impl Dashboard {
                 .selected_text(current)
                 .show_ui(ui, |ui| {
                     for (i, p) in self.reports.iter().enumerate() {
-                        if ui.selectable_label(self.current == Some(i), p.display().to_string()).clicked() {
+                        if ui
+                            .selectable_label(self.current == Some(i), p.display().to_string())
+                            .clicked()
+                        {
                             pick = Some(i);
                         }
                     }
@@ -149,23 +156,34 @@ impl Dashboard {
             self.success_plot(ui);
             self.budget_plot(ui);
             ui.add_space(8.0);
-            egui::Grid::new("report-table").striped(true).show(ui, |ui| {
-                for h in ["demos", "task", "variant", "method", "success", "± std", "grounding", "ms / episode"] {
-                    ui.strong(h);
-                }
-                ui.end_row();
-                for r in &self.rows {
-                    ui.label(r.demos.to_string());
-                    ui.label(&r.task);
-                    ui.label(&r.variant);
-                    ui.label(&r.method);
-                    ui.label(format!("{:.3}", r.mean));
-                    ui.label(format!("{:.3}", r.std));
-                    ui.label(format!("{:.3}", r.grounding));
-                    ui.label(format!("{:.2}", r.seconds_per_episode * 1e3));
+            egui::Grid::new("report-table")
+                .striped(true)
+                .show(ui, |ui| {
+                    for h in [
+                        "demos",
+                        "task",
+                        "variant",
+                        "method",
+                        "success",
+                        "± std",
+                        "grounding",
+                        "ms / episode",
+                    ] {
+                        ui.strong(h);
+                    }
                     ui.end_row();
-                }
-            });
+                    for r in &self.rows {
+                        ui.label(r.demos.to_string());
+                        ui.label(&r.task);
+                        ui.label(&r.variant);
+                        ui.label(&r.method);
+                        ui.label(format!("{:.3}", r.mean));
+                        ui.label(format!("{:.3}", r.std));
+                        ui.label(format!("{:.3}", r.grounding));
+                        ui.label(format!("{:.2}", r.seconds_per_episode * 1e3));
+                        ui.end_row();
+                    }
+                });
         });
     }
 
@@ -215,9 +233,15 @@ impl Dashboard {
                         .iter()
                         .filter(|r| r.method == *m)
                         .filter_map(|r| {
-                            let g = groups.iter().position(|g| *g == format!("{}-{}", r.task, r.variant))?;
+                            let g = groups
+                                .iter()
+                                .position(|g| *g == format!("{}-{}", r.task, r.variant))?;
                             let x = g as f64 - 0.4 + w * (k as f64 + 0.5);
-                            Some(Bar::new(x, r.mean).width(w * 0.95).name(format!("{m} {}", groups[g])))
+                            Some(
+                                Bar::new(x, r.mean)
+                                    .width(w * 0.95)
+                                    .name(format!("{m} {}", groups[g])),
+                            )
                         })
                         .collect();
                     p.bar_chart(BarChart::new(m.clone(), bars).color(super::widgets::palette(k)));
@@ -237,7 +261,12 @@ impl Dashboard {
         let methods = self.methods();
         let mut series: Vec<(String, Vec<[f64; 2]>)> = Vec::new();
         for m in &methods {
-            let mut by_variant: Vec<String> = self.rows.iter().filter(|r| r.method == *m).map(|r| format!("{}-{}", r.task, r.variant)).collect();
+            let mut by_variant: Vec<String> = self
+                .rows
+                .iter()
+                .filter(|r| r.method == *m)
+                .map(|r| format!("{}-{}", r.task, r.variant))
+                .collect();
             by_variant.sort();
             by_variant.dedup();
             for v in by_variant {
@@ -246,7 +275,11 @@ impl Dashboard {
                     .filter_map(|&b| {
                         self.rows
                             .iter()
-                            .find(|r| r.demos == b && r.method == *m && format!("{}-{}", r.task, r.variant) == v)
+                            .find(|r| {
+                                r.demos == b
+                                    && r.method == *m
+                                    && format!("{}-{}", r.task, r.variant) == v
+                            })
                             .map(|r| [b as f64, r.mean])
                     })
                     .collect();
@@ -267,9 +300,17 @@ impl Dashboard {
             .allow_scroll(false)
             .show(ui, |p| {
                 for (k, (name, pts)) in series.into_iter().enumerate() {
-                    p.line(Line::new(name, PlotPoints::from(pts)).color(super::widgets::palette(k)).width(2.0));
+                    p.line(
+                        Line::new(name, PlotPoints::from(pts))
+                            .color(super::widgets::palette(k))
+                            .width(2.0),
+                    );
                 }
-                p.line(Line::new("grounding accuracy", PlotPoints::from(grounding)).color(Color32::WHITE).width(2.0));
+                p.line(
+                    Line::new("grounding accuracy", PlotPoints::from(grounding))
+                        .color(Color32::WHITE)
+                        .width(2.0),
+                );
             });
     }
 }

@@ -120,7 +120,9 @@ impl Inspector {
     /// data folder for next time.
     pub fn generate(&mut self, task: Task, count: usize) {
         let cfg = GenConfig::new(task, Variant::Basic, count, 0);
-        let path = self.data_dir.join(format!("{}-basic-{count}.abd", task.name()));
+        let path = self
+            .data_dir
+            .join(format!("{}-basic-{count}.abd", task.name()));
         self.dataset_path = path.display().to_string();
         self.gen_job = Some(Job::spawn(
             format!("generating {count} {} demos", task.name()),
@@ -147,7 +149,11 @@ impl Inspector {
             return;
         }
         self.started = true;
-        let path = self.data_dir.join(format!("{}-basic-{}.abd", self.gen_task.name(), self.gen_count));
+        let path = self.data_dir.join(format!(
+            "{}-basic-{}.abd",
+            self.gen_task.name(),
+            self.gen_count
+        ));
         if path.exists() && self.load(&path).is_ok() {
             return;
         }
@@ -225,7 +231,9 @@ impl Inspector {
     }
 
     fn resort(&mut self) {
-        let Some((_, res)) = &self.results else { return };
+        let Some((_, res)) = &self.results else {
+            return;
+        };
         let mut order: Vec<usize> = (0..res.len()).collect();
         let key = |i: usize| -> f32 {
             let r = &res[i];
@@ -254,7 +262,9 @@ impl Inspector {
     }
 
     pub fn current(&self) -> Option<&Inspection> {
-        self.results.as_ref().and_then(|(_, r)| r.get(self.selected))
+        self.results
+            .as_ref()
+            .and_then(|(_, r)| r.get(self.selected))
     }
 
     pub fn ui(&mut self, ui: &mut egui::Ui, editor_kb: Option<&KnowledgeBase>, editor_label: &str) {
@@ -286,12 +296,20 @@ impl Inspector {
         });
     }
 
-    fn controls(&mut self, ui: &mut egui::Ui, editor_kb: Option<&KnowledgeBase>, editor_label: &str) {
+    fn controls(
+        &mut self,
+        ui: &mut egui::Ui,
+        editor_kb: Option<&KnowledgeBase>,
+        editor_label: &str,
+    ) {
         ui.horizontal_wrapped(|ui| {
             let l = ui.label("Dataset:");
             ui.add(egui::TextEdit::singleline(&mut self.dataset_path).desired_width(220.0))
                 .labelled_by(l.id);
-            if ui.add_enabled(!self.busy(), egui::Button::new("Load")).clicked() {
+            if ui
+                .add_enabled(!self.busy(), egui::Button::new("Load"))
+                .clicked()
+            {
                 let p = PathBuf::from(self.dataset_path.trim());
                 if let Err(e) = self.load(&p) {
                     self.error = Some(e);
@@ -304,8 +322,15 @@ impl Inspector {
                         ui.selectable_value(&mut self.gen_task, t, t.name());
                     }
                 });
-            ui.add(egui::DragValue::new(&mut self.gen_count).range(1..=5000).suffix(" demos"));
-            if ui.add_enabled(!self.busy(), egui::Button::new("Generate")).clicked() {
+            ui.add(
+                egui::DragValue::new(&mut self.gen_count)
+                    .range(1..=5000)
+                    .suffix(" demos"),
+            );
+            if ui
+                .add_enabled(!self.busy(), egui::Button::new("Generate"))
+                .clicked()
+            {
                 self.generate(self.gen_task, self.gen_count);
             }
             ui.separator();
@@ -321,7 +346,11 @@ impl Inspector {
                     ui.selectable_value(&mut self.perception, PerceptionChoice::Oracle, "oracle");
                     ui.selectable_value(&mut self.perception, PerceptionChoice::Noisy, "noisy");
                     ui.selectable_value(&mut self.perception, PerceptionChoice::Uniform, "uniform");
-                    ui.selectable_value(&mut self.perception, PerceptionChoice::Checkpoint, "checkpoint");
+                    ui.selectable_value(
+                        &mut self.perception,
+                        PerceptionChoice::Checkpoint,
+                        "checkpoint",
+                    );
                 });
             match self.perception {
                 PerceptionChoice::Noisy => {
@@ -334,10 +363,16 @@ impl Inspector {
             }
             ui.separator();
             let can = editor_kb.is_some() && self.dataset.is_some() && !self.busy();
-            let text = if self.results.is_some() { "Re-abduce" } else { "Abduce" };
+            let text = if self.results.is_some() {
+                "Re-abduce"
+            } else {
+                "Abduce"
+            };
             if ui
                 .add_enabled(can, egui::Button::new(text))
-                .on_hover_text(format!("Abduce every demo with the editor's KB ({editor_label})"))
+                .on_hover_text(format!(
+                    "Abduce every demo with the editor's KB ({editor_label})"
+                ))
                 .on_disabled_hover_text("Needs a dataset and a valid KB in the editor")
                 .clicked()
                 && let Some(kb) = editor_kb
@@ -345,9 +380,15 @@ impl Inspector {
                 self.abduce(kb.clone());
             }
             if editor_kb.is_none() {
-                ui.colored_label(Color32::from_rgb(220, 80, 80), "the editor's KB has problems");
+                ui.colored_label(
+                    Color32::from_rgb(220, 80, 80),
+                    "the editor's KB has problems",
+                );
             } else if self.stale {
-                ui.colored_label(Color32::from_rgb(200, 160, 40), "KB edited since this abduction");
+                ui.colored_label(
+                    Color32::from_rgb(200, 160, 40),
+                    "KB edited since this abduction",
+                );
             }
         });
         let mut cancel = false;
@@ -365,12 +406,19 @@ impl Inspector {
     }
 
     fn demo_list(&mut self, ui: &mut egui::Ui, ds: &Dataset) {
-        ui.strong(format!("{} demos · {}", ds.demos.len(), ds.header.task.name()));
+        ui.strong(format!(
+            "{} demos · {}",
+            ds.demos.len(),
+            ds.header.task.name()
+        ));
         let Some((_, res)) = &self.results else {
             ui.label("Press Abduce to fit the demos to the KB.");
             for i in 0..ds.demos.len().min(200) {
                 if ui
-                    .selectable_label(self.selected == i, format!("#{i}  ({} steps)", ds.demos[i].len()))
+                    .selectable_label(
+                        self.selected == i,
+                        format!("#{i}  ({} steps)", ds.demos[i].len()),
+                    )
                     .clicked()
                 {
                     self.select(i);
@@ -382,13 +430,19 @@ impl Inspector {
         let perr: usize = res.iter().map(|r| r.perception_errors).sum();
         let lerr: usize = res.iter().map(|r| r.label_errors).sum();
         let total = res.len();
-        ui.label(format!("fitted {fitted}/{total}; perception errors {perr}; label errors {lerr}"));
+        ui.label(format!(
+            "fitted {fitted}/{total}; perception errors {perr}; label errors {lerr}"
+        ));
         ui.horizontal(|ui| {
             ui.label("Sort:");
             let before = self.sort;
             ui.selectable_value(&mut self.sort, SortKey::Index, "#");
             ui.selectable_value(&mut self.sort, SortKey::Cost, "fit cost");
-            ui.selectable_value(&mut self.sort, SortKey::PerceptionErrors, "perception errors");
+            ui.selectable_value(
+                &mut self.sort,
+                SortKey::PerceptionErrors,
+                "perception errors",
+            );
             ui.selectable_value(&mut self.sort, SortKey::LabelErrors, "label errors");
             if self.sort != before {
                 self.resort();
@@ -397,7 +451,9 @@ impl Inspector {
         if self.order.len() != total {
             self.resort();
         }
-        let Some((_, res)) = &self.results else { return };
+        let Some((_, res)) = &self.results else {
+            return;
+        };
         let row_h = ui.text_style_height(&egui::TextStyle::Body) + 4.0;
         let order = self.order.clone();
         let mut pick = None;
@@ -425,8 +481,14 @@ impl Inspector {
     }
 
     fn demo_view(&mut self, ui: &mut egui::Ui, ds: &Dataset) {
-        let Some(demo) = ds.demos.get(self.selected) else { return };
-        if self.worlds.as_ref().is_none_or(|(i, _)| *i != self.selected) {
+        let Some(demo) = ds.demos.get(self.selected) else {
+            return;
+        };
+        if self
+            .worlds
+            .as_ref()
+            .is_none_or(|(i, _)| *i != self.selected)
+        {
             self.worlds = Some((self.selected, demo.replay()));
         }
         let n = demo.len() + 1;
@@ -449,13 +511,20 @@ impl Inspector {
             }
             ui.vertical(|ui| {
                 let action = demo.actions.get(self.t).map_or("—", |a| a.name());
-                ui.label(format!("step {} / {} · next action: {action}", self.t, n - 1));
+                ui.label(format!(
+                    "step {} / {} · next action: {action}",
+                    self.t,
+                    n - 1
+                ));
                 if let Some((kb, res)) = &self.results
                     && let Some(r) = res.get(self.selected)
                 {
                     match &r.misfit {
                         Some(m) => {
-                            ui.colored_label(Color32::from_rgb(220, 80, 80), format!("misfit: {m}"));
+                            ui.colored_label(
+                                Color32::from_rgb(220, 80, 80),
+                                format!("misfit: {m}"),
+                            );
                         }
                         None => {
                             ui.label(format!(
@@ -473,7 +542,12 @@ impl Inspector {
                                 .iter()
                                 .zip(&r.binding)
                                 .filter(|(_, o)| **o != crate::abduce::UNBOUND)
-                                .map(|((v, _), &o)| format!("{v} = {}", demo.object_names().get(o).cloned().unwrap_or_default()))
+                                .map(|((v, _), &o)| {
+                                    format!(
+                                        "{v} = {}",
+                                        demo.object_names().get(o).cloned().unwrap_or_default()
+                                    )
+                                })
                                 .collect();
                             if !vars.is_empty() {
                                 ui.label(format!("binding: {}", vars.join(", ")));
@@ -483,8 +557,12 @@ impl Inspector {
                 }
             });
         });
-        let Some((kb, res)) = &self.results else { return };
-        let Some(r) = res.get(self.selected) else { return };
+        let Some((kb, res)) = &self.results else {
+            return;
+        };
+        let Some(r) = res.get(self.selected) else {
+            return;
+        };
         if let Some(t) = segmentation_bar(ui, kb, r, self.t) {
             self.t = t;
         }
@@ -525,8 +603,23 @@ fn abduce_all(
             }
             let traj = BabyAiTrajectory::new(d);
             let ins = match &tables {
-                Some(t) => inspect(&mut ab, &traj, &TablePerception { tables: t, traj: &traj }),
-                None => inspect(&mut ab, &traj, &SyntheticPerception { kind, traj: &traj, seed: d.seed }),
+                Some(t) => inspect(
+                    &mut ab,
+                    &traj,
+                    &TablePerception {
+                        tables: t,
+                        traj: &traj,
+                    },
+                ),
+                None => inspect(
+                    &mut ab,
+                    &traj,
+                    &SyntheticPerception {
+                        kind,
+                        traj: &traj,
+                        seed: d.seed,
+                    },
+                ),
             };
             out.push(ins);
             p.inc();
@@ -536,7 +629,12 @@ fn abduce_all(
 }
 
 /// The segmentation: one block per step, coloured by the operator executing. Click to seek.
-fn segmentation_bar(ui: &mut egui::Ui, kb: &KnowledgeBase, r: &Inspection, t: usize) -> Option<usize> {
+fn segmentation_bar(
+    ui: &mut egui::Ui,
+    kb: &KnowledgeBase,
+    r: &Inspection,
+    t: usize,
+) -> Option<usize> {
     if r.ops.is_empty() {
         return None;
     }
@@ -553,16 +651,25 @@ fn segmentation_bar(ui: &mut egui::Ui, kb: &KnowledgeBase, r: &Inspection, t: us
             ops.push(idx);
         }
         let x = rect.left() + k as f32 * w;
-        p.rect_filled(Rect::from_min_max(pos2(x, rect.top()), pos2(x + w.max(1.0), rect.bottom())), 0.0, palette(idx));
+        p.rect_filled(
+            Rect::from_min_max(pos2(x, rect.top()), pos2(x + w.max(1.0), rect.bottom())),
+            0.0,
+            palette(idx),
+        );
     }
     let x = rect.left() + (t.min(r.ops.len()) as f32 + 0.5) * w;
-    p.line_segment([pos2(x, rect.top()), pos2(x, rect.bottom())], Stroke::new(2.0, Color32::WHITE));
+    p.line_segment(
+        [pos2(x, rect.top()), pos2(x, rect.bottom())],
+        Stroke::new(2.0, Color32::WHITE),
+    );
     ui.horizontal_wrapped(|ui| {
         for &i in &ops {
             ui.colored_label(palette(i), format!("■ {}", kb.edges[i].op));
         }
     });
-    resp.interact_pointer_pos().filter(|_| resp.clicked()).map(|pos| (((pos.x - rect.left()) / w) as usize).min(r.ops.len()))
+    resp.interact_pointer_pos()
+        .filter(|_| resp.clicked())
+        .map(|pos| (((pos.x - rect.left()) / w) as usize).min(r.ops.len()))
 }
 
 const NAME_W: f32 = 170.0;
@@ -577,7 +684,9 @@ fn atom_table(ui: &mut egui::Ui, r: &Inspection, t: usize) -> Option<usize> {
     let width = ui.available_width().max(NAME_W + MIN_CELL_W * 4.0);
     // Short demos get wide cells; long ones show a window of columns around t.
     let cell_w = ((width - NAME_W) / r.n_states as f32).clamp(MIN_CELL_W, 40.0);
-    let cols = (((width - NAME_W) / cell_w) as usize).max(1).min(r.n_states);
+    let cols = (((width - NAME_W) / cell_w) as usize)
+        .max(1)
+        .min(r.n_states);
     let first = t.saturating_sub(cols / 2).min(r.n_states - cols);
     let rows = r.atoms.len();
     let height = (rows as f32 * CELL_H + 18.0).min(360.0);
@@ -586,15 +695,24 @@ fn atom_table(ui: &mut egui::Ui, r: &Inspection, t: usize) -> Option<usize> {
         .id_salt("atoms")
         .max_height(height)
         .show(ui, |ui| {
-            let (rect, resp) = ui.allocate_exact_size(vec2(NAME_W + cols as f32 * cell_w, rows as f32 * CELL_H + 16.0), Sense::click());
+            let (rect, resp) = ui.allocate_exact_size(
+                vec2(NAME_W + cols as f32 * cell_w, rows as f32 * CELL_H + 16.0),
+                Sense::click(),
+            );
             let p = ui.painter_at(rect);
             let text = ui.visuals().text_color();
             let clip = ui.clip_rect();
             for k in 0..cols {
                 let step = first + k;
-                if step % 5 == 0 {
+                if step.is_multiple_of(5) {
                     let x = rect.left() + NAME_W + k as f32 * cell_w;
-                    p.text(pos2(x, rect.top()), Align2::LEFT_TOP, step.to_string(), FontId::monospace(9.0), text);
+                    p.text(
+                        pos2(x, rect.top()),
+                        Align2::LEFT_TOP,
+                        step.to_string(),
+                        FontId::monospace(9.0),
+                        text,
+                    );
                 }
             }
             for (a, row) in r.atoms.iter().enumerate() {
@@ -602,34 +720,68 @@ fn atom_table(ui: &mut egui::Ui, r: &Inspection, t: usize) -> Option<usize> {
                 if y > clip.bottom() || y + CELL_H < clip.top() {
                     continue;
                 }
-                p.text(pos2(rect.left(), y + CELL_H / 2.0), Align2::LEFT_CENTER, &row.name, FontId::monospace(11.0), text);
+                p.text(
+                    pos2(rect.left(), y + CELL_H / 2.0),
+                    Align2::LEFT_CENTER,
+                    &row.name,
+                    FontId::monospace(11.0),
+                    text,
+                );
                 for k in 0..cols {
                     let step = first + k;
                     let c = r.cell(a, step);
                     let x = rect.left() + NAME_W + k as f32 * cell_w;
                     let cell = Rect::from_min_size(pos2(x, y), vec2(cell_w - 1.0, CELL_H - 1.0));
                     let pr = r.prob[c].clamp(0.0, 1.0);
-                    let fill = Color32::from_rgb((30.0 + 20.0 * pr) as u8, (30.0 + 110.0 * pr) as u8, (40.0 + 200.0 * pr) as u8);
+                    let fill = Color32::from_rgb(
+                        (30.0 + 20.0 * pr) as u8,
+                        (30.0 + 110.0 * pr) as u8,
+                        (40.0 + 200.0 * pr) as u8,
+                    );
                     p.rect_filled(cell, 1.0, fill);
                     if r.truth[c] {
-                        p.rect_filled(Rect::from_min_max(pos2(cell.left(), cell.bottom() - 3.0), cell.max), 0.0, Color32::WHITE);
+                        p.rect_filled(
+                            Rect::from_min_max(pos2(cell.left(), cell.bottom() - 3.0), cell.max),
+                            0.0,
+                            Color32::WHITE,
+                        );
                     }
                     if r.label[c] != NO_LABEL {
-                        let colour = if r.label[c] == 1 { Color32::from_rgb(90, 220, 90) } else { Color32::from_gray(110) };
+                        let colour = if r.label[c] == 1 {
+                            Color32::from_rgb(90, 220, 90)
+                        } else {
+                            Color32::from_gray(110)
+                        };
                         p.circle_filled(cell.center() - vec2(0.0, 1.5), 3.0, colour);
                     }
                     if r.disagrees(a, step) {
-                        p.rect_stroke(cell, 1.0, Stroke::new(1.5, Color32::from_rgb(240, 60, 60)), egui::StrokeKind::Inside);
+                        p.rect_stroke(
+                            cell,
+                            1.0,
+                            Stroke::new(1.5, Color32::from_rgb(240, 60, 60)),
+                            egui::StrokeKind::Inside,
+                        );
                     }
                 }
             }
             let x = rect.left() + NAME_W + (t - first) as f32 * cell_w;
-            p.rect_stroke(Rect::from_min_max(pos2(x - 1.0, rect.top() + 14.0), pos2(x + cell_w, rect.bottom())), 0.0, Stroke::new(1.0, Color32::YELLOW), egui::StrokeKind::Outside);
+            p.rect_stroke(
+                Rect::from_min_max(
+                    pos2(x - 1.0, rect.top() + 14.0),
+                    pos2(x + cell_w, rect.bottom()),
+                ),
+                0.0,
+                Stroke::new(1.0, Color32::YELLOW),
+                egui::StrokeKind::Outside,
+            );
             if resp.clicked()
                 && let Some(pos) = resp.interact_pointer_pos()
                 && pos.x > rect.left() + NAME_W
             {
-                seek = Some((first + ((pos.x - rect.left() - NAME_W) / cell_w) as usize).min(r.n_states - 1));
+                seek = Some(
+                    (first + ((pos.x - rect.left() - NAME_W) / cell_w) as usize)
+                        .min(r.n_states - 1),
+                );
             }
         });
     seek
@@ -650,14 +802,21 @@ fn step_table(ui: &mut egui::Ui, r: &Inspection, t: usize) {
         for a in rows.into_iter().take(60) {
             let c = r.cell(a, t);
             let bad = r.disagrees(a, t);
-            let colour = if bad { Color32::from_rgb(240, 90, 90) } else { ui.visuals().text_color() };
+            let colour = if bad {
+                Color32::from_rgb(240, 90, 90)
+            } else {
+                ui.visuals().text_color()
+            };
             ui.colored_label(colour, &r.atoms[a].name);
             ui.colored_label(colour, format!("{:.2}", r.prob[c]));
-            ui.colored_label(colour, match r.label[c] {
-                NO_LABEL => "—",
-                1 => "true",
-                _ => "false",
-            });
+            ui.colored_label(
+                colour,
+                match r.label[c] {
+                    NO_LABEL => "—",
+                    1 => "true",
+                    _ => "false",
+                },
+            );
             ui.colored_label(colour, if r.truth[c] { "true" } else { "false" });
             ui.end_row();
         }

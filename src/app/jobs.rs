@@ -74,12 +74,10 @@ impl<T: Send + 'static> Job<T> {
 
     /// Waits for the result (tests, and the headless frame benchmark).
     pub fn wait(mut self) -> Result<T, String> {
-        self.handle
-            .take()
-            .map_or(Err("already taken".into()), |h| {
-                h.join()
-                    .unwrap_or_else(|_| Err(format!("{} failed (panicked)", self.label)))
-            })
+        self.handle.take().map_or(Err("already taken".into()), |h| {
+            h.join()
+                .unwrap_or_else(|_| Err(format!("{} failed (panicked)", self.label)))
+        })
     }
 }
 

@@ -149,8 +149,13 @@ impl NodeLine {
 
 impl EdgeLine {
     fn same(&self, o: &EdgeLine) -> bool {
-        (&self.from, &self.to, &self.operator, &self.behaviour, &self.effects)
-            == (&o.from, &o.to, &o.operator, &o.behaviour, &o.effects)
+        (
+            &self.from,
+            &self.to,
+            &self.operator,
+            &self.behaviour,
+            &self.effects,
+        ) == (&o.from, &o.to, &o.operator, &o.behaviour, &o.effects)
     }
     fn print(&self) -> String {
         match &self.raw {
@@ -306,10 +311,12 @@ impl KbDoc {
                 raw: None,
             }),
         );
-        self.node_count() - 1 - self.statements[at + 1..]
-            .iter()
-            .filter(|s| matches!(s, Statement::Node(_)))
-            .count()
+        self.node_count()
+            - 1
+            - self.statements[at + 1..]
+                .iter()
+                .filter(|s| matches!(s, Statement::Node(_)))
+                .count()
     }
 
     /// Adds an edge after the last edge (or the last node) and returns its index.
@@ -433,7 +440,11 @@ mod tests {
         for (path, text) in crate::kb::BUNDLED {
             let doc = KbDoc::parse(text);
             assert!(doc.node_count() > 0, "{path}");
-            assert_eq!(doc.source(), *text, "{path}: an unedited KB prints back byte for byte");
+            assert_eq!(
+                doc.source(),
+                *text,
+                "{path}: an unedited KB prints back byte for byte"
+            );
             let (kb, diags) = doc.validate(path);
             assert!(diags.is_empty(), "{path}: {diags:?}");
             let original = KnowledgeBase::from_source(text, path).unwrap();
@@ -459,7 +470,10 @@ mod tests {
         doc.node_mut(n).unwrap().condition = "holding(zz)".into();
         let (kb, diags) = doc.validate("x.kb");
         assert!(kb.is_none());
-        assert!(diags.iter().any(|(_, item)| *item == Item::Node(n)), "{diags:?}");
+        assert!(
+            diags.iter().any(|(_, item)| *item == Item::Node(n)),
+            "{diags:?}"
+        );
         doc.delete_node(n);
         assert!(doc.validate("x.kb").1.is_empty());
     }

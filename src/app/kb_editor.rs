@@ -22,7 +22,11 @@ struct Draft {
 /// An action waiting for the user to confirm that unsaved edits may be discarded.
 #[derive(Clone, Debug)]
 enum Pending {
-    Open { label: String, path: Option<PathBuf>, source: String },
+    Open {
+        label: String,
+        path: Option<PathBuf>,
+        source: String,
+    },
 }
 
 pub struct KbEditor {
@@ -63,7 +67,12 @@ fn node_width(name: &str) -> f32 {
 impl KbEditor {
     /// An editor on `source`; `draft_path` is where unsaved edits are autosaved (a draft found
     /// there from an earlier session is restored instead).
-    pub fn new(label: &str, path: Option<PathBuf>, source: &str, draft_path: Option<PathBuf>) -> KbEditor {
+    pub fn new(
+        label: &str,
+        path: Option<PathBuf>,
+        source: &str,
+        draft_path: Option<PathBuf>,
+    ) -> KbEditor {
         let doc = KbDoc::parse(source);
         let mut ed = KbEditor {
             path,
@@ -96,11 +105,17 @@ impl KbEditor {
 
     fn restore_draft(&mut self) {
         let Some(p) = &self.draft_path else { return };
-        let Ok(text) = std::fs::read_to_string(p) else { return };
-        let Ok(d) = serde_json::from_str::<Draft>(&text) else { return };
+        let Ok(text) = std::fs::read_to_string(p) else {
+            return;
+        };
+        let Ok(d) = serde_json::from_str::<Draft>(&text) else {
+            return;
+        };
         self.label = d.label;
         self.saved = match &d.path {
-            Some(f) => std::fs::read_to_string(f).map(|s| KbDoc::parse(&s)).unwrap_or_default(),
+            Some(f) => std::fs::read_to_string(f)
+                .map(|s| KbDoc::parse(&s))
+                .unwrap_or_default(),
             None => KbDoc::default(),
         };
         self.path = d.path;
@@ -129,7 +144,9 @@ impl KbEditor {
 
     /// Writes (or removes) the draft so that it always matches the unsaved document.
     fn autosave(&mut self) {
-        let Some(p) = self.draft_path.clone() else { return };
+        let Some(p) = self.draft_path.clone() else {
+            return;
+        };
         if self.is_dirty() {
             let source = self.doc.source();
             if self.last_draft.as_deref() != Some(&source) {
@@ -260,7 +277,11 @@ impl KbEditor {
         for s in &self.doc.statements {
             if let Statement::Text(t) = s {
                 let t = t.trim();
-                let list = |r: &str| r.split(',').map(|x| x.trim().to_string()).collect::<Vec<_>>();
+                let list = |r: &str| {
+                    r.split(',')
+                        .map(|x| x.trim().to_string())
+                        .collect::<Vec<_>>()
+                };
                 if let Some(r) = t.strip_prefix("start ") {
                     starts.extend(list(r));
                 } else if let Some(r) = t.strip_prefix("goal ") {
@@ -324,20 +345,37 @@ impl KbEditor {
                 }
             }
             ui.separator();
-            if ui.add_enabled(self.is_dirty() || self.path.is_none(), egui::Button::new("Save")).clicked() {
-                let target = (!self.save_as.trim().is_empty()).then(|| PathBuf::from(self.save_as.trim()));
+            if ui
+                .add_enabled(
+                    self.is_dirty() || self.path.is_none(),
+                    egui::Button::new("Save"),
+                )
+                .clicked()
+            {
+                let target =
+                    (!self.save_as.trim().is_empty()).then(|| PathBuf::from(self.save_as.trim()));
                 if let Err(e) = self.save_to(target.as_deref()) {
                     self.status = e;
                 }
             }
             let l = ui.label("Save as:");
-            ui.add(egui::TextEdit::singleline(&mut self.save_as).desired_width(160.0).hint_text("path.kb"))
-                .labelled_by(l.id);
+            ui.add(
+                egui::TextEdit::singleline(&mut self.save_as)
+                    .desired_width(160.0)
+                    .hint_text("path.kb"),
+            )
+            .labelled_by(l.id);
             ui.separator();
-            if ui.add_enabled(self.can_undo(), egui::Button::new("Undo")).clicked() {
+            if ui
+                .add_enabled(self.can_undo(), egui::Button::new("Undo"))
+                .clicked()
+            {
                 self.undo();
             }
-            if ui.add_enabled(self.can_redo(), egui::Button::new("Redo")).clicked() {
+            if ui
+                .add_enabled(self.can_redo(), egui::Button::new("Redo"))
+                .clicked()
+            {
                 self.redo();
             }
             ui.separator();
@@ -352,8 +390,13 @@ impl KbEditor {
                 None => "Connect",
             };
             if ui
-                .add_enabled(matches!(self.selected, Some(Item::Node(_))), egui::Button::new(conn))
-                .on_hover_text("Select a node, press Connect, then click the node the new edge goes to")
+                .add_enabled(
+                    matches!(self.selected, Some(Item::Node(_))),
+                    egui::Button::new(conn),
+                )
+                .on_hover_text(
+                    "Select a node, press Connect, then click the node the new edge goes to",
+                )
                 .clicked()
             {
                 self.connect_from = match self.selected {
@@ -361,7 +404,10 @@ impl KbEditor {
                     _ => None,
                 };
             }
-            if ui.add_enabled(self.selected.is_some(), egui::Button::new("Delete")).clicked() {
+            if ui
+                .add_enabled(self.selected.is_some(), egui::Button::new("Delete"))
+                .clicked()
+            {
                 self.delete_selected();
             }
             if ui.button("Fit").clicked() {
@@ -383,7 +429,9 @@ impl KbEditor {
         let i = ui.input(|i| {
             (
                 i.modifiers.command && i.key_pressed(egui::Key::Z) && !i.modifiers.shift,
-                i.modifiers.command && (i.key_pressed(egui::Key::Y) || (i.modifiers.shift && i.key_pressed(egui::Key::Z))),
+                i.modifiers.command
+                    && (i.key_pressed(egui::Key::Y)
+                        || (i.modifiers.shift && i.key_pressed(egui::Key::Z))),
                 i.modifiers.command && i.key_pressed(egui::Key::S),
             )
         });
@@ -413,10 +461,14 @@ impl KbEditor {
         match self.selected {
             Some(Item::Node(i)) => {
                 ui.heading("Node");
-                let Some(n) = self.doc.nodes().nth(i).cloned() else { return };
+                let Some(n) = self.doc.nodes().nth(i).cloned() else {
+                    return;
+                };
                 let mut name = n.name.clone();
                 let l = ui.label("Name");
-                let r = ui.add(egui::TextEdit::singleline(&mut name)).labelled_by(l.id);
+                let r = ui
+                    .add(egui::TextEdit::singleline(&mut name))
+                    .labelled_by(l.id);
                 if r.changed() && !name.trim().is_empty() {
                     let new = name.trim().to_string();
                     self.edit_coalesced(|d| d.rename_node(i, &new));
@@ -464,7 +516,9 @@ impl KbEditor {
             }
             Some(Item::Edge(i)) => {
                 ui.heading("Edge");
-                let Some(e) = self.doc.edges().nth(i).cloned() else { return };
+                let Some(e) = self.doc.edges().nth(i).cloned() else {
+                    return;
+                };
                 for (label, current, is_from) in [("From", &e.from, true), ("To", &e.to, false)] {
                     let mut choice = current.clone();
                     egui::ComboBox::from_label(label)
@@ -494,7 +548,11 @@ impl KbEditor {
                 for (label, mut value, k) in fields {
                     let l = ui.label(label);
                     let r = ui
-                        .add(egui::TextEdit::singleline(&mut value).code_editor().desired_width(f32::INFINITY))
+                        .add(
+                            egui::TextEdit::singleline(&mut value)
+                                .code_editor()
+                                .desired_width(f32::INFINITY),
+                        )
                         .labelled_by(l.id);
                     if r.changed() {
                         self.edit_coalesced(|d| {
@@ -521,7 +579,10 @@ impl KbEditor {
         }
         ui.separator();
         if self.diagnostics.is_empty() {
-            ui.colored_label(Color32::from_rgb(80, 170, 80), "No problems: the KB is valid.");
+            ui.colored_label(
+                Color32::from_rgb(80, 170, 80),
+                "No problems: the KB is valid.",
+            );
             if let Some(kb) = &self.kb
                 && let Some(plan) = kb.plan(kb.start_index(), 1)
             {
@@ -533,7 +594,12 @@ impl KbEditor {
             for (d, item) in &self.diagnostics {
                 let text = format!("{}:{}: {}", self.label, d.loc, d.message);
                 if ui
-                    .add(egui::Label::new(egui::RichText::new(text).color(Color32::from_rgb(220, 80, 80))).sense(Sense::click()))
+                    .add(
+                        egui::Label::new(
+                            egui::RichText::new(text).color(Color32::from_rgb(220, 80, 80)),
+                        )
+                        .sense(Sense::click()),
+                    )
                     .on_hover_text("Select what this points at")
                     .clicked()
                 {
@@ -546,7 +612,12 @@ impl KbEditor {
         }
         egui::CollapsingHeader::new("Source").show(ui, |ui| {
             let mut src = self.doc.source();
-            ui.add(egui::TextEdit::multiline(&mut src).code_editor().interactive(false).desired_width(f32::INFINITY));
+            ui.add(
+                egui::TextEdit::multiline(&mut src)
+                    .code_editor()
+                    .interactive(false)
+                    .desired_width(f32::INFINITY),
+            );
         });
     }
 
@@ -565,7 +636,10 @@ impl KbEditor {
         for n in &nodes {
             // The node and the condition text under it.
             lo = lo.min(pos2(n.pos[0] - 60.0, n.pos[1]));
-            hi = hi.max(pos2(n.pos[0] + node_width(&n.name) + 60.0, n.pos[1] + NODE_H + 30.0));
+            hi = hi.max(pos2(
+                n.pos[0] + node_width(&n.name) + 60.0,
+                n.pos[1] + NODE_H + 30.0,
+            ));
         }
         let ext = (hi - lo).max(vec2(1.0, 1.0));
         let margin = 40.0;
@@ -598,7 +672,12 @@ impl KbEditor {
         let nodes: Vec<_> = self.doc.nodes().cloned().collect();
         let rects: Vec<Rect> = nodes
             .iter()
-            .map(|n| Rect::from_min_size(self.to_screen(n.pos), vec2(node_width(&n.name), NODE_H) * self.scale.max(0.6)))
+            .map(|n| {
+                Rect::from_min_size(
+                    self.to_screen(n.pos),
+                    vec2(node_width(&n.name), NODE_H) * self.scale.max(0.6),
+                )
+            })
             .collect();
         let text = ui.visuals().text_color();
         // Edges first, under the nodes.
@@ -623,7 +702,9 @@ impl KbEditor {
             // Parallel edges between the same pair fan out.
             let twin = edges[..k]
                 .iter()
-                .filter(|x| (x.from == e.from && x.to == e.to) || (x.from == e.to && x.to == e.from))
+                .filter(|x| {
+                    (x.from == e.from && x.to == e.to) || (x.from == e.to && x.to == e.from)
+                })
                 .count() as f32;
             let (pa, pb) = (rects[a].center(), rects[b].center());
             let dir = (pb - pa).normalized();
@@ -635,11 +716,27 @@ impl KbEditor {
             let tip = end;
             let back = tip - dir * 10.0;
             let side = vec2(-dir.y, dir.x) * 5.0;
-            painter.add(egui::Shape::convex_polygon(vec![tip, back + side, back - side], colour, Stroke::NONE));
+            painter.add(egui::Shape::convex_polygon(
+                vec![tip, back + side, back - side],
+                colour,
+                Stroke::NONE,
+            ));
             let mid = start + (end - start) * 0.5 + vec2(-dir.y, dir.x) * 9.0;
-            let label = painter.text(mid, Align2::CENTER_CENTER, &e.operator, FontId::proportional(12.0), if bad { colour } else { text });
+            let label = painter.text(
+                mid,
+                Align2::CENTER_CENTER,
+                &e.operator,
+                FontId::proportional(12.0),
+                if bad { colour } else { text },
+            );
             let r = ui.interact(label.expand(3.0), ui.id().with(("edge", k)), Sense::click());
-            r.widget_info(|| egui::WidgetInfo::labeled(egui::WidgetType::Button, true, format!("edge {}", e.operator)));
+            r.widget_info(|| {
+                egui::WidgetInfo::labeled(
+                    egui::WidgetType::Button,
+                    true,
+                    format!("edge {}", e.operator),
+                )
+            });
             if r.clicked() {
                 clicked_edge = Some(k);
             }
@@ -653,7 +750,13 @@ impl KbEditor {
         let mut drag_end = false;
         for (i, (n, rect)) in nodes.iter().zip(&rects).enumerate() {
             let r = ui.interact(*rect, ui.id().with(("node", i)), Sense::click_and_drag());
-            r.widget_info(|| egui::WidgetInfo::labeled(egui::WidgetType::Button, true, format!("node {}", n.name)));
+            r.widget_info(|| {
+                egui::WidgetInfo::labeled(
+                    egui::WidgetType::Button,
+                    true,
+                    format!("node {}", n.name),
+                )
+            });
             if r.clicked() {
                 clicked_node = Some(i);
             }
@@ -682,7 +785,13 @@ impl KbEditor {
                 Stroke::new(1.0, Color32::GRAY)
             };
             painter.rect(*rect, 6.0, fill, border, egui::StrokeKind::Inside);
-            painter.text(rect.center(), Align2::CENTER_CENTER, &n.name, FontId::proportional(13.0), text);
+            painter.text(
+                rect.center(),
+                Align2::CENTER_CENTER,
+                &n.name,
+                FontId::proportional(13.0),
+                text,
+            );
             // The condition under the node, small and wrapped.
             let wrap = (rect.width() + 120.0 * self.scale).max(140.0);
             let galley = painter.layout(
@@ -732,7 +841,13 @@ impl KbEditor {
             } else {
                 ""
             };
-            painter.text(area.left_bottom() + vec2(8.0, -8.0), Align2::LEFT_BOTTOM, hint, FontId::proportional(12.0), text);
+            painter.text(
+                area.left_bottom() + vec2(8.0, -8.0),
+                Align2::LEFT_BOTTOM,
+                hint,
+                FontId::proportional(12.0),
+                text,
+            );
         }
         if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
             self.connect_from = None;
@@ -744,14 +859,20 @@ impl KbEditor {
 
     /// The “discard unsaved changes?” question for a pending open.
     fn confirm_dialog(&mut self, ctx: &egui::Context) {
-        let Some(p) = self.pending.clone() else { return };
+        let Some(p) = self.pending.clone() else {
+            return;
+        };
         let mut close = false;
         egui::Modal::new(egui::Id::new("kb-discard")).show(ctx, |ui| {
             ui.heading("Unsaved changes");
             ui.label(format!("{} has unsaved edits. Discard them?", self.label));
             ui.horizontal(|ui| {
                 if ui.button("Discard and continue").clicked() {
-                    let Pending::Open { label, path, source } = &p;
+                    let Pending::Open {
+                        label,
+                        path,
+                        source,
+                    } = &p;
                     self.open(label, path.clone(), source);
                     close = true;
                 }
@@ -769,7 +890,15 @@ impl KbEditor {
 /// Where the segment from `from` (the centre of `r`) towards `to` leaves `r`.
 fn clip(r: Rect, from: Pos2, to: Pos2) -> Pos2 {
     let d = to - from;
-    let tx = if d.x.abs() > 1e-3 { (r.width() / 2.0) / d.x.abs() } else { f32::MAX };
-    let ty = if d.y.abs() > 1e-3 { (r.height() / 2.0) / d.y.abs() } else { f32::MAX };
+    let tx = if d.x.abs() > 1e-3 {
+        (r.width() / 2.0) / d.x.abs()
+    } else {
+        f32::MAX
+    };
+    let ty = if d.y.abs() > 1e-3 {
+        (r.height() / 2.0) / d.y.abs()
+    } else {
+        f32::MAX
+    };
     from + d * tx.min(ty).min(1.0)
 }

@@ -36,8 +36,13 @@ impl Options {
     pub fn from_env() -> Options {
         let state_dir = std::env::var_os("ABIL_WORKBENCH_STATE")
             .map(PathBuf::from)
-            .or_else(|| std::env::var_os("XDG_STATE_HOME").map(|d| PathBuf::from(d).join("abil-workbench")))
-            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/state/abil-workbench")))
+            .or_else(|| {
+                std::env::var_os("XDG_STATE_HOME").map(|d| PathBuf::from(d).join("abil-workbench"))
+            })
+            .or_else(|| {
+                std::env::var_os("HOME")
+                    .map(|h| PathBuf::from(h).join(".local/state/abil-workbench"))
+            })
             .unwrap_or_else(|| PathBuf::from(".abil-workbench"));
         Options {
             state_dir,
@@ -97,14 +102,19 @@ impl Workbench {
                 .find(|(p, _)| *p == DEFAULT_KB)
                 .map(|(_, t)| t.to_string())
                 .unwrap_or_default();
-            let on_disk = Path::new(DEFAULT_KB).exists().then(|| PathBuf::from(DEFAULT_KB));
+            let on_disk = Path::new(DEFAULT_KB)
+                .exists()
+                .then(|| PathBuf::from(DEFAULT_KB));
             (DEFAULT_KB.to_string(), on_disk, text)
         });
         let mut message = None;
         if let Some(p) = &options.kb
             && !p.exists()
         {
-            message = Some(format!("{}: no such file; opened {DEFAULT_KB}", p.display()));
+            message = Some(format!(
+                "{}: no such file; opened {DEFAULT_KB}",
+                p.display()
+            ));
         }
         Workbench {
             tab: Tab::Kb,
@@ -167,10 +177,11 @@ impl Workbench {
         let (kb, res) = self.inspector.results.as_ref().ok_or("abduce first")?;
         let i = self.inspector.selected;
         let demo = ds.demos.get(i).ok_or("no demo selected")?;
-        let path = self
-            .options
-            .recordings
-            .join(format!("demo-{}-{}-{i}.rrd", demo.task.name(), demo.variant.name()));
+        let path = self.options.recordings.join(format!(
+            "demo-{}-{}-{i}.rrd",
+            demo.task.name(),
+            demo.variant.name()
+        ));
         let rec = crate::record::to_file("abil-demo", &path).map_err(|e| e.to_string())?;
         crate::record::demo(&rec, demo, Some(kb), res.get(i)).map_err(|e| e.to_string())?;
         rec.flush_blocking().map_err(|e| e.to_string())?;
@@ -216,7 +227,10 @@ impl Workbench {
 impl eframe::App for Workbench {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        if ctx.input(|i| i.viewport().close_requested()) && self.editor.is_dirty() && !self.allow_close {
+        if ctx.input(|i| i.viewport().close_requested())
+            && self.editor.is_dirty()
+            && !self.allow_close
+        {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.confirm_quit = true;
         }
@@ -242,7 +256,11 @@ pub fn run(options: Options, tab: Tab) -> Result<(), String> {
             Ok(Box::new(wb))
         }),
     )
-    .map_err(|e| format!("cannot open the window: {e} (no display? `abil` needs X11; the CLI works headless)"))
+    .map_err(|e| {
+        format!(
+            "cannot open the window: {e} (no display? `abil` needs X11; the CLI works headless)"
+        )
+    })
 }
 
 /// Spawns the Rerun viewer on `path` (bound to 127.0.0.1) when `rerun` is on PATH; says where the
@@ -282,7 +300,13 @@ pub fn bench_scrub(steps: usize, frames: usize) -> Result<ScrubBench, String> {
         fail_prob: 0.0,
         count: 1,
     };
-    wb.inspector.set_dataset(crate::demos::Dataset { header, demos: vec![demo] }, "long demo".into());
+    wb.inspector.set_dataset(
+        crate::demos::Dataset {
+            header,
+            demos: vec![demo],
+        },
+        "long demo".into(),
+    );
     let kb = crate::kb::bundled(DEFAULT_KB).ok_or("bundled KB")?;
     wb.inspector.abduce(kb);
     wb.inspector.wait();
@@ -296,7 +320,10 @@ pub fn bench_scrub(steps: usize, frames: usize) -> Result<ScrubBench, String> {
     for f in 0..frames + 5 {
         wb.inspector.t = (f * 37) % n;
         let input = egui::RawInput {
-            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1320.0, 860.0))),
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(1320.0, 860.0),
+            )),
             time: Some(f as f64 / 60.0),
             ..Default::default()
         };
@@ -331,7 +358,8 @@ pub fn long_demo(steps: usize) -> Result<crate::demos::Demo, String> {
     use crate::envs::babyai::{Action, RuleSet, Task, Variant};
     use rand::{RngExt, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    let ep = crate::envs::babyai::tasks::generate(Task::Pickup, Variant::Basic, RuleSet::Abil, &mut rng);
+    let ep =
+        crate::envs::babyai::tasks::generate(Task::Pickup, Variant::Basic, RuleSet::Abil, &mut rng);
     let mut w = ep.world.clone();
     let mut actions = Vec::new();
     while actions.len() < steps {

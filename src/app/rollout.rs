@@ -63,7 +63,11 @@ impl RolloutViewer {
     pub fn new(recordings: PathBuf) -> RolloutViewer {
         let checkpoint = "runs/table-babyai/checkpoints/pickup-seed0";
         // The trained agent when `abil table babyai --checkpoints` has left one, else the expert.
-        let agent = if std::path::Path::new(checkpoint).is_dir() { Agent::AbilBc } else { Agent::Expert };
+        let agent = if std::path::Path::new(checkpoint).is_dir() {
+            Agent::AbilBc
+        } else {
+            Agent::Expert
+        };
         RolloutViewer {
             task: Task::Pickup,
             variant: Variant::Basic,
@@ -86,7 +90,8 @@ impl RolloutViewer {
 
     /// Starts the rollout in the background.
     pub fn run(&mut self) {
-        let (task, variant, seed, i, agent) = (self.task, self.variant, self.seed, self.episode, self.agent);
+        let (task, variant, seed, i, agent) =
+            (self.task, self.variant, self.seed, self.episode, self.agent);
         let ckpt = PathBuf::from(self.checkpoint.trim());
         self.error = None;
         self.message = None;
@@ -99,9 +104,13 @@ impl RolloutViewer {
                     Agent::Expert => rollout(&mut ExpertPolicy::new(task, &ep), &ep),
                     Agent::AbilBc | Agent::Bc => {
                         let kb = task_kb(task)?;
-                        let trained = crate::learn::checkpoint::load(&ckpt, &kb).map_err(|e| e.to_string())?;
+                        let trained = crate::learn::checkpoint::load(&ckpt, &kb)
+                            .map_err(|e| e.to_string())?;
                         if agent == Agent::AbilBc {
-                            rollout(&mut AbilPolicy::new(&kb, trained.tables, trained.modules), &ep)
+                            rollout(
+                                &mut AbilPolicy::new(&kb, trained.tables, trained.modules),
+                                &ep,
+                            )
                         } else {
                             let mut bc = BcPolicy {
                                 kb: &kb,
@@ -203,7 +212,10 @@ impl RolloutViewer {
                 });
             ui.add(egui::DragValue::new(&mut self.seed).prefix("seed "));
             ui.add(egui::DragValue::new(&mut self.episode).prefix("episode "));
-            if ui.add_enabled(self.job.is_none(), egui::Button::new("Run")).clicked() {
+            if ui
+                .add_enabled(self.job.is_none(), egui::Button::new("Run"))
+                .clicked()
+            {
                 self.run();
             }
             if ui
@@ -235,27 +247,48 @@ impl RolloutViewer {
         self.t = t;
         let names = crate::envs::babyai::state::object_names(&r.worlds[0]);
         ui.horizontal(|ui| {
-            self.grid.show(ui, (self.runs, self.t), &r.worlds[self.t.min(n - 1)], 300.0);
+            self.grid
+                .show(ui, (self.runs, self.t), &r.worlds[self.t.min(n - 1)], 300.0);
             ui.vertical(|ui| {
                 ui.strong(r.mission.text());
                 ui.label(format!("step {} / {}", self.t, n - 1));
                 if let Some(d) = r.decisions.get(self.t) {
                     ui.label(format!("node: {}", d.node.as_deref().unwrap_or("—")));
-                    ui.label(format!("operator: {}", d.operator.as_deref().unwrap_or("—")));
+                    ui.label(format!(
+                        "operator: {}",
+                        d.operator.as_deref().unwrap_or("—")
+                    ));
                     if !d.objects.is_empty() {
-                        let objs: Vec<&str> = d.objects.iter().map(|&o| names.get(o).map_or("?", String::as_str)).collect();
+                        let objs: Vec<&str> = d
+                            .objects
+                            .iter()
+                            .map(|&o| names.get(o).map_or("?", String::as_str))
+                            .collect();
                         ui.label(format!("objects: {}", objs.join(", ")));
                     }
-                    ui.label(format!("action: {}", d.action.map_or("none (stop)", |a| a.name())));
+                    ui.label(format!(
+                        "action: {}",
+                        d.action.map_or("none (stop)", |a| a.name())
+                    ));
                     for (a, p) in &d.probs {
-                        ui.add(egui::ProgressBar::new(*p).desired_width(180.0).text(format!("{a} {p:.2}")));
+                        ui.add(
+                            egui::ProgressBar::new(*p)
+                                .desired_width(180.0)
+                                .text(format!("{a} {p:.2}")),
+                        );
                     }
                 }
                 if self.t + 1 >= n {
                     if r.success {
-                        ui.colored_label(Color32::from_rgb(80, 190, 80), format!("Success after {} actions", n - 1));
+                        ui.colored_label(
+                            Color32::from_rgb(80, 190, 80),
+                            format!("Success after {} actions", n - 1),
+                        );
                     } else {
-                        ui.colored_label(Color32::from_rgb(220, 80, 80), format!("Failure after {} actions", r.decisions.len()));
+                        ui.colored_label(
+                            Color32::from_rgb(220, 80, 80),
+                            format!("Failure after {} actions", r.decisions.len()),
+                        );
                     }
                 }
             });

@@ -14,7 +14,13 @@ pub struct GridView {
 impl GridView {
     /// Shows `world` at most `side` pixels on its longer edge; `key` identifies the state so the
     /// texture is rebuilt only when the state changes.
-    pub fn show(&mut self, ui: &mut egui::Ui, key: (u64, usize), world: &World, side: f32) -> egui::Response {
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        key: (u64, usize),
+        world: &World,
+        side: f32,
+    ) -> egui::Response {
         if self.key != Some(key) || self.tex.is_none() {
             let img = crate::envs::babyai::render::render(world, 16);
             let color = egui::ColorImage::from_rgba_unmultiplied(
@@ -23,7 +29,12 @@ impl GridView {
             );
             match &mut self.tex {
                 Some(t) => t.set(color, TextureOptions::NEAREST),
-                None => self.tex = Some(ui.ctx().load_texture("grid", color, TextureOptions::NEAREST)),
+                None => {
+                    self.tex = Some(
+                        ui.ctx()
+                            .load_texture("grid", color, TextureOptions::NEAREST),
+                    )
+                }
             }
             self.key = Some(key);
         }

@@ -10,7 +10,7 @@ mod format;
 mod generate;
 
 pub use format::{DatasetError, FORMAT_VERSION, MAGIC};
-pub use generate::{expert_legs, GenConfig, GenError, demo_seed, generate, generate_one};
+pub use generate::{GenConfig, GenError, demo_seed, expert_legs, generate, generate_one};
 
 use crate::envs::babyai::state::{ObjectState, object_names};
 use crate::envs::babyai::{Action, Mission, RuleSet, Task, Variant, World};

@@ -86,7 +86,7 @@ pub struct Rollout {
 pub fn rollout(policy: &mut dyn Policy, ep: &Episode) -> Rollout {
     let mut w = ep.world.clone();
     let mut out = Rollout {
-        mission: ep.mission.clone(),
+        mission: ep.mission,
         worlds: vec![w.clone()],
         decisions: Vec::new(),
         success: false,

@@ -43,7 +43,10 @@ pub fn save(
 ) -> Result<(), CheckpointError> {
     std::fs::create_dir_all(dir).map_err(|e| file_err(dir, e))?;
     let p = dir.join("perception.bpk");
-    perception.clone().save_file(&p).map_err(|e| file_err(&p, e))?;
+    perception
+        .clone()
+        .save_file(&p)
+        .map_err(|e| file_err(&p, e))?;
     let p = dir.join("bc.bpk");
     bc.clone().save_file(&p).map_err(|e| file_err(&p, e))?;
     for m in modules {
@@ -60,7 +63,10 @@ fn learned_ops(kb: &KnowledgeBase) -> Vec<(String, Vec<String>)> {
         if let Behaviour::Learned { actions, .. } = &e.behaviour
             && !ops.iter().any(|(op, _)| *op == e.op)
         {
-            ops.push((e.op.clone(), actions.iter().map(|(a, _)| a.clone()).collect()));
+            ops.push((
+                e.op.clone(),
+                actions.iter().map(|(a, _)| a.clone()).collect(),
+            ));
         }
     }
     ops

@@ -68,7 +68,13 @@ fn atom_path(name: &str) -> String {
     let clean = |s: &str| -> String {
         s.trim()
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect()
     };
     match name.split_once('(') {
@@ -130,10 +136,16 @@ pub fn demo(
             continue;
         };
         if let Some(&n) = ins.nodes.get(t) {
-            rec.log("kb/node", &rerun::StateChange::single(kb.nodes[n].name.as_str()))?;
+            rec.log(
+                "kb/node",
+                &rerun::StateChange::single(kb.nodes[n].name.as_str()),
+            )?;
         }
         if let Some(&e) = ins.ops.get(t) {
-            rec.log("kb/operator", &rerun::StateChange::single(kb.edges[e].label()))?;
+            rec.log(
+                "kb/operator",
+                &rerun::StateChange::single(kb.edges[e].label()),
+            )?;
         }
         for (a, row) in ins.atoms.iter().enumerate() {
             let c = ins.cell(a, t);
