@@ -252,3 +252,38 @@ fn rollout_viewer_plays_the_expert_to_success() {
         "a new rollout plays from its start"
     );
 }
+
+#[test]
+fn dashboard_plots_a_report_and_names_a_broken_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = dir.path().join("runs");
+    std::fs::create_dir_all(runs.join("a")).unwrap();
+    std::fs::create_dir_all(runs.join("b")).unwrap();
+    let head = "demos,train_task,task,variant,method,mean,std,grounding,seconds_per_episode\n";
+    let mut csv = head.to_string();
+    for (d, bc, abil) in [(100, 0.1, 0.7), (500, 0.2, 0.8)] {
+        csv += &format!(
+            "{d},pickup,pickup,basic,BC,{bc},0,1,0.001\n{d},pickup,pickup,basic,ABIL-BC,{abil},0,1,0.001\n"
+        );
+    }
+    std::fs::write(runs.join("a/table.csv"), csv).unwrap();
+    std::fs::write(runs.join("b/table.csv"), format!("{head}100,pickup\n")).unwrap();
+    let (mut wb, _) = workbench(dir.path());
+    wb.tab = Tab::Dashboard;
+    let mut h = harness(wb);
+    h.run_steps(3);
+    assert_eq!(h.state().dashboard.reports.len(), 2);
+    assert_eq!(h.state().dashboard.rows.len(), 4);
+    h.get_by_label("Success rate (500 demos)");
+    h.get_by_label("Success and grounding accuracy vs number of demos");
+    // Both budgets' rows are in the table.
+    h.get_by_label("0.700");
+    h.get_by_label("0.800");
+    h.state_mut().dashboard.open(1);
+    h.run_steps(2);
+    let err = h.state().dashboard.error.clone().unwrap();
+    assert!(
+        err.contains("b/table.csv:2") && err.contains("9 comma-separated fields"),
+        "{err}"
+    );
+}
