@@ -30,7 +30,10 @@ fn cell(doc: &serde_json::Value, variant: &str, method: &str) -> f64 {
 #[test]
 fn quick_training_on_pickup_reaches_its_stated_success_and_grounding() {
     let dir = tempfile::tempdir().unwrap();
-    let doc = table(&["babyai", "--quick", "--tasks", "pickup"], dir.path());
+    let doc = table(
+        &["babyai", "--quick", "--tasks", "pickup", "--checkpoints"],
+        dir.path(),
+    );
     let grounding = doc["runs"][0]["reports"][0]["grounding"][0]
         .as_f64()
         .unwrap();
@@ -42,6 +45,33 @@ fn quick_training_on_pickup_reaches_its_stated_success_and_grounding() {
     );
     let abil_gen = cell(&doc, "gen", "ABIL-BC");
     assert!(abil_gen >= 0.5, "ABIL-BC success {abil_gen} on pickup gen");
+
+    // The checkpoint reproduces the report: the same 40 evaluation episodes (seed 0 + 1), replayed
+    // from the saved weights by `abil record rollout`, succeed exactly as often.
+    let ckpt = dir.path().join("checkpoints/pickup-seed0");
+    for (agent, method) in [("abil", "ABIL-BC"), ("bc", "BC")] {
+        let o = Command::new(env!("CARGO_BIN_EXE_abil"))
+            .args([
+                "record", "rollout", "--task", "pickup", "--agent", agent, "--seed", "1",
+            ])
+            .args([
+                "--episodes",
+                "40",
+                "--checkpoint",
+                ckpt.to_str().unwrap(),
+                "-o",
+            ])
+            .arg(dir.path().join(format!("{agent}.rrd")))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let expected = (cell(&doc, "basic", method) * 40.0).round() as usize;
+        let said = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(
+            said.contains(&format!("{agent}: {expected}/40 episodes succeeded")),
+            "{method}: report says {expected}/40, the checkpoint: {said}"
+        );
+    }
 }
 
 #[test]

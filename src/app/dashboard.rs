@@ -91,7 +91,13 @@ impl Dashboard {
         found.sort();
         self.reports = found;
         if self.current.is_none() && !self.reports.is_empty() {
-            self.open(0);
+            // The main job's report first, when there is one.
+            let main = self
+                .reports
+                .iter()
+                .position(|p| p.parent().is_some_and(|d| d.ends_with("table-babyai")))
+                .unwrap_or(0);
+            self.open(main);
         }
     }
 
