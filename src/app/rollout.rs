@@ -293,5 +293,45 @@ impl RolloutViewer {
                 }
             });
         });
+        ui.add_space(8.0);
+        ui.strong("Decisions");
+        let mut seek = None;
+        egui::ScrollArea::vertical()
+            .id_salt("decisions")
+            .show(ui, |ui| {
+                egui::Grid::new("decisions").striped(true).show(ui, |ui| {
+                    for h in ["step", "node", "operator", "objects", "action", "p(action)"] {
+                        ui.strong(h);
+                    }
+                    ui.end_row();
+                    for (k, d) in r.decisions.iter().enumerate() {
+                        let current = k == self.t;
+                        if ui.selectable_label(current, k.to_string()).clicked() {
+                            seek = Some(k);
+                        }
+                        ui.label(d.node.as_deref().unwrap_or("—"));
+                        ui.label(d.operator.as_deref().unwrap_or("—"));
+                        let objs: Vec<&str> = d
+                            .objects
+                            .iter()
+                            .map(|&o| names.get(o).map_or("?", String::as_str))
+                            .collect();
+                        ui.label(objs.join(", "));
+                        let a = d.action.map_or("stop", |a| a.name());
+                        ui.label(a);
+                        let p = d
+                            .probs
+                            .iter()
+                            .find(|(n, _)| n == a)
+                            .map_or("—".to_string(), |(_, p)| format!("{p:.2}"));
+                        ui.label(p);
+                        ui.end_row();
+                    }
+                });
+            });
+        if let Some(k) = seek {
+            self.t = k;
+            self.timeline.playing = false;
+        }
     }
 }
