@@ -135,9 +135,19 @@ fn unsaved_edits_survive_a_restart_and_need_confirmation_to_discard() {
     assert!(wb.editor.is_dirty());
     assert_eq!(std::fs::read_to_string(&kb_path).unwrap(), original);
 
-    // Opening another KB asks first; Cancel keeps the edits.
+    // Quitting with unsaved edits asks (the window's close request sets this); Cancel stays.
     let mut h = harness(wb);
     h.run_steps(2);
+    h.state_mut().confirm_quit = true;
+    h.run_steps(2);
+    h.get_by_label("Quit, keep the draft");
+    h.get_by_label("Save and quit");
+    h.get_by_label("Cancel").click();
+    h.run_steps(2);
+    assert!(!h.state().confirm_quit);
+    assert!(h.state().editor.is_dirty());
+
+    // Opening another KB asks first; Cancel keeps the edits.
     let (p, text) = abil::kb::BUNDLED[0];
     h.state_mut().editor.request_open(p, None, text.to_string());
     h.run_steps(2);
