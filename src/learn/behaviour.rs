@@ -285,7 +285,7 @@ fn fit<M: burn::module::Module>(
         }
         progress.inc(1);
     }
-    net.valid()
+    net.valid().to_device(&crate::nn::inference_device())
 }
 
 /// Trains one module per learned operator on the abduced segmentation.

@@ -88,6 +88,7 @@ fn pose_index(a: [i32; 2], b: [i32; 2]) -> Option<usize> {
 
 impl Tables {
     pub fn of(net: &PerceptionNet, heads: &Heads, device: &Device) -> Tables {
+        let net = &net.clone().to_device(device);
         let codes = Tensor::<1, Int>::from_data(
             TensorData::new((0..N_CODES as i64).collect::<Vec<_>>(), [N_CODES]),
             device,

@@ -11,8 +11,21 @@ use burn::tensor::activation::relu;
 
 /// The training device: burn's pure-Rust CPU backend with autodiff. The one place a backend is
 /// named (a GPU backend would be chosen here behind a feature).
+///
+/// With the `gpu-wgpu` feature, `ABIL_DEVICE=wgpu` trains on the default wgpu adapter instead;
+/// trained networks come back to the CPU (see [`inference_device`]) for readout and rollouts, which
+/// are small batches where a GPU only adds latency.
 pub fn device() -> Device {
+    #[cfg(feature = "gpu-wgpu")]
+    if std::env::var("ABIL_DEVICE").as_deref() == Ok("wgpu") {
+        return Device::wgpu(burn::prelude::DeviceKind::DefaultDevice).autodiff();
+    }
     Device::flex().autodiff()
+}
+
+/// Where trained networks run: the CPU.
+pub fn inference_device() -> Device {
+    Device::flex()
 }
 
 /// Seeds burn's weight initialisation. Flex keeps its RNG process-global, so seeded runs that must
