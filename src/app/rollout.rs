@@ -259,12 +259,7 @@ impl RolloutViewer {
                         d.operator.as_deref().unwrap_or("—")
                     ));
                     if !d.objects.is_empty() {
-                        let objs: Vec<&str> = d
-                            .objects
-                            .iter()
-                            .map(|&o| names.get(o).map_or("?", String::as_str))
-                            .collect();
-                        ui.label(format!("objects: {}", objs.join(", ")));
+                        ui.label(format!("objects: {}", d.objects_text(&names)));
                     }
                     ui.label(format!(
                         "action: {}",
@@ -311,12 +306,7 @@ impl RolloutViewer {
                         }
                         ui.label(d.node.as_deref().unwrap_or("—"));
                         ui.label(d.operator.as_deref().unwrap_or("—"));
-                        let objs: Vec<&str> = d
-                            .objects
-                            .iter()
-                            .map(|&o| names.get(o).map_or("?", String::as_str))
-                            .collect();
-                        ui.label(objs.join(", "));
+                        ui.label(d.objects_text(&names));
                         let a = d.action.map_or("stop", |a| a.name());
                         ui.label(a);
                         let p = d

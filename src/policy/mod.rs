@@ -25,6 +25,17 @@ pub struct Decision {
     pub probs: Vec<(String, f32)>,
 }
 
+impl Decision {
+    /// The bound objects by name (`ball:0, box:1`), from an episode's object names.
+    pub fn objects_text(&self, names: &[String]) -> String {
+        self.objects
+            .iter()
+            .map(|&o| names.get(o).map_or("?", String::as_str))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
 pub trait Policy {
     fn act(&mut self, state: &ObjectState, mission: &Mission) -> Decision;
 }

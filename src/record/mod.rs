@@ -201,12 +201,7 @@ pub fn rollout(rec: &RecordingStream, r: &Rollout) -> RecordingStreamResult<()> 
             rec.log("kb/operator", &rerun::StateChange::single(o.as_str()))?;
         }
         if !d.objects.is_empty() {
-            let objs: Vec<&str> = d
-                .objects
-                .iter()
-                .map(|&o| names.get(o).map_or("?", String::as_str))
-                .collect();
-            rec.log("kb/objects", &rerun::TextLog::new(objs.join(", ")))?;
+            rec.log("kb/objects", &rerun::TextLog::new(d.objects_text(&names)))?;
         }
         if let Some(a) = d.action {
             rec.log("actions", &rerun::TextLog::new(a.name()))?;
