@@ -823,7 +823,7 @@ fn table(a: &TableArgs) -> Result<()> {
             cfg.tasks
                 .iter()
                 .map(|&t| {
-                    let kb = format!("kbs/babyai/{}.kb", t.name());
+                    let kb = abil::eval::task_kb_path(t);
                     (
                         t,
                         kb.clone(),
@@ -940,10 +940,7 @@ fn bench_gui(steps: usize) -> Result<()> {
 fn dataset_kb(kb: &Option<String>, ds: &Dataset) -> Result<abil::kb::KnowledgeBase> {
     let path = match kb {
         Some(p) => p.clone(),
-        None => match ds.header.task {
-            Task::Zeroshot => "kbs/babyai/zeroshot-unlock.kb".into(),
-            t => format!("kbs/babyai/{}.kb", t.name()),
-        },
+        None => abil::eval::task_kb_path(ds.header.task),
     };
     load_kb(&path)
 }
@@ -1033,11 +1030,7 @@ fn record(cmd: RecordCommand) -> Result<()> {
                     variant.name()
                 ),
             );
-            let kb_path = match task {
-                Task::Zeroshot => "kbs/babyai/zeroshot-unlock.kb".to_string(),
-                t => format!("kbs/babyai/{}.kb", t.name()),
-            };
-            let kb = load_kb(&kb_path)?;
+            let kb = load_kb(&abil::eval::task_kb_path(task))?;
             let trained = match agent.as_str() {
                 "expert" => None,
                 "abil" | "bc" => {

@@ -182,51 +182,47 @@ impl Inspector {
     pub fn poll(&mut self) {
         if let Some(r) = self.gen_job.as_mut().and_then(Job::poll) {
             self.gen_job = None;
-            match r {
-                Ok(ds) => {
-                    let label = self.dataset_path.clone();
-                    self.set_dataset(ds, label);
-                }
-                Err(e) => self.error = Some(e),
-            }
+            self.accept_dataset(r);
         }
         if let Some(r) = self.abduce_job.as_mut().and_then(Job::poll) {
             self.abduce_job = None;
-            match r {
-                Ok(res) => {
-                    let first = self.results.is_none();
-                    self.results = Some(res);
-                    self.stale = false;
-                    self.resort();
-                    // A first abduction opens on the worst demo.
-                    if first && let Some(&i) = self.order.first() {
-                        self.select(i);
-                    }
-                }
-                Err(e) => self.error = Some(e),
-            }
+            self.accept_results(r);
         }
     }
 
     /// Waits for running jobs (tests).
     pub fn wait(&mut self) {
         if let Some(j) = self.gen_job.take() {
-            match j.wait() {
-                Ok(ds) => {
-                    let label = self.dataset_path.clone();
-                    self.set_dataset(ds, label);
-                }
-                Err(e) => self.error = Some(e),
-            }
+            self.accept_dataset(j.wait());
         }
         if let Some(j) = self.abduce_job.take() {
-            match j.wait() {
-                Ok(res) => {
-                    self.results = Some(res);
-                    self.resort();
-                }
-                Err(e) => self.error = Some(e),
+            self.accept_results(j.wait());
+        }
+    }
+
+    fn accept_dataset(&mut self, r: Result<Dataset, String>) {
+        match r {
+            Ok(ds) => {
+                let label = self.dataset_path.clone();
+                self.set_dataset(ds, label);
             }
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    fn accept_results(&mut self, r: Result<Abduced, String>) {
+        match r {
+            Ok(res) => {
+                let first = self.results.is_none();
+                self.results = Some(res);
+                self.stale = false;
+                self.resort();
+                // A first abduction opens on the worst demo.
+                if first && let Some(&i) = self.order.first() {
+                    self.select(i);
+                }
+            }
+            Err(e) => self.error = Some(e),
         }
     }
 

@@ -160,11 +160,9 @@ impl Workbench {
             .is_some_and(|(kb, _)| self.editor.kb.as_ref() != Some(kb));
         egui::CentralPanel::default().show(ui, |ui| match self.tab {
             Tab::Kb => self.editor.ui(ui),
-            Tab::Demos => {
-                let kb = self.editor.kb.clone();
-                let label = self.editor.label.clone();
-                self.inspector.ui(ui, kb.as_ref(), &label);
-            }
+            Tab::Demos => self
+                .inspector
+                .ui(ui, self.editor.kb.as_ref(), &self.editor.label),
             Tab::Rollouts => self.rollouts.ui(ui),
             Tab::Dashboard => self.dashboard.ui(ui),
         });

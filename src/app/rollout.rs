@@ -49,13 +49,9 @@ pub struct RolloutViewer {
     auto_ran: bool,
 }
 
-/// The bundled KB of a task (the zero-shot KB for Unlock from the mix is not implied).
+/// The bundled KB of a task.
 fn task_kb(task: Task) -> Result<KnowledgeBase, String> {
-    let name = match task {
-        Task::Zeroshot => "zeroshot-unlock".to_string(),
-        t => t.name().to_string(),
-    };
-    let path = format!("kbs/babyai/{name}.kb");
+    let path = crate::eval::task_kb_path(task);
     crate::kb::bundled(&path).ok_or_else(|| format!("no bundled KB {path}"))
 }
 

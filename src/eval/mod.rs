@@ -59,6 +59,15 @@ pub fn evaluate(
     }
 }
 
+/// The bundled KB a task is trained and run with: `kbs/babyai/<task>.kb`, and the Unlock-operator KB
+/// for the zero-shot training mix.
+pub fn task_kb_path(task: Task) -> String {
+    match task {
+        Task::Zeroshot => "kbs/babyai/zeroshot-unlock.kb".to_string(),
+        t => format!("kbs/babyai/{}.kb", t.name()),
+    }
+}
+
 /// Evaluation episode `i` of seed `seed`: its own random stream, redrawn while the mission already
 /// holds at the start.
 pub fn episode(task: Task, variant: Variant, seed: u64, i: usize) -> Episode {
