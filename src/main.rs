@@ -96,10 +96,10 @@ enum RecordCommand {
         task: Task,
         #[arg(long, default_value = "basic")]
         variant: Variant,
-        /// expert, abil or bc.
+        /// expert, abil (ABIL-BC), abil-dt, bc or dt.
         #[arg(long, default_value = "expert")]
         agent: String,
-        /// Checkpoint folder for abil / bc (`abil table babyai --checkpoints` writes them).
+        /// Checkpoint folder for the learned agents (`abil table babyai --checkpoints` writes them).
         #[arg(long)]
         checkpoint: Option<PathBuf>,
         #[arg(long, default_value_t = 1)]
@@ -130,6 +130,9 @@ struct TableArgs {
     /// Override the seeds (comma-separated).
     #[arg(long, value_delimiter = ',')]
     seeds: Vec<u64>,
+    /// Only these methods (comma-separated: bc, dt, abil-bc, abil-dt).
+    #[arg(long, value_delimiter = ',', value_parser = parse_method)]
+    methods: Vec<abil::eval::table::Method>,
     /// Data-budget sweep: train with each of these demo counts (comma-separated).
     #[arg(long, value_delimiter = ',')]
     budgets: Vec<usize>,
@@ -759,6 +762,11 @@ fn load_kb(path: &str) -> Result<abil::kb::KnowledgeBase> {
     }
 }
 
+fn parse_method(s: &str) -> std::result::Result<abil::eval::table::Method, String> {
+    abil::eval::table::Method::from_name(s)
+        .ok_or_else(|| format!("unknown method `{s}` (bc, dt, abil-bc, abil-dt)"))
+}
+
 fn table(a: &TableArgs) -> Result<()> {
     use abil::eval::table::{Protocol, TableConfig, markdown, run};
     let zeroshot = match a.which.as_str() {
@@ -776,6 +784,9 @@ fn table(a: &TableArgs) -> Result<()> {
     }
     if let Some(n) = a.demos {
         cfg.demos = n;
+    }
+    if !a.methods.is_empty() {
+        cfg.methods = a.methods.clone();
     }
     if let Some(n) = a.episodes {
         cfg.episodes = n;
@@ -847,7 +858,13 @@ fn table(a: &TableArgs) -> Result<()> {
                     .map(|((t, v, _), k)| (*t, *v, k))
                     .collect(),
             };
-            let per_seed = cfg.perception.rounds + 2 * cfg.behaviour.epochs + proto.evals.len();
+            let per_seed = cfg.perception.rounds
+                + cfg
+                    .methods
+                    .iter()
+                    .map(|m| cfg.behaviour.epochs_of(m.head(), m.is_abil()))
+                    .sum::<usize>()
+                + proto.evals.len();
             let bar = if show {
                 indicatif::ProgressBar::new((per_seed * cfg.seeds.len()) as u64)
             } else {
@@ -1021,7 +1038,7 @@ fn record(cmd: RecordCommand) -> Result<()> {
             episodes,
             output,
         } => {
-            use abil::policy::{AbilPolicy, BcPolicy, ExpertPolicy, Policy};
+            use abil::policy::{ExpertPolicy, Policy};
             let path = out(
                 &output,
                 format!(
@@ -1031,31 +1048,31 @@ fn record(cmd: RecordCommand) -> Result<()> {
                 ),
             );
             let kb = load_kb(&abil::eval::task_kb_path(task))?;
-            let trained = match agent.as_str() {
+            let method = match agent.as_str() {
                 "expert" => None,
-                "abil" | "bc" => {
+                "abil" => Some(abil::policy::Method::AbilBc),
+                other => Some(abil::policy::Method::from_name(other).with_context(|| {
+                    format!("unknown agent `{other}` (expert, abil, abil-dt, bc or dt)")
+                })?),
+            };
+            let trained = match method {
+                None => None,
+                Some(m) => {
                     let dir = checkpoint
                         .as_ref()
-                        .context("--checkpoint DIR is needed for abil and bc")?;
+                        .with_context(|| format!("--checkpoint DIR is needed for {}", m.name()))?;
                     Some(abil::learn::checkpoint::load(dir, &kb)?)
                 }
-                other => anyhow::bail!("unknown agent `{other}` (expert, abil or bc)"),
             };
             let rec = abil::record::to_file("abil-rollout", &path)?;
             let mut successes = 0;
             for i in 0..episodes {
                 let ep = abil::eval::episode(task, variant, seed, i);
-                let mut policy: Box<dyn Policy + '_> = match (&trained, agent.as_str()) {
-                    (Some(t), "abil") => {
-                        Box::new(AbilPolicy::new(&kb, t.tables.clone(), t.modules.clone()))
+                let mut policy: Box<dyn Policy + '_> = match (&trained, method) {
+                    (Some(t), Some(m)) => {
+                        abil::policy::from_checkpoint(t, m, &kb).map_err(anyhow::Error::msg)?
                     }
-                    (Some(t), _) => Box::new(BcPolicy {
-                        kb: &kb,
-                        net: t.bc.clone(),
-                        actions: t.bc_actions.clone(),
-                        device: burn::prelude::Device::flex(),
-                    }),
-                    (None, _) => Box::new(ExpertPolicy::new(task, &ep)),
+                    _ => Box::new(ExpertPolicy::new(task, &ep)),
                 };
                 let r = abil::eval::rollout(policy.as_mut(), &ep);
                 successes += r.success as usize;

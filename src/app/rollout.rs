@@ -1,4 +1,5 @@
-//! The rollout viewer: pick an agent (the expert, or ABIL-BC / BC from a checkpoint), a task,
+//! The rollout viewer: pick an agent (the expert, or ABIL-BC / ABIL-DT / BC / DT from a
+//! checkpoint), a task,
 //! variant, seed and episode; play the episode and see, at each step, the KB node the agent
 //! perceives, the operator, its bound objects and the action probabilities; success at the end.
 
@@ -7,23 +8,29 @@ use super::widgets::{GridView, Timeline};
 use crate::envs::babyai::{Task, Variant};
 use crate::eval::{Rollout, episode, rollout};
 use crate::kb::KnowledgeBase;
-use crate::policy::{AbilPolicy, BcPolicy, ExpertPolicy};
+use crate::policy::{ExpertPolicy, Method};
 use egui::Color32;
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Agent {
     Expert,
-    AbilBc,
-    Bc,
+    /// A trained policy from the checkpoint folder.
+    Learned(Method),
 }
 
 impl Agent {
+    pub const ALL: [Agent; 5] = [
+        Agent::Expert,
+        Agent::Learned(Method::AbilBc),
+        Agent::Learned(Method::AbilDt),
+        Agent::Learned(Method::Bc),
+        Agent::Learned(Method::Dt),
+    ];
     pub fn name(self) -> &'static str {
         match self {
             Agent::Expert => "expert",
-            Agent::AbilBc => "ABIL-BC",
-            Agent::Bc => "BC",
+            Agent::Learned(m) => m.name(),
         }
     }
 }
@@ -60,7 +67,7 @@ impl RolloutViewer {
         let checkpoint = "runs/table-babyai/checkpoints/pickup-seed0";
         // The trained agent when `abil table babyai --checkpoints` has left one, else the expert.
         let agent = if std::path::Path::new(checkpoint).is_dir() {
-            Agent::AbilBc
+            Agent::Learned(Method::AbilBc)
         } else {
             Agent::Expert
         };
@@ -98,24 +105,13 @@ impl RolloutViewer {
                 let ep = episode(task, variant, seed, i);
                 let r = match agent {
                     Agent::Expert => rollout(&mut ExpertPolicy::new(task, &ep), &ep),
-                    Agent::AbilBc | Agent::Bc => {
+                    Agent::Learned(method) => {
                         let kb = task_kb(task)?;
                         let trained = crate::learn::checkpoint::load(&ckpt, &kb)
                             .map_err(|e| e.to_string())?;
-                        if agent == Agent::AbilBc {
-                            rollout(
-                                &mut AbilPolicy::new(&kb, trained.tables, trained.modules),
-                                &ep,
-                            )
-                        } else {
-                            let mut bc = BcPolicy {
-                                kb: &kb,
-                                net: trained.bc,
-                                actions: trained.bc_actions,
-                                device: burn::prelude::Device::flex(),
-                            };
-                            rollout(&mut bc, &ep)
-                        }
+                        let mut policy = crate::policy::from_checkpoint(&trained, method, &kb)
+                            .map_err(|e| format!("{}: {e}", ckpt.display()))?;
+                        rollout(policy.as_mut(), &ep)
                     }
                 };
                 p.inc();
@@ -181,7 +177,7 @@ impl RolloutViewer {
             egui::ComboBox::from_id_salt("agent")
                 .selected_text(self.agent.name())
                 .show_ui(ui, |ui| {
-                    for a in [Agent::Expert, Agent::AbilBc, Agent::Bc] {
+                    for a in Agent::ALL {
                         ui.selectable_value(&mut self.agent, a, a.name());
                     }
                 });

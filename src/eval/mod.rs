@@ -40,6 +40,7 @@ pub fn evaluate(
     for i in 0..episodes {
         let ep = episode(task, variant, seed, i);
         let mut w = ep.world;
+        policy.reset();
         for _ in 0..EVAL_MAX_ACTIONS {
             let s = ObjectState::of(&w);
             let Some(a) = policy.act(&s, &ep.mission).action else {
@@ -94,6 +95,7 @@ pub struct Rollout {
 /// Plays `ep` with `policy` (30-action cap).
 pub fn rollout(policy: &mut dyn Policy, ep: &Episode) -> Rollout {
     let mut w = ep.world.clone();
+    policy.reset();
     let mut out = Rollout {
         mission: ep.mission,
         worlds: vec![w.clone()],

@@ -1,5 +1,5 @@
 //! `abil table babyai`: the paper's Table 1 end to end — demos, perception by abduction, behaviour
-//! modules, the BC baseline, evaluation — for every task, seed and variant.
+//! modules, the BC and DT baselines, evaluation — for every task, seed and variant.
 
 use super::{EvalResult, evaluate, mean_std};
 use crate::abduce::Abductor;
@@ -7,13 +7,29 @@ use crate::demos::{GenConfig, generate};
 use crate::envs::babyai::trajectory::BabyAiTrajectory;
 use crate::envs::babyai::{Task, Variant};
 use crate::kb::KnowledgeBase;
-use crate::learn::behaviour::{BehaviourConfig, fit_bc, fit_modules, prepare_bc, prepare_modules};
+use crate::learn::behaviour::{
+    BehaviourConfig, HeadKind, fit_bc, fit_modules, prepare_bc, prepare_modules,
+};
 use crate::learn::perception::{PerceptionConfig, TablePerception, grounding, train};
 use crate::policy::{AbilPolicy, BcPolicy};
 use serde::Serialize;
 
+pub use crate::policy::Method;
+
+/// A method's column in [`paper`]'s rows.
+fn paper_column(m: Method) -> usize {
+    match m {
+        Method::Bc => 0,
+        Method::Dt => 1,
+        Method::AbilBc => 3,
+        Method::AbilDt => 4,
+    }
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct TableConfig {
+    /// Which methods to train and evaluate.
+    pub methods: Vec<Method>,
     pub demos: usize,
     pub episodes: usize,
     pub seeds: Vec<u64>,
@@ -30,6 +46,7 @@ impl TableConfig {
     /// The paper's protocol: 1000 demos, 100 episodes, 3 seeds.
     pub fn full() -> TableConfig {
         TableConfig {
+            methods: Method::ALL.to_vec(),
             demos: 1000,
             episodes: 100,
             seeds: vec![0, 1, 2],
@@ -43,6 +60,7 @@ impl TableConfig {
     /// Small enough for tests and CI.
     pub fn quick() -> TableConfig {
         TableConfig {
+            methods: Method::ALL.to_vec(),
             demos: 500,
             episodes: 40,
             seeds: vec![0],
@@ -53,6 +71,8 @@ impl TableConfig {
             },
             behaviour: BehaviourConfig {
                 epochs: 40,
+                dt_epochs: 40,
+                abil_dt_epochs: 25,
                 ..BehaviourConfig::default()
             },
             tasks: Task::PAPER.to_vec(),
@@ -67,7 +87,7 @@ impl TableConfig {
 pub struct Cell {
     pub task: Task,
     pub variant: Variant,
-    pub method: &'static str,
+    pub method: Method,
     pub mean: f64,
     pub std: f64,
     pub seconds_per_episode: f64,
@@ -80,9 +100,24 @@ pub struct TaskReport {
     pub cells: Vec<Cell>,
     /// Grounding accuracy per seed on held-out demos.
     pub grounding: Vec<f64>,
-    /// Per seed: fingerprints of the trained weights (perception, BC, then each module).
+    /// Per seed, the accuracy of each task-relevant learned predicate.
+    pub grounding_per_predicate: Vec<Vec<(String, f64)>>,
+    /// Per seed: fingerprints of the trained weights (perception, then each method's networks in
+    /// `methods` order, modules by operator).
     pub weights: Vec<Vec<u64>>,
     pub train_seconds: f64,
+    /// Wall time by phase over the seeds: demos, perception (rounds of abduction and fitting), the
+    /// abduction the modules train on, behaviour fitting (two threads), evaluation.
+    pub phase_seconds: PhaseSeconds,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct PhaseSeconds {
+    pub demos: f64,
+    pub perception: f64,
+    pub segmentation: f64,
+    pub behaviour: f64,
+    pub evaluation: f64,
 }
 
 /// Paper Table 1 values: (task, variant) → (BC, DT, PDSketch, ABIL-BC, ABIL-DT).
@@ -147,6 +182,13 @@ pub fn corrupt(tables: &mut crate::learn::perception::Tables, accuracy: f64, see
     }
 }
 
+/// Seconds since `t`, and `t` reset.
+fn lap(t: &mut std::time::Instant) -> f64 {
+    let s = t.elapsed().as_secs_f64();
+    *t = std::time::Instant::now();
+    s
+}
+
 pub fn run(
     proto: &Protocol,
     cfg: &TableConfig,
@@ -155,11 +197,16 @@ pub fn run(
     let t0 = std::time::Instant::now();
     let kb = proto.train_kb;
     let task = proto.train_task;
-    let mut abil: Vec<Vec<EvalResult>> = vec![Vec::new(); proto.evals.len()];
-    let mut bc: Vec<Vec<EvalResult>> = vec![Vec::new(); proto.evals.len()];
+    let has = |m: Method| cfg.methods.contains(&m);
+    // results[k][method] per seed.
+    let mut results: Vec<Vec<Vec<EvalResult>>> =
+        vec![vec![Vec::new(); Method::ALL.len()]; proto.evals.len()];
     let mut ground = Vec::new();
+    let mut ground_per = Vec::new();
     let mut weights = Vec::new();
+    let mut phases = PhaseSeconds::default();
     for &seed in &cfg.seeds {
+        let mut lap_t = std::time::Instant::now();
         let hidden = indicatif::ProgressBar::hidden();
         let ds = generate(
             &GenConfig::new(task, Variant::Basic, cfg.demos, seed),
@@ -171,6 +218,7 @@ pub fn run(
             &hidden,
         )
         .map_err(|e| e.to_string())?;
+        phases.demos += lap(&mut lap_t);
         let pcfg = PerceptionConfig {
             seed,
             ..cfg.perception.clone()
@@ -179,79 +227,136 @@ pub fn run(
         if let Some(acc) = cfg.forced_grounding {
             corrupt(&mut tables, acc, seed);
         }
-        ground.push(grounding(&tables, kb, &held_out).accuracy);
-        let mut ab = Abductor::new(kb)?;
-        let abductions: Vec<_> = ds
-            .demos
-            .iter()
-            .map(|d| {
-                let traj = BabyAiTrajectory::new(d);
-                ab.abduce(
-                    &traj,
-                    &TablePerception {
-                        tables: &tables,
-                        traj: &traj,
-                    },
-                )
-                .ok()
-            })
-            .collect();
+        let g = grounding(&tables, kb, &held_out);
+        ground.push(g.accuracy);
+        ground_per.push(g.per_predicate);
+        phases.perception += lap(&mut lap_t);
+        let abductions: Vec<_> = if has(Method::AbilBc) || has(Method::AbilDt) {
+            let mut ab = Abductor::new(kb)?;
+            ds.demos
+                .iter()
+                .map(|d| {
+                    let traj = BabyAiTrajectory::new(d);
+                    ab.abduce(
+                        &traj,
+                        &TablePerception {
+                            tables: &tables,
+                            traj: &traj,
+                        },
+                    )
+                    .ok()
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        phases.segmentation += lap(&mut lap_t);
         let bcfg = BehaviourConfig {
             seed,
             ..cfg.behaviour.clone()
         };
-        // Initialise in order (seeded), then fit ABIL's modules and the baseline on two threads.
-        let module_jobs = prepare_modules(kb, &ds, &abductions, &bcfg)?;
-        let bc_job = prepare_bc(kb, &ds, &bcfg);
-        let (modules, (bc_net, bc_actions)) = std::thread::scope(|sc| {
-            let m = sc.spawn(|| fit_modules(module_jobs, &bcfg, progress));
-            let b = fit_bc(bc_job, &bcfg, progress);
-            (m.join().expect("module training panicked"), b)
+        // Initialise in order (seeded), then fit on two threads. Dropout draws from flex's
+        // process-global RNG, so DT heads with dropout fit one after the other on one thread (the
+        // draws keep their order and the weights are the same run to run); without dropout the
+        // DT baseline, the longest fit, gets a thread to itself.
+        let jobs_for = |head| -> Result<_, String> {
+            Ok(match (has(Method::AbilBc), has(Method::AbilDt), head) {
+                (true, _, HeadKind::Bc) | (_, true, HeadKind::Dt) => {
+                    Some(prepare_modules(kb, &ds, &abductions, &bcfg, head)?)
+                }
+                _ => None,
+            })
+        };
+        let abil_bc_jobs = jobs_for(HeadKind::Bc)?;
+        let bc_job = has(Method::Bc).then(|| prepare_bc(kb, &ds, &bcfg, HeadKind::Bc));
+        let abil_dt_jobs = jobs_for(HeadKind::Dt)?;
+        let dt_job = has(Method::Dt).then(|| prepare_bc(kb, &ds, &bcfg, HeadKind::Dt));
+        let dropout = bcfg.dt_dropout > 0.0 || bcfg.abil_dt_dropout > 0.0;
+        let fit_abil = |j: Option<_>| j.map(|j| fit_modules(j, &bcfg, progress));
+        let fit_base = |j: Option<_>| j.map(|j| fit_bc(j, &bcfg, progress));
+        let (abil_bc, bc, abil_dt, dt) = std::thread::scope(|sc| {
+            if dropout {
+                let t = sc.spawn(|| (fit_abil(abil_dt_jobs), fit_base(dt_job)));
+                let (abil_bc, bc) = (fit_abil(abil_bc_jobs), fit_base(bc_job));
+                let (abil_dt, dt) = t.join().expect("DT training panicked");
+                (abil_bc, bc, abil_dt, dt)
+            } else {
+                let t = sc.spawn(|| fit_base(dt_job));
+                let (abil_bc, bc, abil_dt) = (
+                    fit_abil(abil_bc_jobs),
+                    fit_base(bc_job),
+                    fit_abil(abil_dt_jobs),
+                );
+                (abil_bc, bc, abil_dt, t.join().expect("DT training panicked"))
+            }
         });
+        phases.behaviour += lap(&mut lap_t);
+        let modules: Vec<_> = abil_bc.iter().chain(abil_dt.iter()).flatten().cloned().collect();
         if let Some(dir) = &cfg.checkpoints {
             let dir = dir.join(format!("{}-seed{seed}", task.name()));
             use burn::module::Module as _;
-            crate::learn::checkpoint::save(&dir, &pnet.valid(), &modules, &bc_net)
-                .map_err(|e| e.to_string())?;
+            let baselines: Vec<_> = bc.iter().chain(dt.iter()).map(|(n, _)| n).collect();
+            crate::learn::checkpoint::save(
+                &dir,
+                &crate::learn::checkpoint::Nets {
+                    perception: &pnet.valid(),
+                    modules: &modules,
+                    baselines: &baselines,
+                },
+            )
+            .map_err(|e| e.to_string())?;
         }
-        let mut w = vec![
-            crate::nn::fingerprint(&pnet),
-            crate::nn::fingerprint(&bc_net),
-        ];
-        w.extend(modules.iter().map(|m| crate::nn::fingerprint(&m.net)));
+        let mut w = vec![crate::nn::fingerprint(&pnet)];
+        for m in &cfg.methods {
+            match m {
+                Method::Bc => w.extend(bc.iter().map(|(n, _)| n.fingerprint())),
+                Method::Dt => w.extend(dt.iter().map(|(n, _)| n.fingerprint())),
+                Method::AbilBc => w.extend(abil_bc.iter().flatten().map(|m| m.net.fingerprint())),
+                Method::AbilDt => w.extend(abil_dt.iter().flatten().map(|m| m.net.fingerprint())),
+            }
+        }
         weights.push(w);
-        let mut bc_policy = BcPolicy {
-            kb,
-            net: bc_net,
-            actions: bc_actions,
-            device: burn::prelude::Device::flex(),
+        let baseline = |net: Option<(crate::learn::behaviour::BaselineHead, Vec<String>)>| {
+            net.map(|(net, actions)| BcPolicy::new(kb, net, actions))
         };
+        let (mut bc_policy, mut dt_policy) = (baseline(bc), baseline(dt));
         for (k, &(etask, variant, ekb)) in proto.evals.iter().enumerate() {
-            let mut abil_policy = AbilPolicy::new(ekb, tables.clone(), modules.clone());
-            abil[k].push(evaluate(
-                &mut abil_policy,
-                etask,
-                variant,
-                cfg.episodes,
-                seed + 1,
-            ));
-            bc[k].push(evaluate(
-                &mut bc_policy,
-                etask,
-                variant,
-                cfg.episodes,
-                seed + 1,
-            ));
+            for (mi, m) in Method::ALL.into_iter().enumerate() {
+                let abil_policy = |mods: &Option<Vec<crate::learn::behaviour::Module>>| {
+                    mods.as_ref()
+                        .map(|mods| AbilPolicy::new(ekb, tables.clone(), mods.clone()))
+                };
+                let r = match m {
+                    Method::Bc => bc_policy
+                        .as_mut()
+                        .map(|p| evaluate(p, etask, variant, cfg.episodes, seed + 1)),
+                    Method::Dt => dt_policy
+                        .as_mut()
+                        .map(|p| evaluate(p, etask, variant, cfg.episodes, seed + 1)),
+                    Method::AbilBc => abil_policy(&abil_bc)
+                        .map(|mut p| evaluate(&mut p, etask, variant, cfg.episodes, seed + 1)),
+                    Method::AbilDt => abil_policy(&abil_dt)
+                        .map(|mut p| evaluate(&mut p, etask, variant, cfg.episodes, seed + 1)),
+                };
+                if let Some(r) = r {
+                    results[k][mi].push(r);
+                }
+            }
             progress.inc(1);
         }
+        phases.evaluation += lap(&mut lap_t);
     }
     let mut cells = Vec::new();
     for (k, &(etask, variant, _)) in proto.evals.iter().enumerate() {
-        for (method, results) in [("BC", &bc[k]), ("ABIL-BC", &abil[k])] {
-            let rates: Vec<f64> = results.iter().map(EvalResult::rate).collect();
+        for (mi, method) in Method::ALL.into_iter().enumerate() {
+            let res = &results[k][mi];
+            if res.is_empty() {
+                continue;
+            }
+            let rates: Vec<f64> = res.iter().map(EvalResult::rate).collect();
             let (mean, std) = mean_std(&rates);
-            let secs = results.iter().map(|r| r.seconds_per_episode).sum::<f64>()
-                / results.len().max(1) as f64;
+            let secs =
+                res.iter().map(|r| r.seconds_per_episode).sum::<f64>() / res.len() as f64;
             cells.push(Cell {
                 task: etask,
                 variant,
@@ -267,16 +372,28 @@ pub fn run(
         task,
         cells,
         grounding: ground,
+        grounding_per_predicate: ground_per,
         weights,
         train_seconds: t0.elapsed().as_secs_f64(),
+        phase_seconds: phases,
     })
 }
 
-/// The report as Markdown, beside the paper's numbers.
+/// The report as Markdown, each method beside the paper's number (in brackets).
 pub fn markdown(reports: &[TaskReport]) -> String {
-    let mut s = String::from(
-        "| task | eval | BC | paper BC | ABIL-BC | paper ABIL-BC | grounding acc | ms/episode BC / ABIL-BC |\n|---|---|---|---|---|---|---|---|\n",
-    );
+    let methods: Vec<Method> = Method::ALL
+        .into_iter()
+        .filter(|m| reports.iter().any(|r| r.cells.iter().any(|c| c.method == *m)))
+        .collect();
+    let mut s = String::from("| task | eval |");
+    for m in &methods {
+        s += &format!(" {} (paper) |", m.name());
+    }
+    s += " grounding acc | ms/episode ";
+    s += &methods.iter().map(|m| m.name()).collect::<Vec<_>>().join(" / ");
+    s += " |\n|---|---|";
+    s += &"---|".repeat(methods.len() + 2);
+    s += "\n";
     for r in reports {
         let (g, _) = mean_std(&r.grounding);
         let mut seen = Vec::new();
@@ -285,13 +402,10 @@ pub fn markdown(reports: &[TaskReport]) -> String {
                 continue;
             }
             seen.push((c.task, c.variant));
-            let cell = |m: &str| {
+            let cell = |m: Method| {
                 r.cells
                     .iter()
                     .find(|x| x.task == c.task && x.variant == c.variant && x.method == m)
-            };
-            let (Some(bc), Some(ab)) = (cell("BC"), cell("ABIL-BC")) else {
-                continue;
             };
             let p = if r.task == c.task {
                 paper(c.task, c.variant)
@@ -303,19 +417,19 @@ pub fn markdown(reports: &[TaskReport]) -> String {
             } else {
                 format!("{} (trained on {})", c.task.name(), r.task.name())
             };
-            s += &format!(
-                "| {label} | {} | {:.3} ± {:.3} | {} | {:.3} ± {:.3} | {} | {:.4} | {:.2} / {:.2} |\n",
-                c.variant.name(),
-                bc.mean,
-                bc.std,
-                p.map_or("–".into(), |p| format!("{:.3}", p[0])),
-                ab.mean,
-                ab.std,
-                p.map_or("–".into(), |p| format!("{:.3}", p[3])),
-                g,
-                bc.seconds_per_episode * 1e3,
-                ab.seconds_per_episode * 1e3,
-            );
+            s += &format!("| {label} | {} |", c.variant.name());
+            for &m in &methods {
+                let paper = p.map_or("–".into(), |p| format!("{:.3}", p[paper_column(m)]));
+                s += &match cell(m) {
+                    Some(x) => format!(" {:.3} ± {:.3} ({paper}) |", x.mean, x.std),
+                    None => format!(" – ({paper}) |"),
+                };
+            }
+            let ms: Vec<String> = methods
+                .iter()
+                .map(|&m| cell(m).map_or("–".into(), |x| format!("{:.2}", x.seconds_per_episode * 1e3)))
+                .collect();
+            s += &format!(" {g:.4} | {} |\n", ms.join(" / "));
         }
     }
     s

@@ -1,14 +1,25 @@
 //! Behaviour learning. ABIL: the abduced segmentation gives each step its operator and bound
 //! objects; one module per learned operator (by name) imitates its steps over the operator's action
 //! subset; primitive operators need none. BC baseline: one network over the task's whole action set
-//! (every action the KB names), conditioned on the mission's goal tokens.
+//! (every action the KB names), conditioned on the mission's goal tokens. Each comes with a BC head
+//! (the step alone) or a Decision-Transformer head (the step and the one before it, with the action
+//! taken there): DT and ABIL-DT.
+//!
+//! DT windows (digest §5.2): a step's window is `(s_{t−1}, s_t)` with the decoder reading
+//! `[START, a_{t−1}]`, or `(s_t)` with `[START]` where there is no step before it (the demo's first
+//! step for DT; a segment's first step for ABIL-DT, whose history starts afresh with each operator).
+//! Only the last position is trained: it is the one the policy reads, so training sees exactly the
+//! windows acting sees. (The authors also train position 0 of two-step windows, which attends to
+//! the step after it; their BabyAI DT baseline keeps only each demo's last window, a bug.)
 
 use super::features;
 use crate::abduce::{Abduction, UNBOUND};
 use crate::demos::Dataset;
 use crate::envs::babyai::state::ObjectState;
 use crate::kb::{Behaviour, KnowledgeBase};
-use crate::nn::policy::{BcNet, GOAL_TOKENS, ITEM_DIM, ModuleNet, scene_batch};
+use crate::nn::policy::{
+    BcNet, DtNet, GOAL_TOKENS, ITEM_DIM, ModuleDtNet, ModuleNet, SceneBatch, scene_batch,
+};
 use burn::nn::loss::CrossEntropyLossConfig;
 use burn::optim::{AdamWConfig, GradientsParams};
 use burn::prelude::*;
@@ -17,9 +28,25 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+/// Which head a behaviour network has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum HeadKind {
+    Bc,
+    Dt,
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct BehaviourConfig {
+    /// Epochs of BC and ABIL-BC (the authors' 80).
     pub epochs: usize,
+    /// Epochs of DT (80) and ABIL-DT (the authors' 50).
+    pub dt_epochs: usize,
+    pub abil_dt_epochs: usize,
+    /// Dropout in the DT baseline and ABIL-DT transformers. The authors use 0.03 and 0.05; we use
+    /// none by default: flex draws dropout masks from one process-global RNG, so with dropout the
+    /// two DT heads must fit one after the other to stay reproducible (see `eval::table::run`).
+    pub dt_dropout: f64,
+    pub abil_dt_dropout: f64,
     pub batch: usize,
     pub lr: f64,
     pub seed: u64,
@@ -29,6 +56,10 @@ impl Default for BehaviourConfig {
     fn default() -> Self {
         BehaviourConfig {
             epochs: 80,
+            dt_epochs: 80,
+            abil_dt_epochs: 50,
+            dt_dropout: 0.0,
+            abil_dt_dropout: 0.0,
             batch: 32,
             lr: 5e-4,
             seed: 33,
@@ -36,7 +67,26 @@ impl Default for BehaviourConfig {
     }
 }
 
-/// One training example: a state, the objects an operator is bound to, the action taken.
+impl BehaviourConfig {
+    /// Epochs for a head, for ABIL (`abil`) or the baseline.
+    pub fn epochs_of(&self, head: HeadKind, abil: bool) -> usize {
+        match (head, abil) {
+            (HeadKind::Bc, _) => self.epochs,
+            (HeadKind::Dt, false) => self.dt_epochs,
+            (HeadKind::Dt, true) => self.abil_dt_epochs,
+        }
+    }
+    fn dropout_of(&self, abil: bool) -> f64 {
+        if abil {
+            self.abil_dt_dropout
+        } else {
+            self.dt_dropout
+        }
+    }
+}
+
+/// One training example: a state, the objects an operator is bound to, the action taken, and the
+/// step before it in the same window (DT heads read it; BC heads do not).
 #[derive(Clone)]
 struct Example {
     state: ObjectState,
@@ -44,6 +94,37 @@ struct Example {
     bound: Vec<usize>,
     goal: [i64; GOAL_TOKENS],
     action: usize,
+    prev: Option<Box<Prev>>,
+}
+
+/// The step before an example's: its state, the bound objects' slots there, its action.
+#[derive(Clone)]
+struct Prev {
+    state: ObjectState,
+    bound: Vec<usize>,
+    action: usize,
+}
+
+/// A behaviour module's network.
+#[derive(Clone, Debug)]
+pub enum ModuleHead {
+    Bc(ModuleNet),
+    Dt(ModuleDtNet),
+}
+
+impl ModuleHead {
+    pub fn kind(&self) -> HeadKind {
+        match self {
+            ModuleHead::Bc(_) => HeadKind::Bc,
+            ModuleHead::Dt(_) => HeadKind::Dt,
+        }
+    }
+    pub fn fingerprint(&self) -> u64 {
+        match self {
+            ModuleHead::Bc(n) => crate::nn::fingerprint(n),
+            ModuleHead::Dt(n) => crate::nn::fingerprint(n),
+        }
+    }
 }
 
 /// A trained module for one operator name.
@@ -51,7 +132,29 @@ struct Example {
 pub struct Module {
     pub op: String,
     pub actions: Vec<String>,
-    pub net: ModuleNet,
+    pub net: ModuleHead,
+}
+
+/// The baseline's network.
+#[derive(Clone, Debug)]
+pub enum BaselineHead {
+    Bc(BcNet),
+    Dt(DtNet),
+}
+
+impl BaselineHead {
+    pub fn kind(&self) -> HeadKind {
+        match self {
+            BaselineHead::Bc(_) => HeadKind::Bc,
+            BaselineHead::Dt(_) => HeadKind::Dt,
+        }
+    }
+    pub fn fingerprint(&self) -> u64 {
+        match self {
+            BaselineHead::Bc(n) => crate::nn::fingerprint(n),
+            BaselineHead::Dt(n) => crate::nn::fingerprint(n),
+        }
+    }
 }
 
 /// The mission's goal tokens: the values of the KB's mission parameters, in declaration order, as
@@ -100,41 +203,55 @@ pub fn kb_actions(kb: &KnowledgeBase) -> Vec<String> {
     out
 }
 
-fn batch_tensors(
-    ex: &[&Example],
-    device: &Device,
-) -> (
-    crate::nn::policy::SceneBatch,
-    Tensor<3>,
-    Tensor<2, Int>,
-    Tensor<1, Int>,
-) {
-    let b = ex.len();
-    let scenes: Vec<Vec<usize>> = ex
-        .iter()
-        .map(|e| features::scene_objects(&e.state))
-        .collect();
+/// Tensors for a batch of examples: scenes, bound objects and goal tokens (one row per state,
+/// window-major: for windows of two, row `2i` is example i's previous step and `2i + 1` its own),
+/// and the decoder's action tokens `[B, T]` (0 = START, `a + 1`).
+struct BatchTensors {
+    scene: SceneBatch,
+    bound: Tensor<3>,
+    goal: Tensor<2, Int>,
+    prev: Tensor<2, Int>,
+}
+
+/// `windows`: give each example its previous step too (all examples of a DT batch have one, or
+/// none have).
+fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensors {
+    let with_prev = windows && ex.first().is_some_and(|e| e.prev.is_some());
+    // (state, bound slots, goal) per row.
+    let mut rows: Vec<(&ObjectState, &[usize], &[i64; GOAL_TOKENS])> = Vec::new();
+    let mut prev = Vec::new();
+    for e in ex {
+        if with_prev {
+            let p = e.prev.as_deref().expect("a window batch of examples with a previous step");
+            rows.push((&p.state, &p.bound, &e.goal));
+            prev.extend([0, p.action as i64 + 1]);
+        } else {
+            prev.push(0);
+        }
+        rows.push((&e.state, &e.bound, &e.goal));
+    }
+    let b = rows.len();
+    let scenes: Vec<Vec<usize>> = rows.iter().map(|r| features::scene_objects(r.0)).collect();
     let n = scenes.iter().map(Vec::len).max().unwrap_or(1).max(1);
-    let k = ex.iter().map(|e| e.bound.len()).max().unwrap_or(1).max(1);
+    let k = rows.iter().map(|r| r.1.len()).max().unwrap_or(1).max(1);
     let mut robot = Vec::with_capacity(b * 6);
     let mut items = Vec::with_capacity(b * n * ITEM_DIM);
     let mut bound = Vec::with_capacity(b * k * ITEM_DIM);
     let mut goal = Vec::with_capacity(b * GOAL_TOKENS);
-    let mut target = Vec::with_capacity(b);
-    for (e, all) in ex.iter().zip(&scenes) {
-        robot.extend_from_slice(&features::robot(&e.state));
-        features::push_items(&e.state, all, n, &mut items);
-        let objs = if e.bound.is_empty() { all } else { &e.bound };
-        features::push_items(&e.state, objs, k, &mut bound);
-        goal.extend_from_slice(&e.goal);
-        target.push(e.action as i64);
+    for ((state, slots, g), all) in rows.iter().zip(&scenes) {
+        robot.extend_from_slice(&features::robot(state));
+        features::push_items(state, all, n, &mut items);
+        let objs = if slots.is_empty() { all } else { *slots };
+        features::push_items(state, objs, k, &mut bound);
+        goal.extend_from_slice(*g);
     }
-    (
-        scene_batch(robot, items, b, n, device),
-        crate::nn::cube(bound, b, k, ITEM_DIM, device),
-        Tensor::from_data(TensorData::new(goal, [b, GOAL_TOKENS]), device),
-        Tensor::from_data(TensorData::new(target, [b]), device),
-    )
+    let t = if with_prev { 2 } else { 1 };
+    BatchTensors {
+        scene: scene_batch(robot, items, b, n, device),
+        bound: crate::nn::cube(bound, b, k, ITEM_DIM, device),
+        goal: Tensor::from_data(TensorData::new(goal, [b, GOAL_TOKENS]), device),
+        prev: Tensor::from_data(TensorData::new(prev, [ex.len(), t]), device),
+    }
 }
 
 /// An operator name, its action subset and its examples.
@@ -168,27 +285,50 @@ fn module_examples(
         };
         let states = d.states();
         let goal = goal_tokens(kb, &d.mission.owned_params());
+        // The previous step of the same segment (same edge), kept for DT windows.
+        let mut last: Option<(usize, Prev)> = None; // (edge, step)
         for (t, &e) in a.ops.iter().enumerate() {
             let edge = &kb.edges[e];
             let Some(entry) = ops.iter_mut().find(|(op, _, _)| *op == edge.op) else {
+                last = None;
                 continue;
             };
             let Some(action) = entry.1.iter().position(|x| x == d.actions[t].name()) else {
+                last = None;
                 continue;
             };
-            let bound: Vec<usize> = edge
+            let ids: Vec<usize> = edge
                 .args
                 .iter()
                 .filter_map(|(v, _)| kb.vars.iter().position(|(w, _)| w == v))
                 .filter_map(|i| a.binding.get(i).copied().filter(|&o| o != UNBOUND))
-                .filter_map(|id| features::slot_of(&states[t], id))
                 .collect();
+            let slots = |s: &ObjectState| -> Vec<usize> {
+                ids.iter().filter_map(|&id| features::slot_of(s, id)).collect()
+            };
+            let prev = last
+                .take()
+                .filter(|(le, _)| *le == e)
+                .map(|(_, mut p)| {
+                    p.bound = slots(&p.state);
+                    Box::new(p)
+                });
+            let bound = slots(&states[t]);
             entry.2.push(Example {
                 state: states[t].clone(),
-                bound,
+                bound: bound.clone(),
                 goal,
                 action,
+                prev,
             });
+            last = Some((
+                e,
+                Prev {
+                    state: states[t].clone(),
+                    bound,
+                    action,
+                },
+            ));
         }
     }
     Ok(ops)
@@ -201,12 +341,13 @@ fn shuffled(n: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
 }
 
 /// Modules ready to train: their examples and freshly initialised weights. Initialisation is
-/// sequential and seeded (flex's RNG is process-global); fitting can then run on several threads.
+/// sequential and seeded (flex's RNG is process-global); fitting can then run on several threads,
+/// as long as at most one of them draws from that RNG (DT heads do, for dropout).
 pub struct ModuleJob {
     op: String,
     actions: Vec<String>,
     examples: Vec<Example>,
-    net: ModuleNet,
+    net: ModuleHead,
 }
 
 pub fn prepare_modules(
@@ -214,14 +355,22 @@ pub fn prepare_modules(
     ds: &Dataset,
     abductions: &[Option<Abduction>],
     cfg: &BehaviourConfig,
+    head: HeadKind,
 ) -> Result<Vec<ModuleJob>, String> {
     let device = crate::nn::device();
     Ok(module_examples(kb, ds, abductions)?
         .into_iter()
         .map(|(op, actions, examples)| {
             crate::nn::seed(&device, cfg.seed);
-            let net = ModuleNet::new(actions.len(), &device);
-            crate::nn::fingerprint(&net); // draw the initial weights now, in order
+            let net = match head {
+                HeadKind::Bc => ModuleHead::Bc(ModuleNet::new(actions.len(), &device)),
+                HeadKind::Dt => ModuleHead::Dt(ModuleDtNet::new(
+                    actions.len(),
+                    cfg.dropout_of(true),
+                    &device,
+                )),
+            };
+            net.fingerprint(); // draw the initial weights now, in order
             ModuleJob {
                 op,
                 actions,
@@ -246,14 +395,59 @@ pub fn fit_modules(
                  examples,
                  net,
              }| {
-                let net = fit(net, &examples, cfg, progress, |net, ex, device| {
-                    let (scene, bound, _, _) = batch_tensors(ex, device);
-                    net.forward(scene, bound)
-                });
+                let net = match net {
+                    ModuleHead::Bc(net) => ModuleHead::Bc(fit(
+                        net,
+                        &examples,
+                        cfg.epochs,
+                        false,
+                        cfg,
+                        progress,
+                        |net, ex, device| {
+                            let b = batch_tensors(ex, false, device);
+                            net.forward(b.scene, b.bound)
+                        },
+                    )),
+                    ModuleHead::Dt(net) => ModuleHead::Dt(fit(
+                        net,
+                        &examples,
+                        cfg.abil_dt_epochs,
+                        true,
+                        cfg,
+                        progress,
+                        |net, ex, device| {
+                            let b = batch_tensors(ex, true, device);
+                            net.forward(b.scene, b.bound, b.prev)
+                        },
+                    )),
+                };
                 Module { op, actions, net }
             },
         )
         .collect()
+}
+
+/// Seeded mini-batches of `examples`. With `windows`, a batch holds only examples with a previous
+/// step or only examples without one, so its windows share a length.
+fn batches(
+    examples: &[Example],
+    batch: usize,
+    windows: bool,
+    rng: &mut ChaCha8Rng,
+) -> Vec<Vec<usize>> {
+    let order = shuffled(examples.len(), rng);
+    if !windows {
+        return order.chunks(batch).map(<[usize]>::to_vec).collect();
+    }
+    let (two, one): (Vec<usize>, Vec<usize>) =
+        order.into_iter().partition(|&i| examples[i].prev.is_some());
+    let mut out: Vec<Vec<usize>> = two
+        .chunks(batch)
+        .chain(one.chunks(batch))
+        .map(<[usize]>::to_vec)
+        .collect();
+    out.shuffle(rng);
+    out
 }
 
 /// The shared loop: shuffled mini-batches (seeded), AdamW with weight decay 5e-4, cross-entropy of
@@ -261,6 +455,8 @@ pub fn fit_modules(
 fn fit<M: burn::module::Module>(
     mut net: M,
     examples: &[Example],
+    epochs: usize,
+    windows: bool,
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
     logits: impl Fn(&M, &[&Example], &Device) -> Tensor<2>,
@@ -269,8 +465,8 @@ fn fit<M: burn::module::Module>(
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
     let ce = CrossEntropyLossConfig::new().init(&device);
-    for _ in 0..cfg.epochs {
-        for chunk in shuffled(examples.len(), &mut rng).chunks(cfg.batch) {
+    for _ in 0..epochs {
+        for chunk in batches(examples, cfg.batch, windows, &mut rng) {
             let ex: Vec<&Example> = chunk.iter().map(|&i| &examples[i]).collect();
             let target = Tensor::from_data(
                 TensorData::new(
@@ -294,52 +490,75 @@ pub fn train_modules(
     ds: &Dataset,
     abductions: &[Option<Abduction>],
     cfg: &BehaviourConfig,
+    head: HeadKind,
     progress: &indicatif::ProgressBar,
 ) -> Result<Vec<Module>, String> {
     Ok(fit_modules(
-        prepare_modules(kb, ds, abductions, cfg)?,
+        prepare_modules(kb, ds, abductions, cfg, head)?,
         cfg,
         progress,
     ))
 }
 
-/// The BC baseline ready to train.
+/// A baseline ready to train.
 pub struct BcJob {
     actions: Vec<String>,
     examples: Vec<Example>,
-    net: BcNet,
+    net: BaselineHead,
 }
 
-/// The BC baseline: every step of every successful demo, over the KB's whole action set.
+/// The BC (or DT) baseline: every step of every successful demo, over the KB's whole action set.
 pub fn train_bc(
     kb: &KnowledgeBase,
     ds: &Dataset,
     cfg: &BehaviourConfig,
+    head: HeadKind,
     progress: &indicatif::ProgressBar,
-) -> (BcNet, Vec<String>) {
-    fit_bc(prepare_bc(kb, ds, cfg), cfg, progress)
+) -> (BaselineHead, Vec<String>) {
+    fit_bc(prepare_bc(kb, ds, cfg, head), cfg, progress)
 }
 
-pub fn prepare_bc(kb: &KnowledgeBase, ds: &Dataset, cfg: &BehaviourConfig) -> BcJob {
+pub fn prepare_bc(kb: &KnowledgeBase, ds: &Dataset, cfg: &BehaviourConfig, head: HeadKind) -> BcJob {
     let actions = kb_actions(kb);
     let mut examples = Vec::new();
     for d in ds.demos.iter().filter(|d| d.success) {
         let goal = goal_tokens(kb, &d.mission.owned_params());
+        let mut last: Option<Prev> = None;
         for (t, s) in d.states().into_iter().enumerate().take(d.len()) {
-            if let Some(action) = actions.iter().position(|a| a == d.actions[t].name()) {
-                examples.push(Example {
-                    state: s,
+            let Some(action) = actions.iter().position(|a| a == d.actions[t].name()) else {
+                last = None;
+                continue;
+            };
+            let prev = last.take().map(Box::new);
+            if head == HeadKind::Dt {
+                last = Some(Prev {
+                    state: s.clone(),
                     bound: vec![],
-                    goal,
                     action,
                 });
             }
+            examples.push(Example {
+                state: s,
+                bound: vec![],
+                goal,
+                action,
+                prev,
+            });
         }
     }
     let device = crate::nn::device();
     crate::nn::seed(&device, cfg.seed);
-    let net = BcNet::new(token_vocab(kb).len(), actions.len(), &device);
-    crate::nn::fingerprint(&net); // draw the initial weights now, in order
+    let n_tokens = token_vocab(kb).len();
+    let net = match head {
+        HeadKind::Bc => BaselineHead::Bc(BcNet::new(n_tokens, actions.len(), &device)),
+        HeadKind::Dt => BaselineHead::Dt(DtNet::new(
+            n_tokens,
+            actions.len(),
+            cfg.dropout_of(false),
+            &device,
+        )),
+    };
+    net.fingerprint(); // draw the initial weights now, in order
     BcJob {
         actions,
         examples,
@@ -351,15 +570,37 @@ pub fn fit_bc(
     job: BcJob,
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
-) -> (BcNet, Vec<String>) {
+) -> (BaselineHead, Vec<String>) {
     let BcJob {
         actions,
         examples,
         net,
     } = job;
-    let net = fit(net, &examples, cfg, progress, |net, ex, device| {
-        let (scene, _, goal, _) = batch_tensors(ex, device);
-        net.forward(scene, goal)
-    });
+    let net = match net {
+        BaselineHead::Bc(net) => BaselineHead::Bc(fit(
+            net,
+            &examples,
+            cfg.epochs,
+            false,
+            cfg,
+            progress,
+            |net, ex, device| {
+                let b = batch_tensors(ex, false, device);
+                net.forward(b.scene, b.goal)
+            },
+        )),
+        BaselineHead::Dt(net) => BaselineHead::Dt(fit(
+            net,
+            &examples,
+            cfg.dt_epochs,
+            true,
+            cfg,
+            progress,
+            |net, ex, device| {
+                let b = batch_tensors(ex, true, device);
+                net.forward(b.scene, b.goal, b.prev)
+            },
+        )),
+    };
     (net, actions)
 }

@@ -45,6 +45,8 @@ impl Default for PerceptionConfig {
 pub struct Heads {
     /// Domain index of each unary column.
     pub unary: Vec<u16>,
+    /// Which parts of the object's `(type, colour, state)` code each unary column reads.
+    pub reads: Vec<[bool; 3]>,
     pub nextto: Option<u16>,
 }
 
@@ -53,7 +55,9 @@ impl Heads {
     pub fn of(kb: &KnowledgeBase) -> Result<Heads, String> {
         let domain = crate::envs::domain(&kb.domain).ok_or("unknown domain")?;
         let mut unary = Vec::new();
+        let mut reads = Vec::new();
         let mut nextto = None;
+        let preds = crate::envs::babyai::state::predicates();
         for p in &kb.predicates {
             if p.kind != crate::envs::PredicateKind::Learned {
                 continue;
@@ -62,12 +66,19 @@ impl Heads {
                 .predicate(&p.name)
                 .ok_or_else(|| format!("unknown predicate {}", p.name))?;
             match p.arity {
-                1 => unary.push(i as u16),
+                1 => {
+                    unary.push(i as u16);
+                    reads.push(preds.get(i).map_or([true; 3], |(q, _)| q.reads()));
+                }
                 2 => nextto = Some(i as u16),
                 a => return Err(format!("learned predicates of arity {a} are not supported")),
             }
         }
-        Ok(Heads { unary, nextto })
+        Ok(Heads {
+            unary,
+            reads,
+            nextto,
+        })
     }
 }
 
@@ -93,7 +104,7 @@ impl Tables {
             TensorData::new((0..N_CODES as i64).collect::<Vec<_>>(), [N_CODES]),
             device,
         );
-        let unary = to_vec(sigmoid(net.unary_logits(codes)));
+        let unary = to_vec(sigmoid(net.unary_logits(codes, &heads.reads)));
         let mut poses = Vec::with_capacity(SIDE.pow(4) * 4);
         for x1 in -1..=MAX_COORD {
             for y1 in -1..=MAX_COORD {
@@ -249,7 +260,7 @@ pub fn train(
         // Update.
         let mut last = 0.0;
         for step in 0..cfg.steps_per_round {
-            let loss = balanced_loss(&net, &counts, heads.unary.len(), &device);
+            let loss = balanced_loss(&net, &counts, &heads.reads, &device);
             if step + 1 == cfg.steps_per_round {
                 last = to_vec(loss.clone()).first().copied().unwrap_or(0.0);
             }
@@ -273,9 +284,10 @@ pub fn train(
 fn balanced_loss(
     net: &PerceptionNet,
     counts: &Counts,
-    n_unary: usize,
+    reads: &[[bool; 3]],
     device: &Device,
 ) -> Tensor<1> {
+    let n_unary = reads.len();
     let mut terms: Vec<Tensor<1>> = Vec::new();
     let mut n_preds = 0usize;
     if !counts.unary.is_empty() {
@@ -309,7 +321,7 @@ fn balanced_loss(
             ),
             device,
         );
-        let z = net.unary_logits(idx);
+        let z = net.unary_logits(idx, reads);
         let w1 = matrix(w1, codes.len(), n_unary, device);
         let w0 = matrix(w0, codes.len(), n_unary, device);
         let l = (w1 * log_sigmoid(z.clone()) + w0 * log_sigmoid(z.neg()))

@@ -91,24 +91,30 @@ impl NlmLayer {
     }
 }
 
-/// A depth-2 Neural Logic Machine; its output is the last layer's nullary vector.
+/// A depth-2 Neural Logic Machine; its output is the last layer's nullary vector. The last layer
+/// has only its nullary MLP: its unary outputs would feed nothing (Jacinle computes them and the
+/// models drop them; here they would be half of the network's work).
 #[derive(Module, Debug)]
 pub struct Nlm {
     l1: NlmLayer,
-    l2: NlmLayer,
+    l2: Mlp,
 }
 
 impl Nlm {
-    /// Inputs `(d0, d1)`, outputs `(o0, o1)` per layer, MLP hidden width `hidden`.
+    /// Inputs `(d0, d1)`, outputs `(o0, o1)` of the first layer and `o0` of the second, MLP hidden
+    /// width `hidden`.
     pub fn new(d0: usize, d1: usize, o0: usize, o1: usize, hidden: usize, device: &Device) -> Nlm {
         Nlm {
             l1: NlmLayer::new(d0, d1, o0, o1, hidden, device),
-            l2: NlmLayer::new(o0, o1, o0, o1, hidden, device),
+            l2: Mlp::new(o0 + 2 * o1, hidden, o0, device),
         }
     }
     pub fn forward(&self, g: Tensor<2>, x: Tensor<3>) -> Tensor<2> {
         let (g, x) = self.l1.forward(g, x);
-        self.l2.forward(g, x).0
+        let b = x.dims()[0] as i64;
+        let mx = x.clone().max_dim(1).reshape([b, -1]);
+        let mn = x.min_dim(1).reshape([b, -1]);
+        relu(self.l2.forward(Tensor::cat(vec![g, mx, mn], 1)))
     }
 }
 

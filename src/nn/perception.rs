@@ -1,6 +1,14 @@
 //! The perception f: one object-level binary classifier per learned predicate. Unary predicates
-//! read an embedding of the object's `(type, colour, state)` code (the authors' `IntEmbedding` with
-//! a linear head per predicate); `nextto` reads the two poses through a small MLP.
+//! read an embedding of each part of the object's `(type, colour, state)` code, only the parts the
+//! domain says the predicate is about (`Predicate::reads`: a colour reads the colour, a type the
+//! type, `is-open` the type and the state; PDSketch's `is-red = ??f(item-color)`), with a linear
+//! head each; `nextto` reads the two poses through a small MLP.
+//!
+//! Reading only its part matters for abduction: a label abduction settles on for one object is
+//! shared by every object with that part. With one embedding per whole code (the authors'), each
+//! (type, colour) pair can settle on its own side of a symmetric KB: Put's "carry a to b or b to a"
+//! leaves `is-ball` and `is-box` interchangeable, and a red ball may end up a box while a blue
+//! ball stays a ball, so some scenes have two boxes and no ball.
 
 use super::Mlp;
 use burn::nn::{Embedding, EmbeddingConfig, Linear, LinearConfig};
@@ -15,10 +23,17 @@ pub fn code_index(code: [u8; 3]) -> usize {
     (c[0] * 16 + c[1]) * 16 + c[2]
 }
 
+/// Embedding width of each code part.
+const PART_DIM: usize = 16;
+
 #[derive(Module, Debug)]
 pub struct PerceptionNet {
-    embed: Embedding,
-    unary: Linear,
+    embed_type: Embedding,
+    embed_colour: Embedding,
+    embed_state: Embedding,
+    unary_type: Linear,
+    unary_colour: Linear,
+    unary_state: Linear,
     nextto: Mlp,
 }
 
@@ -26,19 +41,37 @@ impl PerceptionNet {
     /// `n_unary` learned unary predicates share the embedding; each has one logit.
     pub fn new(n_unary: usize, device: &Device) -> PerceptionNet {
         PerceptionNet {
-            embed: EmbeddingConfig::new(N_CODES, 32).init(device),
-            unary: LinearConfig::new(32, n_unary.max(1)).init(device),
+            embed_type: EmbeddingConfig::new(16, PART_DIM).init(device),
+            embed_colour: EmbeddingConfig::new(16, PART_DIM).init(device),
+            embed_state: EmbeddingConfig::new(16, PART_DIM).init(device),
+            unary_type: LinearConfig::new(PART_DIM, n_unary.max(1)).init(device),
+            unary_colour: LinearConfig::new(PART_DIM, n_unary.max(1)).init(device),
+            unary_state: LinearConfig::new(PART_DIM, n_unary.max(1)).init(device),
             nextto: Mlp::new(4, 16, 1, device),
         }
     }
-    /// `codes: [M]` embedding indices → `[M, n_unary]` logits.
-    pub fn unary_logits(&self, codes: Tensor<1, Int>) -> Tensor<2> {
-        let m = codes.dims()[0];
-        let e = self
-            .embed
-            .forward(codes.reshape([m as i64, 1]))
-            .reshape([m as i64, 32]);
-        self.unary.forward(e)
+    /// `codes: [M]` embedding indices → `[M, n_unary]` logits; column `j` reads the code parts
+    /// `reads[j]` (type, colour, state).
+    pub fn unary_logits(&self, codes: Tensor<1, Int>, reads: &[[bool; 3]]) -> Tensor<2> {
+        let m = codes.dims()[0] as i64;
+        let device = codes.device();
+        let n = reads.len().max(1);
+        let part = |e: &Embedding, head: &Linear, idx: Tensor<1, Int>, k: usize| {
+            let mask: Vec<f32> = (0..n)
+                .map(|j| reads.get(j).map_or(1.0, |r| r[k] as u8 as f32))
+                .collect();
+            let mask = Tensor::<2>::from_data(TensorData::new(mask, [1, n]), &device);
+            head.forward(e.forward(idx.reshape([m, 1])).reshape([m, PART_DIM as i64])) * mask
+        };
+        let t = part(&self.embed_type, &self.unary_type, codes.clone().div_scalar(256), 0);
+        let c = part(
+            &self.embed_colour,
+            &self.unary_colour,
+            codes.clone().div_scalar(16).remainder_scalar(16),
+            1,
+        );
+        let s = part(&self.embed_state, &self.unary_state, codes.remainder_scalar(16), 2);
+        t + c + s
     }
     /// `poses: [M, 4]` as (x1, y1, x2, y2) → `[M, 1]` logits.
     pub fn nextto_logits(&self, poses: Tensor<2>) -> Tensor<2> {

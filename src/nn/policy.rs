@@ -1,8 +1,14 @@
 //! Behaviour networks. `BcNet`: the BC baseline, an NLM over the scene with the mission's goal
 //! tokens, over the task's whole action set. `ModuleNet`: one ABIL behaviour module, a scene NLM
-//! beside an NLM over the operator's bound objects, over the operator's action subset.
+//! beside an NLM over the operator's bound objects, over the operator's action subset. `DtNet` and
+//! `ModuleDtNet` put the same state encoders under a small Decision Transformer ([`DtHead`]).
 
 use super::{Nlm, matrix};
+use burn::nn::attention::generate_autoregressive_mask;
+use burn::nn::transformer::{
+    TransformerDecoder, TransformerDecoderConfig, TransformerDecoderInput, TransformerEncoder,
+    TransformerEncoderConfig, TransformerEncoderInput,
+};
 use burn::nn::{Embedding, EmbeddingConfig, Linear, LinearConfig};
 use burn::prelude::*;
 
@@ -89,5 +95,120 @@ pub fn scene_batch(
     SceneBatch {
         robot: matrix(robot, b, ROBOT_DIM, device),
         items: super::cube(items, b, n, ITEM_DIM, device),
+    }
+}
+
+/// Width of the Decision Transformer (the state embedding each encoder gives).
+pub const DT_MODEL: usize = 128;
+/// Steps of history the Decision Transformer sees (the authors' context length).
+pub const DT_CONTEXT: usize = 2;
+
+/// The Decision-Transformer head (digest §5.2): one encoder layer over the window's state
+/// embeddings, one decoder layer over `[START, a_{t−1}, …]` that cross-attends to all of them,
+/// d_model 128, one head, feed-forward 64, causal masks, no positional encoding, and a linear
+/// readout per decoder position.
+#[derive(Module, Debug)]
+pub struct DtHead {
+    encoder: TransformerEncoder,
+    decoder: TransformerDecoder,
+    /// Action tokens: 0 = START, `a + 1` for action `a`.
+    tokens: Embedding,
+    out: Linear,
+}
+
+impl DtHead {
+    pub fn new(n_actions: usize, dropout: f64, device: &Device) -> DtHead {
+        DtHead {
+            encoder: TransformerEncoderConfig::new(DT_MODEL, 64, 1, 1)
+                .with_dropout(dropout)
+                .init(device),
+            decoder: TransformerDecoderConfig::new(DT_MODEL, 64, 1, 1)
+                .with_dropout(dropout)
+                .init(device),
+            tokens: EmbeddingConfig::new(n_actions + 1, DT_MODEL).init(device),
+            out: LinearConfig::new(DT_MODEL, n_actions).init(device),
+        }
+    }
+    /// `states: [B, T, 128]`, `prev: [B, T]` the action tokens before each step → logits of the
+    /// last position, `[B, n_actions]`.
+    pub fn forward(&self, states: Tensor<3>, prev: Tensor<2, Int>) -> Tensor<2> {
+        let [b, t, _] = states.dims();
+        let device = states.device();
+        let mask = generate_autoregressive_mask(b, t, &device);
+        let memory = self
+            .encoder
+            .forward(TransformerEncoderInput::new(states).mask_attn(mask.clone()));
+        let target = self.tokens.forward(prev);
+        let h = self
+            .decoder
+            .forward(TransformerDecoderInput::new(target, memory).target_mask_attn(mask));
+        let last = h.slice([0..b, t - 1..t]).reshape([b as i64, DT_MODEL as i64]);
+        self.out.forward(last)
+    }
+}
+
+/// The DT baseline: `BcNet`'s state encoder (scene NLM with the goal tokens) under a [`DtHead`].
+#[derive(Module, Debug)]
+pub struct DtNet {
+    tokens: Embedding,
+    nlm: Nlm,
+    dt: DtHead,
+}
+
+impl DtNet {
+    pub fn new(n_tokens: usize, n_actions: usize, dropout: f64, device: &Device) -> DtNet {
+        DtNet {
+            tokens: EmbeddingConfig::new(n_tokens + 1, TOKEN_DIM).init(device),
+            nlm: Nlm::new(
+                ROBOT_DIM + GOAL_TOKENS * TOKEN_DIM,
+                ITEM_DIM,
+                DT_MODEL,
+                64,
+                256,
+                device,
+            ),
+            dt: DtHead::new(n_actions, dropout, device),
+        }
+    }
+    /// `scene`: `B·T` scenes, window-major; `goal: [B·T, 2]`; `prev: [B, T]` → `[B, n_actions]`.
+    pub fn forward(&self, scene: SceneBatch, goal: Tensor<2, Int>, prev: Tensor<2, Int>) -> Tensor<2> {
+        let bt = scene.robot.dims()[0];
+        let [b, t] = prev.dims();
+        let g = self
+            .tokens
+            .forward(goal)
+            .reshape([bt as i64, (GOAL_TOKENS * TOKEN_DIM) as i64]);
+        let nullary = Tensor::cat(vec![scene.robot, g], 1);
+        let states = self
+            .nlm
+            .forward(nullary, scene.items)
+            .reshape([b as i64, t as i64, DT_MODEL as i64]);
+        self.dt.forward(states, prev)
+    }
+}
+
+/// ABIL-DT's module: `ModuleNet`'s two encoders (scene, bound objects) under a [`DtHead`].
+#[derive(Module, Debug)]
+pub struct ModuleDtNet {
+    scene: Nlm,
+    objects: Nlm,
+    dt: DtHead,
+}
+
+impl ModuleDtNet {
+    pub fn new(n_actions: usize, dropout: f64, device: &Device) -> ModuleDtNet {
+        ModuleDtNet {
+            scene: Nlm::new(ROBOT_DIM, ITEM_DIM, 96, 64, 256, device),
+            objects: Nlm::new(ROBOT_DIM, ITEM_DIM, 32, 32, 128, device),
+            dt: DtHead::new(n_actions, dropout, device),
+        }
+    }
+    /// `scene`, `bound: [B·T, K, 5]` window-major; `prev: [B, T]` → `[B, n_actions]`.
+    pub fn forward(&self, scene: SceneBatch, bound: Tensor<3>, prev: Tensor<2, Int>) -> Tensor<2> {
+        let [b, t] = prev.dims();
+        let s = self.scene.forward(scene.robot.clone(), scene.items);
+        let o = self.objects.forward(scene.robot, bound);
+        let states = Tensor::cat(vec![s, o], 1).reshape([b as i64, t as i64, DT_MODEL as i64]);
+        self.dt.forward(states, prev)
     }
 }

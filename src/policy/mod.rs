@@ -1,4 +1,4 @@
-//! Policies: the BC baseline and ABIL-BC, whose operator selection (paper Eq. get_op) and argument
+//! Policies: the BC and DT baselines and ABIL-BC / ABIL-DT, whose operator selection (paper Eq. get_op) and argument
 //! binding come from the KB file: evaluate every node's condition on the perception, take the most
 //! advanced node that holds, run the first operator of its plan to the goal with its bound objects.
 //! Architecture invariant: no task name; a policy reads a KB, perception tables and modules.
@@ -6,13 +6,80 @@
 use crate::envs::babyai::state::ObjectState;
 use crate::envs::babyai::{Action, Mission};
 use crate::kb::{Behaviour, KnowledgeBase};
-use crate::learn::behaviour::{Module, goal_tokens};
+use crate::learn::behaviour::{BaselineHead, Module, ModuleHead, goal_tokens};
 use crate::learn::features;
 use crate::learn::perception::Tables;
 use crate::logic::{AtomValues, Expr, Series, compile, eval};
-use crate::nn::policy::{BcNet, GOAL_TOKENS, ITEM_DIM, scene_batch};
+use crate::nn::policy::{GOAL_TOKENS, ITEM_DIM, SceneBatch, scene_batch};
 use burn::prelude::*;
 use serde::Serialize;
+
+/// The learned policies of Table 1 (PDSketch aside).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Method {
+    #[serde(rename = "BC")]
+    Bc,
+    #[serde(rename = "DT")]
+    Dt,
+    #[serde(rename = "ABIL-BC")]
+    AbilBc,
+    #[serde(rename = "ABIL-DT")]
+    AbilDt,
+}
+
+impl Method {
+    pub const ALL: [Method; 4] = [Method::Bc, Method::Dt, Method::AbilBc, Method::AbilDt];
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Bc => "BC",
+            Method::Dt => "DT",
+            Method::AbilBc => "ABIL-BC",
+            Method::AbilDt => "ABIL-DT",
+        }
+    }
+    pub fn from_name(s: &str) -> Option<Method> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name().eq_ignore_ascii_case(s))
+    }
+    pub fn head(self) -> crate::learn::behaviour::HeadKind {
+        match self {
+            Method::Bc | Method::AbilBc => crate::learn::behaviour::HeadKind::Bc,
+            Method::Dt | Method::AbilDt => crate::learn::behaviour::HeadKind::Dt,
+        }
+    }
+    pub fn is_abil(self) -> bool {
+        matches!(self, Method::AbilBc | Method::AbilDt)
+    }
+}
+
+/// The policy of `method` from a checkpoint, for `kb`; an error if the checkpoint lacks its
+/// networks.
+pub fn from_checkpoint<'k>(
+    trained: &crate::learn::checkpoint::Trained,
+    method: Method,
+    kb: &'k KnowledgeBase,
+) -> Result<Box<dyn Policy + 'k>, String> {
+    let missing = || format!("the checkpoint has no {} networks", method.name());
+    Ok(match method {
+        Method::Bc => Box::new(BcPolicy::new(kb, trained.bc.clone(), trained.bc_actions.clone())),
+        Method::Dt => Box::new(BcPolicy::new(
+            kb,
+            trained.dt.clone().ok_or_else(missing)?,
+            trained.bc_actions.clone(),
+        )),
+        Method::AbilBc => Box::new(AbilPolicy::new(
+            kb,
+            trained.tables.clone(),
+            trained.modules.clone(),
+        )),
+        Method::AbilDt => Box::new(AbilPolicy::new(
+            kb,
+            trained.tables.clone(),
+            trained.dt_modules.clone().ok_or_else(missing)?,
+        )),
+    })
+}
 
 /// What a policy decided at one step (the GUI and Rerun show it).
 #[derive(Clone, Debug, Default, Serialize)]
@@ -38,6 +105,40 @@ impl Decision {
 
 pub trait Policy {
     fn act(&mut self, state: &ObjectState, mission: &Mission) -> Decision;
+    /// Forget the episode so far (DT heads keep the previous step); called before each episode.
+    fn reset(&mut self) {}
+}
+
+/// Scene (and bound-object) tensors for the states of one window, oldest first; `bound[i]` are
+/// the bound objects' slots in `states[i]` (empty: every scene object).
+fn window_tensors(
+    states: &[&ObjectState],
+    bound: &[Vec<usize>],
+    device: &Device,
+) -> (SceneBatch, Tensor<3>) {
+    let scenes: Vec<Vec<usize>> = states.iter().map(|s| features::scene_objects(s)).collect();
+    let n = scenes.iter().map(Vec::len).max().unwrap_or(1).max(1);
+    let k = bound.iter().map(Vec::len).max().unwrap_or(1).max(1);
+    let (mut robot, mut items, mut objs) = (Vec::new(), Vec::new(), Vec::new());
+    for ((s, all), b) in states.iter().zip(&scenes).zip(bound) {
+        robot.extend_from_slice(&features::robot(s));
+        features::push_items(s, all, n, &mut items);
+        features::push_items(s, if b.is_empty() { all } else { b }, k, &mut objs);
+    }
+    let t = states.len();
+    (
+        scene_batch(robot, items, t, n, device),
+        crate::nn::cube(objs, t, k, ITEM_DIM, device),
+    )
+}
+
+/// The decoder's action tokens for a window: START, then the previous step's action.
+fn window_prev(prev_action: Option<usize>, device: &Device) -> Tensor<2, Int> {
+    let v: Vec<i64> = std::iter::once(0)
+        .chain(prev_action.map(|a| a as i64 + 1))
+        .collect();
+    let t = v.len();
+    Tensor::from_data(TensorData::new(v, [1, t]), device)
 }
 
 /// Softmax of `logits`, named.
@@ -55,33 +156,64 @@ fn argmax(v: &[f32]) -> usize {
         .0
 }
 
-/// The BC baseline.
+/// The BC or DT baseline (after its network's head).
 pub struct BcPolicy<'k> {
     pub kb: &'k KnowledgeBase,
-    pub net: BcNet,
+    pub net: BaselineHead,
     pub actions: Vec<String>,
     pub device: Device,
+    /// The previous step of the episode and its action (DT).
+    history: Option<(ObjectState, usize)>,
+}
+
+impl<'k> BcPolicy<'k> {
+    pub fn new(kb: &'k KnowledgeBase, net: BaselineHead, actions: Vec<String>) -> BcPolicy<'k> {
+        BcPolicy {
+            kb,
+            net,
+            actions,
+            device: crate::nn::inference_device(),
+            history: None,
+        }
+    }
 }
 
 impl Policy for BcPolicy<'_> {
+    fn reset(&mut self) {
+        self.history = None;
+    }
     fn act(&mut self, s: &ObjectState, mission: &Mission) -> Decision {
-        let objs = features::scene_objects(s);
-        let n = objs.len().max(1);
-        let mut items = Vec::with_capacity(n * ITEM_DIM);
-        features::push_items(s, &objs, n, &mut items);
-        let scene = scene_batch(features::robot(s).to_vec(), items, 1, n, &self.device);
         let goal = goal_tokens(self.kb, &mission.owned_params());
-        let goal = Tensor::from_data(
-            TensorData::new(goal.to_vec(), [1, GOAL_TOKENS]),
-            &self.device,
-        );
-        let logits = crate::nn::to_vec(self.net.forward(scene, goal));
-        let a = self
-            .actions
-            .get(argmax(&logits))
-            .and_then(|a| Action::from_name(a));
+        let logits = match &self.net {
+            BaselineHead::Bc(net) => {
+                let (scene, _) = window_tensors(&[s], &[vec![]], &self.device);
+                let goal = Tensor::from_data(
+                    TensorData::new(goal.to_vec(), [1, GOAL_TOKENS]),
+                    &self.device,
+                );
+                net.forward(scene, goal)
+            }
+            BaselineHead::Dt(net) => {
+                let (states, prev) = match &self.history {
+                    Some((p, a)) => (vec![p, s], Some(*a)),
+                    None => (vec![s], None),
+                };
+                let t = states.len();
+                let (scene, _) = window_tensors(&states, &vec![vec![]; t], &self.device);
+                let goal = Tensor::from_data(
+                    TensorData::new(goal.repeat(t), [t, GOAL_TOKENS]),
+                    &self.device,
+                );
+                net.forward(scene, goal, window_prev(prev, &self.device))
+            }
+        };
+        let logits = crate::nn::to_vec(logits);
+        let i = argmax(&logits);
+        if self.net.kind() == crate::learn::behaviour::HeadKind::Dt {
+            self.history = Some((s.clone(), i));
+        }
         Decision {
-            action: a,
+            action: self.actions.get(i).and_then(|a| Action::from_name(a)),
             probs: named_probs(&self.actions, &logits),
             ..Decision::default()
         }
@@ -117,12 +249,14 @@ impl AtomValues<Series> for OneState<'_> {
     }
 }
 
-/// ABIL-BC: KB-driven operator selection with learned modules for learned operators.
+/// ABIL-BC and ABIL-DT: KB-driven operator selection with learned modules for learned operators.
 pub struct AbilPolicy<'k> {
     pub kb: &'k KnowledgeBase,
     pub tables: Tables,
     pub modules: Vec<Module>,
     pub device: Device,
+    /// The previous step, if a DT module acted there: (edge, state, bound object ids, action).
+    history: Option<(usize, ObjectState, Vec<crate::envs::babyai::object::ObjId>, usize)>,
     preds: Vec<crate::envs::babyai::Predicate>,
     learned: Vec<bool>,
     /// Compiled node conditions per mission parameters.
@@ -144,7 +278,8 @@ impl<'k> AbilPolicy<'k> {
             kb,
             tables,
             modules,
-            device: Device::flex(),
+            device: crate::nn::inference_device(),
+            history: None,
             preds: crate::envs::babyai::state::predicates()
                 .into_iter()
                 .map(|(p, _)| p)
@@ -254,6 +389,9 @@ fn vars_in(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
 }
 
 impl Policy for AbilPolicy<'_> {
+    fn reset(&mut self) {
+        self.history = None;
+    }
     fn act(&mut self, s: &ObjectState, mission: &Mission) -> Decision {
         let params = mission.owned_params();
         let exprs = self.exprs(&params).clone();
@@ -313,25 +451,47 @@ impl Policy for AbilPolicy<'_> {
             );
         }
         let objects: Vec<usize> = arg_vars.iter().map(|&v| slots[v]).collect();
+        let ids: Vec<crate::envs::babyai::object::ObjId> = objects
+            .iter()
+            .filter_map(|&o| s.objects.get(o).map(|x| x.id))
+            .collect();
         let mut probs = Vec::new();
+        let mut history = None;
         let action = match &e.behaviour {
             Behaviour::Primitive { action, .. } => Action::from_name(action),
             Behaviour::Learned { .. } => self.modules.iter().find(|m| m.op == e.op).and_then(|m| {
-                let objs = features::scene_objects(s);
-                let n = objs.len().max(1);
-                let mut items = Vec::with_capacity(n * ITEM_DIM);
-                features::push_items(s, &objs, n, &mut items);
-                let mut bound = Vec::new();
-                features::push_items(s, &objects, objects.len().max(1), &mut bound);
-                let scene = scene_batch(features::robot(s).to_vec(), items, 1, n, &self.device);
-                let bound = crate::nn::cube(bound, 1, objects.len().max(1), ITEM_DIM, &self.device);
-                let logits = crate::nn::to_vec(m.net.forward(scene, bound));
+                let logits = match &m.net {
+                    ModuleHead::Bc(net) => {
+                        let (scene, bound) = window_tensors(&[s], &[objects.clone()], &self.device);
+                        net.forward(scene, bound)
+                    }
+                    ModuleHead::Dt(net) => {
+                        // The window restarts with each operator, as in training.
+                        let prev = self.history.as_ref().filter(|h| h.0 == edge);
+                        let slots = |st: &ObjectState| -> Vec<usize> {
+                            ids.iter()
+                                .filter_map(|&id| features::slot_of(st, id as usize))
+                                .collect()
+                        };
+                        let (states, pa) = match prev {
+                            Some((_, p, _, a)) => (vec![p, s], Some(*a)),
+                            None => (vec![s], None),
+                        };
+                        let bound: Vec<Vec<usize>> = states.iter().map(|st| slots(st)).collect();
+                        let (scene, bound) = window_tensors(&states, &bound, &self.device);
+                        net.forward(scene, bound, window_prev(pa, &self.device))
+                    }
+                };
+                let logits = crate::nn::to_vec(logits);
                 probs = named_probs(&m.actions, &logits);
-                m.actions
-                    .get(argmax(&logits))
-                    .and_then(|a| Action::from_name(a))
+                let i = argmax(&logits);
+                if m.net.kind() == crate::learn::behaviour::HeadKind::Dt {
+                    history = Some((edge, s.clone(), ids.clone(), i));
+                }
+                m.actions.get(i).and_then(|a| Action::from_name(a))
             }),
         };
+        self.history = history;
         Decision {
             node: Some(self.kb.nodes[node].name.clone()),
             operator: Some(e.label()),

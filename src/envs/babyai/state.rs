@@ -164,6 +164,17 @@ pub fn predicates() -> Vec<(Predicate, PredicateSpec)> {
 }
 
 impl Predicate {
+    /// Which parts of an object's `(type, colour, state)` code a learned unary predicate is about:
+    /// what its classifier may read (PDSketch's `is-red = ??f(item-color)`).
+    pub fn reads(self) -> [bool; 3] {
+        match self {
+            Predicate::IsColour(_) => [false, true, false],
+            Predicate::IsType(_) => [true, false, false],
+            Predicate::IsOpen => [true, false, true],
+            _ => [true; 3],
+        }
+    }
+
     pub fn from_name(name: &str) -> Option<Predicate> {
         predicates()
             .into_iter()
