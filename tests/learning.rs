@@ -45,11 +45,34 @@ fn quick_training_on_pickup_reaches_its_stated_success_and_grounding() {
     );
     let abil_gen = cell(&doc, "gen", "ABIL-BC");
     assert!(abil_gen >= 0.5, "ABIL-BC success {abil_gen} on pickup gen");
+    let abil_dt = cell(&doc, "basic", "ABIL-DT");
+    assert!(
+        abil_dt >= 0.6,
+        "ABIL-DT success {abil_dt} on pickup basic (500 demos, 25 epochs)"
+    );
+    let abil_dt_gen = cell(&doc, "gen", "ABIL-DT");
+    assert!(
+        abil_dt_gen >= 0.5,
+        "ABIL-DT success {abil_dt_gen} on pickup gen"
+    );
+    // ABIL's margin over the baselines on the generalisation variant, as in the paper.
+    for base in ["BC", "DT"] {
+        let b = cell(&doc, "gen", base);
+        assert!(
+            abil_gen > b + 0.2,
+            "ABIL-BC {abil_gen} vs {base} {b} on pickup gen"
+        );
+    }
 
     // The checkpoint reproduces the report: the same 40 evaluation episodes (seed 0 + 1), replayed
     // from the saved weights by `abil record rollout`, succeed exactly as often.
     let ckpt = dir.path().join("checkpoints/pickup-seed0");
-    for (agent, method) in [("abil", "ABIL-BC"), ("bc", "BC")] {
+    for (agent, method) in [
+        ("abil", "ABIL-BC"),
+        ("abil-dt", "ABIL-DT"),
+        ("bc", "BC"),
+        ("dt", "DT"),
+    ] {
         let o = Command::new(env!("CARGO_BIN_EXE_abil"))
             .args([
                 "record", "rollout", "--task", "pickup", "--agent", agent, "--seed", "1",
@@ -91,7 +114,7 @@ fn the_same_seed_gives_identical_weights_and_reports() {
     ];
     let ra = table(&args, a.path());
     let rb = table(&args, b.path());
-    for method in ["BC", "ABIL-BC"] {
+    for method in ["BC", "DT", "ABIL-BC", "ABIL-DT"] {
         for variant in ["basic", "gen"] {
             assert_eq!(cell(&ra, variant, method), cell(&rb, variant, method));
         }
@@ -105,11 +128,17 @@ fn the_same_seed_gives_identical_weights_and_reports() {
     let wa = &ra["runs"][0]["reports"][0]["weights"];
     assert_eq!(
         wa.as_array().unwrap()[0].as_array().unwrap().len(),
-        3,
-        "perception, BC, goto module"
+        5,
+        "perception, BC, DT, ABIL-BC's and ABIL-DT's goto modules"
     );
     assert_eq!(wa, &rb["runs"][0]["reports"][0]["weights"]);
-    for f in ["perception.bpk", "bc.bpk", "module-goto.bpk"] {
+    for f in [
+        "perception.bpk",
+        "bc.bpk",
+        "dt.bpk",
+        "module-goto.bpk",
+        "dt-module-goto.bpk",
+    ] {
         assert!(
             std::fs::metadata(a.path().join("checkpoints/pickup-seed4").join(f))
                 .unwrap()
@@ -132,4 +161,36 @@ fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
             .iter()
             .any(|c| c["task"] == "unlock" && c["method"] == "ABIL-BC")
     );
+    assert!(
+        cells
+            .iter()
+            .any(|c| c["task"] == "unlock" && c["method"] == "ABIL-DT")
+    );
+}
+
+/// A DT policy reads the step before (its window), and `reset` forgets it: the same state after
+/// another one gets other action probabilities than at an episode's start.
+#[test]
+fn a_dt_policy_reads_its_history_and_reset_forgets_it() {
+    use abil::envs::babyai::state::ObjectState;
+    use abil::envs::babyai::{Task, Variant};
+    use abil::learn::behaviour::{BaselineHead, kb_actions, token_vocab};
+    use abil::policy::{BcPolicy, Policy};
+    let kb = abil::kb::bundled("kbs/babyai/pickup.kb").unwrap();
+    let device = abil::nn::inference_device();
+    let actions = kb_actions(&kb);
+    let net = abil::nn::policy::DtNet::new(token_vocab(&kb).len(), actions.len(), 0.0, &device);
+    let mut policy = BcPolicy::new(&kb, BaselineHead::Dt(net), actions);
+    let ep = abil::eval::episode(Task::Pickup, Variant::Basic, 0, 0);
+    let mut w = ep.world.clone();
+    let s0 = ObjectState::of(&w);
+    let first = policy.act(&s0, &ep.mission);
+    w.step(first.action.unwrap());
+    let s1 = ObjectState::of(&w);
+    let with_history = policy.act(&s1, &ep.mission).probs;
+    policy.reset();
+    let fresh = policy.act(&s1, &ep.mission).probs;
+    assert_ne!(with_history, fresh);
+    policy.reset();
+    assert_eq!(policy.act(&s1, &ep.mission).probs, fresh);
 }

@@ -287,11 +287,21 @@ pub fn run(
                     fit_base(bc_job),
                     fit_abil(abil_dt_jobs),
                 );
-                (abil_bc, bc, abil_dt, t.join().expect("DT training panicked"))
+                (
+                    abil_bc,
+                    bc,
+                    abil_dt,
+                    t.join().expect("DT training panicked"),
+                )
             }
         });
         phases.behaviour += lap(&mut lap_t);
-        let modules: Vec<_> = abil_bc.iter().chain(abil_dt.iter()).flatten().cloned().collect();
+        let modules: Vec<_> = abil_bc
+            .iter()
+            .chain(abil_dt.iter())
+            .flatten()
+            .cloned()
+            .collect();
         if let Some(dir) = &cfg.checkpoints {
             let dir = dir.join(format!("{}-seed{seed}", task.name()));
             use burn::module::Module as _;
@@ -355,8 +365,7 @@ pub fn run(
             }
             let rates: Vec<f64> = res.iter().map(EvalResult::rate).collect();
             let (mean, std) = mean_std(&rates);
-            let secs =
-                res.iter().map(|r| r.seconds_per_episode).sum::<f64>() / res.len() as f64;
+            let secs = res.iter().map(|r| r.seconds_per_episode).sum::<f64>() / res.len() as f64;
             cells.push(Cell {
                 task: etask,
                 variant,
@@ -383,14 +392,22 @@ pub fn run(
 pub fn markdown(reports: &[TaskReport]) -> String {
     let methods: Vec<Method> = Method::ALL
         .into_iter()
-        .filter(|m| reports.iter().any(|r| r.cells.iter().any(|c| c.method == *m)))
+        .filter(|m| {
+            reports
+                .iter()
+                .any(|r| r.cells.iter().any(|c| c.method == *m))
+        })
         .collect();
     let mut s = String::from("| task | eval |");
     for m in &methods {
         s += &format!(" {} (paper) |", m.name());
     }
     s += " grounding acc | ms/episode ";
-    s += &methods.iter().map(|m| m.name()).collect::<Vec<_>>().join(" / ");
+    s += &methods
+        .iter()
+        .map(|m| m.name())
+        .collect::<Vec<_>>()
+        .join(" / ");
     s += " |\n|---|---|";
     s += &"---|".repeat(methods.len() + 2);
     s += "\n";
@@ -427,7 +444,11 @@ pub fn markdown(reports: &[TaskReport]) -> String {
             }
             let ms: Vec<String> = methods
                 .iter()
-                .map(|&m| cell(m).map_or("–".into(), |x| format!("{:.2}", x.seconds_per_episode * 1e3)))
+                .map(|&m| {
+                    cell(m).map_or("–".into(), |x| {
+                        format!("{:.2}", x.seconds_per_episode * 1e3)
+                    })
+                })
                 .collect();
             s += &format!(" {g:.4} | {} |\n", ms.join(" / "));
         }

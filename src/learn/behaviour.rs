@@ -107,6 +107,7 @@ struct Prev {
 
 /// A behaviour module's network.
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)] // a handful of long-lived networks, never moved in a loop
 pub enum ModuleHead {
     Bc(ModuleNet),
     Dt(ModuleDtNet),
@@ -137,6 +138,7 @@ pub struct Module {
 
 /// The baseline's network.
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)] // one long-lived network
 pub enum BaselineHead {
     Bc(BcNet),
     Dt(DtNet),
@@ -222,7 +224,10 @@ fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensor
     let mut prev = Vec::new();
     for e in ex {
         if with_prev {
-            let p = e.prev.as_deref().expect("a window batch of examples with a previous step");
+            let p = e
+                .prev
+                .as_deref()
+                .expect("a window batch of examples with a previous step");
             rows.push((&p.state, &p.bound, &e.goal));
             prev.extend([0, p.action as i64 + 1]);
         } else {
@@ -304,15 +309,14 @@ fn module_examples(
                 .filter_map(|i| a.binding.get(i).copied().filter(|&o| o != UNBOUND))
                 .collect();
             let slots = |s: &ObjectState| -> Vec<usize> {
-                ids.iter().filter_map(|&id| features::slot_of(s, id)).collect()
+                ids.iter()
+                    .filter_map(|&id| features::slot_of(s, id))
+                    .collect()
             };
-            let prev = last
-                .take()
-                .filter(|(le, _)| *le == e)
-                .map(|(_, mut p)| {
-                    p.bound = slots(&p.state);
-                    Box::new(p)
-                });
+            let prev = last.take().filter(|(le, _)| *le == e).map(|(_, mut p)| {
+                p.bound = slots(&p.state);
+                Box::new(p)
+            });
             let bound = slots(&states[t]);
             entry.2.push(Example {
                 state: states[t].clone(),
@@ -518,7 +522,12 @@ pub fn train_bc(
     fit_bc(prepare_bc(kb, ds, cfg, head), cfg, progress)
 }
 
-pub fn prepare_bc(kb: &KnowledgeBase, ds: &Dataset, cfg: &BehaviourConfig, head: HeadKind) -> BcJob {
+pub fn prepare_bc(
+    kb: &KnowledgeBase,
+    ds: &Dataset,
+    cfg: &BehaviourConfig,
+    head: HeadKind,
+) -> BcJob {
     let actions = kb_actions(kb);
     let mut examples = Vec::new();
     for d in ds.demos.iter().filter(|d| d.success) {

@@ -63,14 +63,24 @@ impl PerceptionNet {
             let mask = Tensor::<2>::from_data(TensorData::new(mask, [1, n]), &device);
             head.forward(e.forward(idx.reshape([m, 1])).reshape([m, PART_DIM as i64])) * mask
         };
-        let t = part(&self.embed_type, &self.unary_type, codes.clone().div_scalar(256), 0);
+        let t = part(
+            &self.embed_type,
+            &self.unary_type,
+            codes.clone().div_scalar(256),
+            0,
+        );
         let c = part(
             &self.embed_colour,
             &self.unary_colour,
             codes.clone().div_scalar(16).remainder_scalar(16),
             1,
         );
-        let s = part(&self.embed_state, &self.unary_state, codes.remainder_scalar(16), 2);
+        let s = part(
+            &self.embed_state,
+            &self.unary_state,
+            codes.remainder_scalar(16),
+            2,
+        );
         t + c + s
     }
     /// `poses: [M, 4]` as (x1, y1, x2, y2) → `[M, 1]` logits.

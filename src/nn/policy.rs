@@ -142,7 +142,9 @@ impl DtHead {
         let h = self
             .decoder
             .forward(TransformerDecoderInput::new(target, memory).target_mask_attn(mask));
-        let last = h.slice([0..b, t - 1..t]).reshape([b as i64, DT_MODEL as i64]);
+        let last = h
+            .slice([0..b, t - 1..t])
+            .reshape([b as i64, DT_MODEL as i64]);
         self.out.forward(last)
     }
 }
@@ -171,7 +173,12 @@ impl DtNet {
         }
     }
     /// `scene`: `B·T` scenes, window-major; `goal: [B·T, 2]`; `prev: [B, T]` → `[B, n_actions]`.
-    pub fn forward(&self, scene: SceneBatch, goal: Tensor<2, Int>, prev: Tensor<2, Int>) -> Tensor<2> {
+    pub fn forward(
+        &self,
+        scene: SceneBatch,
+        goal: Tensor<2, Int>,
+        prev: Tensor<2, Int>,
+    ) -> Tensor<2> {
         let bt = scene.robot.dims()[0];
         let [b, t] = prev.dims();
         let g = self
@@ -179,10 +186,10 @@ impl DtNet {
             .forward(goal)
             .reshape([bt as i64, (GOAL_TOKENS * TOKEN_DIM) as i64]);
         let nullary = Tensor::cat(vec![scene.robot, g], 1);
-        let states = self
-            .nlm
-            .forward(nullary, scene.items)
-            .reshape([b as i64, t as i64, DT_MODEL as i64]);
+        let states =
+            self.nlm
+                .forward(nullary, scene.items)
+                .reshape([b as i64, t as i64, DT_MODEL as i64]);
         self.dt.forward(states, prev)
     }
 }

@@ -62,7 +62,11 @@ pub fn from_checkpoint<'k>(
 ) -> Result<Box<dyn Policy + 'k>, String> {
     let missing = || format!("the checkpoint has no {} networks", method.name());
     Ok(match method {
-        Method::Bc => Box::new(BcPolicy::new(kb, trained.bc.clone(), trained.bc_actions.clone())),
+        Method::Bc => Box::new(BcPolicy::new(
+            kb,
+            trained.bc.clone(),
+            trained.bc_actions.clone(),
+        )),
         Method::Dt => Box::new(BcPolicy::new(
             kb,
             trained.dt.clone().ok_or_else(missing)?,
@@ -256,7 +260,12 @@ pub struct AbilPolicy<'k> {
     pub modules: Vec<Module>,
     pub device: Device,
     /// The previous step, if a DT module acted there: (edge, state, bound object ids, action).
-    history: Option<(usize, ObjectState, Vec<crate::envs::babyai::object::ObjId>, usize)>,
+    history: Option<(
+        usize,
+        ObjectState,
+        Vec<crate::envs::babyai::object::ObjId>,
+        usize,
+    )>,
     preds: Vec<crate::envs::babyai::Predicate>,
     learned: Vec<bool>,
     /// Compiled node conditions per mission parameters.
@@ -462,7 +471,8 @@ impl Policy for AbilPolicy<'_> {
             Behaviour::Learned { .. } => self.modules.iter().find(|m| m.op == e.op).and_then(|m| {
                 let logits = match &m.net {
                     ModuleHead::Bc(net) => {
-                        let (scene, bound) = window_tensors(&[s], &[objects.clone()], &self.device);
+                        let (scene, bound) =
+                            window_tensors(&[s], std::slice::from_ref(&objects), &self.device);
                         net.forward(scene, bound)
                     }
                     ModuleHead::Dt(net) => {
