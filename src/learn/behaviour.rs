@@ -403,26 +403,18 @@ pub fn fit_modules(
                     ModuleHead::Bc(net) => ModuleHead::Bc(fit(
                         net,
                         &examples,
-                        cfg.epochs,
-                        false,
+                        (HeadKind::Bc, true),
                         cfg,
                         progress,
-                        |net, ex, device| {
-                            let b = batch_tensors(ex, false, device);
-                            net.forward(b.scene, b.bound)
-                        },
+                        |net, b| net.forward(b.scene, b.bound),
                     )),
                     ModuleHead::Dt(net) => ModuleHead::Dt(fit(
                         net,
                         &examples,
-                        cfg.abil_dt_epochs,
-                        true,
+                        (HeadKind::Dt, true),
                         cfg,
                         progress,
-                        |net, ex, device| {
-                            let b = batch_tensors(ex, true, device);
-                            net.forward(b.scene, b.bound, b.prev)
-                        },
+                        |net, b| net.forward(b.scene, b.bound, b.prev),
                     )),
                 };
                 Module { op, actions, net }
@@ -454,18 +446,20 @@ fn batches(
     out
 }
 
-/// The shared loop: shuffled mini-batches (seeded), AdamW with weight decay 5e-4, cross-entropy of
-/// `logits` against each example's action. Returns the network without autodiff.
+/// The shared loop: shuffled mini-batches (seeded; windows of one length each for a DT head), AdamW
+/// with weight decay 5e-4, cross-entropy of `logits` against each example's action, for the head's
+/// epochs (`abil`: an ABIL module's). Returns the network without autodiff.
 fn fit<M: burn::module::Module>(
     mut net: M,
     examples: &[Example],
-    epochs: usize,
-    windows: bool,
+    (head, abil): (HeadKind, bool),
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
-    logits: impl Fn(&M, &[&Example], &Device) -> Tensor<2>,
+    logits: impl Fn(&M, BatchTensors) -> Tensor<2>,
 ) -> M {
     let device = crate::nn::device();
+    let windows = head == HeadKind::Dt;
+    let epochs = cfg.epochs_of(head, abil);
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
     let ce = CrossEntropyLossConfig::new().init(&device);
@@ -479,7 +473,7 @@ fn fit<M: burn::module::Module>(
                 ),
                 &device,
             );
-            let loss = ce.forward(logits(&net, &ex, &device), target);
+            let loss = ce.forward(logits(&net, batch_tensors(&ex, windows, &device)), target);
             let grads = GradientsParams::from_grads(loss.backward(), &net);
             net = optim.step(cfg.lr, net, grads);
         }
@@ -589,26 +583,18 @@ pub fn fit_bc(
         BaselineHead::Bc(net) => BaselineHead::Bc(fit(
             net,
             &examples,
-            cfg.epochs,
-            false,
+            (HeadKind::Bc, false),
             cfg,
             progress,
-            |net, ex, device| {
-                let b = batch_tensors(ex, false, device);
-                net.forward(b.scene, b.goal)
-            },
+            |net, b| net.forward(b.scene, b.goal),
         )),
         BaselineHead::Dt(net) => BaselineHead::Dt(fit(
             net,
             &examples,
-            cfg.dt_epochs,
-            true,
+            (HeadKind::Dt, false),
             cfg,
             progress,
-            |net, ex, device| {
-                let b = batch_tensors(ex, true, device);
-                net.forward(b.scene, b.goal, b.prev)
-            },
+            |net, b| net.forward(b.scene, b.goal, b.prev),
         )),
     };
     (net, actions)

@@ -187,29 +187,21 @@ impl Policy for BcPolicy<'_> {
         self.history = None;
     }
     fn act(&mut self, s: &ObjectState, mission: &Mission) -> Decision {
+        // The window: this step, after the previous one for a DT head.
+        let (states, prev) = match &self.history {
+            Some((p, a)) => (vec![p, s], Some(*a)),
+            None => (vec![s], None),
+        };
+        let t = states.len();
+        let (scene, _) = window_tensors(&states, &vec![vec![]; t], &self.device);
         let goal = goal_tokens(self.kb, &mission.owned_params());
+        let goal = Tensor::from_data(
+            TensorData::new(goal.repeat(t), [t, GOAL_TOKENS]),
+            &self.device,
+        );
         let logits = match &self.net {
-            BaselineHead::Bc(net) => {
-                let (scene, _) = window_tensors(&[s], &[vec![]], &self.device);
-                let goal = Tensor::from_data(
-                    TensorData::new(goal.to_vec(), [1, GOAL_TOKENS]),
-                    &self.device,
-                );
-                net.forward(scene, goal)
-            }
-            BaselineHead::Dt(net) => {
-                let (states, prev) = match &self.history {
-                    Some((p, a)) => (vec![p, s], Some(*a)),
-                    None => (vec![s], None),
-                };
-                let t = states.len();
-                let (scene, _) = window_tensors(&states, &vec![vec![]; t], &self.device);
-                let goal = Tensor::from_data(
-                    TensorData::new(goal.repeat(t), [t, GOAL_TOKENS]),
-                    &self.device,
-                );
-                net.forward(scene, goal, window_prev(prev, &self.device))
-            }
+            BaselineHead::Bc(net) => net.forward(scene, goal),
+            BaselineHead::Dt(net) => net.forward(scene, goal, window_prev(prev, &self.device)),
         };
         let logits = crate::nn::to_vec(logits);
         let i = argmax(&logits);
