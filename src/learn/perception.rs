@@ -8,7 +8,7 @@ use crate::demos::Dataset;
 use crate::envs::Trajectory;
 use crate::envs::babyai::trajectory::BabyAiTrajectory;
 use crate::kb::KnowledgeBase;
-use crate::nn::perception::{N_CODES, PerceptionNet, code_index};
+use crate::nn::perception::{N_CODES, PerceptionNet, SeenParts, UNKNOWN_PART, code_index};
 use crate::nn::{matrix, to_vec};
 use burn::module::Module as _;
 use burn::optim::{AdamWConfig, GradientsParams};
@@ -184,6 +184,27 @@ pub struct RoundReport {
     pub final_loss: f32,
 }
 
+/// The weight of the unknown code's all-false labels in each predicate's loss (the negatives
+/// together weigh 0.5, the positives 0.5).
+const UNKNOWN_WEIGHT: f32 = 0.25;
+
+fn unknown_code() -> usize {
+    code_index([UNKNOWN_PART; 3])
+}
+
+/// The part values of every object code in the demos.
+fn seen_parts(trajs: &[BabyAiTrajectory]) -> SeenParts {
+    let mut seen = [[false; 16]; 3];
+    for s in trajs.iter().flat_map(|t| &t.states) {
+        for o in &s.objects {
+            for (k, &v) in o.code.iter().enumerate() {
+                seen[k][(v as usize).min(15)] = true;
+            }
+        }
+    }
+    seen
+}
+
 /// Label counts per unique input: `(n_true, n_false)`.
 #[derive(Default)]
 struct Counts {
@@ -257,6 +278,11 @@ pub fn train(
                 n_labels += 1;
             }
         }
+        // An object part the demos never show satisfies no learned predicate (the open-world
+        // prior that lets a perception trained without keys see a key as none of ball, box …).
+        for c in 0..heads.unary.len() {
+            counts.unary.entry((unknown_code(), c)).or_default();
+        }
         // Update.
         let mut last = 0.0;
         for step in 0..cfg.steps_per_round {
@@ -276,6 +302,8 @@ pub fn train(
         });
         progress.inc(1);
     }
+    let net = net.forget_unseen(&seen_parts(&trajs));
+    let tables = Tables::of(&net.valid(), &heads, &Device::flex());
     Ok((net, tables, reports))
 }
 
@@ -311,6 +339,9 @@ fn balanced_loss(
             }
             if neg[c] > 0.0 {
                 w0[i] = f / (2.0 * neg[c]);
+            }
+            if code == unknown_code() && pos[c] + neg[c] > 0.0 {
+                w0[i] = UNKNOWN_WEIGHT;
             }
         }
         n_preds += (0..n_unary).filter(|&c| pos[c] + neg[c] > 0.0).count();

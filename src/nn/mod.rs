@@ -51,6 +51,25 @@ impl Mlp {
     pub fn forward<const D: usize>(&self, x: Tensor<D>) -> Tensor<D> {
         self.l2.forward(relu(self.l1.forward(x)))
     }
+    /// The MLP on `[g; x_n]` for every object `n` (`g: [B, d0]`, `x: [B, N, d1]` → `[B, N, out]`)
+    /// without building the broadcast input: `l1`'s rows for `g` are applied once per scene, not
+    /// once per object. The same function as `forward` on the concatenation, at a fraction of the
+    /// work when `d0` is the larger part (the baselines' goal tokens).
+    pub fn forward_broadcast(&self, g: Tensor<2>, x: Tensor<3>) -> Tensor<3> {
+        let [b, n, d1] = x.dims();
+        let d0 = g.dims()[1];
+        let w = self.l1.weight.val();
+        let hidden = w.dims()[1];
+        let mut hg = g.matmul(w.clone().slice([0..d0]));
+        if let Some(bias) = &self.l1.bias {
+            hg = hg + bias.val().unsqueeze_dim(0);
+        }
+        let hx = x
+            .reshape([(b * n) as i64, d1 as i64])
+            .matmul(w.slice([d0..d0 + d1]))
+            .reshape([b as i64, n as i64, hidden as i64]);
+        self.l2.forward(relu(hx + hg.unsqueeze_dim(1)))
+    }
 }
 
 /// One NLM layer with nullary and unary groups (breadth 1): the nullary input is the global vector
@@ -77,16 +96,13 @@ impl NlmLayer {
     }
     /// `g: [B, d0]`, `x: [B, N, d1]` → `([B, o0], [B, N, o1])`.
     pub fn forward(&self, g: Tensor<2>, x: Tensor<3>) -> (Tensor<2>, Tensor<3>) {
-        let [b, n, _] = x.dims();
+        let b = x.dims()[0];
         let mx = x.clone().max_dim(1).reshape([b as i64, -1]);
         let mn = x.clone().min_dim(1).reshape([b as i64, -1]);
         let g_in = Tensor::cat(vec![g.clone(), mx, mn], 1);
-        let d0 = g.dims()[1];
-        let gb = g.unsqueeze_dim::<3>(1).expand([b, n, d0]);
-        let x_in = Tensor::cat(vec![gb, x], 2);
         (
             relu(self.nullary.forward(g_in)),
-            relu(self.unary.forward(x_in)),
+            relu(self.unary.forward_broadcast(g, x)),
         )
     }
 }

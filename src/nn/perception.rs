@@ -26,6 +26,15 @@ pub fn code_index(code: [u8; 3]) -> usize {
 /// Embedding width of each code part.
 const PART_DIM: usize = 16;
 
+/// The part value that stands for "never seen in training" (real parts are below 11). Training
+/// teaches it that no learned predicate holds ([`crate::learn::perception`]); afterwards every
+/// part value the demos never showed is given its embedding ([`PerceptionNet::forget_unseen`]), so
+/// an unseen type reads as unknown instead of as whatever its random initial embedding says.
+pub const UNKNOWN_PART: u8 = 15;
+
+/// Which values of each code part (type, colour, state) the training data showed.
+pub type SeenParts = [[bool; 16]; 3];
+
 #[derive(Module, Debug)]
 pub struct PerceptionNet {
     embed_type: Embedding,
@@ -82,6 +91,29 @@ impl PerceptionNet {
             2,
         );
         t + c + s
+    }
+    /// Gives every part value `seen` marks false the embedding of [`UNKNOWN_PART`].
+    pub fn forget_unseen(self, seen: &SeenParts) -> PerceptionNet {
+        let forget = |e: Embedding, seen: &[bool; 16]| {
+            let weight = e.weight.map(|w| {
+                let device = w.device();
+                let [rows, cols] = w.dims();
+                let mut v = super::to_vec(w);
+                let unknown = UNKNOWN_PART as usize * cols;
+                let row: Vec<f32> = v[unknown..unknown + cols].to_vec();
+                for (r, _) in seen.iter().enumerate().take(rows).filter(|(_, s)| !**s) {
+                    v[r * cols..(r + 1) * cols].copy_from_slice(&row);
+                }
+                Tensor::from_data(TensorData::new(v, [rows, cols]), &device)
+            });
+            Embedding { weight }
+        };
+        PerceptionNet {
+            embed_type: forget(self.embed_type, &seen[0]),
+            embed_colour: forget(self.embed_colour, &seen[1]),
+            embed_state: forget(self.embed_state, &seen[2]),
+            ..self
+        }
     }
     /// `poses: [M, 4]` as (x1, y1, x2, y2) → `[M, 1]` logits.
     pub fn nextto_logits(&self, poses: Tensor<2>) -> Tensor<2> {
