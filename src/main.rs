@@ -90,7 +90,7 @@ enum RecordCommand {
         #[arg(long, default_value_t = 20)]
         count: usize,
     },
-    /// Policy rollouts (the expert, or ABIL-BC / BC from a checkpoint folder).
+    /// Policy rollouts (the expert, or ABIL-BC, ABIL-DT, BC or DT from a checkpoint folder).
     Rollout {
         #[arg(long)]
         task: Task,
