@@ -139,6 +139,10 @@ struct TableArgs {
     /// Imperfect grounding: force the perception's accuracy to this value (Table 5: 1, 0.9, 0.75, 0.5).
     #[arg(long)]
     grounding_acc: Option<f64>,
+    /// Weight of the perception's goal-consistency loss (the KB's goal evaluated fuzzily on the
+    /// network at every step of a demo; 0, the default, leaves it to abduction's labels).
+    #[arg(long)]
+    goal_weight: Option<f64>,
     /// Save the trained weights (burnpack) under OUT_DIR/checkpoints.
     #[arg(long)]
     checkpoints: bool,
@@ -799,6 +803,12 @@ fn table(a: &TableArgs) -> Result<()> {
             bail!("--grounding-acc {acc} is not within [0, 1]");
         }
         cfg.forced_grounding = Some(acc);
+    }
+    if let Some(w) = a.goal_weight {
+        if !(w >= 0.0 && w.is_finite()) {
+            bail!("--goal-weight {w} must be a finite number ≥ 0");
+        }
+        cfg.perception.goal_weight = w;
     }
     if a.checkpoints {
         cfg.checkpoints = Some(a.out_dir.join("checkpoints"));

@@ -58,3 +58,59 @@ fn a_type_the_demos_never_show_satisfies_no_learned_type_predicate() {
     }
     assert_eq!(keys, 20, "every generalisation scene has one key");
 }
+
+#[test]
+fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
+    use abil::babyai::trajectory::BabyAiTrajectory;
+    use abil::envs::Trajectory;
+    use abil::learn::goal;
+    let kb = KnowledgeBase::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"),
+    )
+    .unwrap();
+    let ds = generate(
+        &GenConfig::new(Task::Pickup, Variant::Basic, 80, 4),
+        &indicatif::ProgressBar::hidden(),
+    )
+    .unwrap();
+    let (net, tables, _) = train(
+        &kb,
+        &ds,
+        &PerceptionConfig::default(),
+        &indicatif::ProgressBar::hidden(),
+    )
+    .unwrap();
+    let trajs: Vec<BabyAiTrajectory> = ds.demos.iter().map(BabyAiTrajectory::new).collect();
+    let goals = goal::prepare(&kb, &trajs, &tables).unwrap();
+    assert_eq!(goals.len(), trajs.len(), "every pickup goal compiles");
+    // At the last step the goal's best binding is the object the expert holds.
+    let domain = abil::envs::domain("babyai").unwrap();
+    let holding = domain.predicate("holding").unwrap().0 as u16;
+    for g in &goals {
+        let traj = &trajs[g.traj];
+        let last = traj.n_states() - 1;
+        let ids = goal::binding_at(g, last).expect("a binding at every step");
+        assert!(traj.truth(last, holding, &ids), "demo {} binds {ids:?}", g.traj);
+    }
+    // The trained network satisfies the goal where the demos do; a fresh one does not.
+    let device = abil::nn::device();
+    let heads = abil::learn::perception::Heads::of(&kb).unwrap();
+    let learned: Vec<bool> = domain
+        .predicates
+        .iter()
+        .map(|p| p.kind == abil::envs::PredicateKind::Learned)
+        .collect();
+    let all: Vec<usize> = (0..goals.len()).collect();
+    let value = |net: &abil::nn::perception::PerceptionNet| {
+        let l = goal::loss(net, &heads, &goals, &all, &trajs, &learned, &device).unwrap();
+        abil::nn::to_vec(l)[0]
+    };
+    let trained = value(&net);
+    let fresh = value(&abil::nn::perception::PerceptionNet::new(
+        heads.unary.len(),
+        &device,
+    ));
+    eprintln!("goal loss: trained {trained}, fresh {fresh}");
+    assert!(trained.is_finite() && fresh.is_finite());
+    assert!(trained < 0.5 * fresh, "goal loss trained {trained} vs fresh {fresh}");
+}

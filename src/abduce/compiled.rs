@@ -31,7 +31,7 @@ pub(crate) struct CompiledKb {
     pub closure: Vec<Vec<(usize, Vec<usize>)>>,
 }
 
-fn resolver(domain: &DomainSpec) -> impl Fn(&str, usize) -> Result<u16, String> + '_ {
+pub(crate) fn resolver(domain: &DomainSpec) -> impl Fn(&str, usize) -> Result<u16, String> + '_ {
     move |name: &str, arity: usize| match domain.predicate(name) {
         Some((i, p)) if p.arity == arity => Ok(i as u16),
         Some((_, p)) => Err(format!(

@@ -16,6 +16,7 @@ pub mod perception;
 pub mod run;
 
 pub use compiled::goal_formula;
+pub(crate) use compiled::resolver;
 pub use perception::{Perception, Synthetic, SyntheticPerception};
 
 use crate::envs::{DomainSpec, Trajectory};

@@ -5,4 +5,5 @@
 pub mod behaviour;
 pub mod checkpoint;
 pub mod features;
+pub mod goal;
 pub mod perception;

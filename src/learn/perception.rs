@@ -14,19 +14,31 @@ use burn::module::Module as _;
 use burn::optim::{AdamWConfig, GradientsParams};
 use burn::prelude::*;
 use burn::tensor::activation::{log_sigmoid, sigmoid};
-use serde::Serialize;
+use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// Poses range over −1 (carried) … `MAX_COORD`.
 const MAX_COORD: i32 = 15;
 const SIDE: usize = (MAX_COORD + 2) as usize;
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PerceptionConfig {
     pub rounds: usize,
     pub steps_per_round: usize,
     pub lr: f64,
     pub seed: u64,
+    /// Weight of the goal-consistency loss ([`crate::learn::goal`]); 0 leaves goal consistency
+    /// to abduction, whose labels already make the goal true at the end and false before.
+    #[serde(default)]
+    pub goal_weight: f64,
+    /// Demos in each step's goal-consistency term.
+    #[serde(default = "default_goal_batch")]
+    pub goal_batch: usize,
+}
+
+fn default_goal_batch() -> usize {
+    16
 }
 
 impl Default for PerceptionConfig {
@@ -36,6 +48,8 @@ impl Default for PerceptionConfig {
             steps_per_round: 300,
             lr: 1e-2,
             seed: 33,
+            goal_weight: 0.0,
+            goal_batch: default_goal_batch(),
         }
     }
 }
@@ -229,6 +243,12 @@ pub fn train(
     let mut tables = Tables::of(&net.valid(), &heads, &Device::flex());
     let mut reports = Vec::new();
     let mut ab = Abductor::new(kb)?;
+    let learned: Vec<bool> = crate::envs::domain(&kb.domain)
+        .ok_or("unknown domain")?
+        .predicates
+        .iter()
+        .map(|p| p.kind == crate::envs::PredicateKind::Learned)
+        .collect();
     for round in 0..cfg.rounds {
         // Perceive and abduce.
         let mut counts = Counts::default();
@@ -283,10 +303,26 @@ pub fn train(
         for c in 0..heads.unary.len() {
             counts.unary.entry((unknown_code(), c)).or_default();
         }
+        let goals = if cfg.goal_weight > 0.0 {
+            crate::learn::goal::prepare(kb, &trajs, &tables)?
+        } else {
+            Vec::new()
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(cfg.seed ^ (round as u64) << 32);
         // Update.
         let mut last = 0.0;
         for step in 0..cfg.steps_per_round {
-            let loss = balanced_loss(&net, &counts, &heads.reads, &device);
+            let mut loss = balanced_loss(&net, &counts, &heads.reads, &device);
+            if !goals.is_empty() {
+                let picked: Vec<usize> = (0..cfg.goal_batch.min(goals.len()))
+                    .map(|_| rng.random_range(0..goals.len()))
+                    .collect();
+                if let Some(g) = crate::learn::goal::loss(
+                    &net, &heads, &goals, &picked, &trajs, &learned, &device,
+                ) {
+                    loss = loss + g * cfg.goal_weight as f32;
+                }
+            }
             if step + 1 == cfg.steps_per_round {
                 last = to_vec(loss.clone()).first().copied().unwrap_or(0.0);
             }
