@@ -173,3 +173,56 @@ pub fn run(seconds: f64) -> Report {
     }
     report
 }
+
+/// Time per evaluation episode of every agent in a folder of checkpoints (`<task>-seed<k>`
+/// folders, as `abil table --checkpoints` writes them), on the evaluation layouts the table used
+/// for that seed (`k + 1`), one thread. The success count is printed beside, so a row can be
+/// checked against its table.
+pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, String> {
+    let mut dirs: Vec<_> = std::fs::read_dir(root)
+        .map_err(|e| format!("{}: {e}", root.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    let mut report = Report::default();
+    for dir in dirs {
+        let name = dir.file_name().unwrap_or_default().to_string_lossy().to_string();
+        let Some((task, seed)) = name
+            .rsplit_once("-seed")
+            .and_then(|(t, s)| Some((Task::from_name(t)?, s.parse::<u64>().ok()?)))
+        else {
+            continue;
+        };
+        if task == Task::Zeroshot {
+            continue; // its agents are evaluated on Unlock with another KB (`abil table babyai-zeroshot`)
+        }
+        let kb_path = crate::eval::task_kb_path(task);
+        let kb = crate::kb::KnowledgeBase::load(std::path::Path::new(&kb_path))
+            .map_err(|e| format!("{kb_path}: {e}"))?;
+        let trained = crate::learn::checkpoint::load(&dir, &kb)
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        for &variant in task.variants() {
+            for method in crate::policy::Method::ALL {
+                let Ok(mut policy) = crate::policy::from_checkpoint(&trained, method, &kb) else {
+                    continue;
+                };
+                let r =
+                    crate::eval::evaluate(policy.as_mut(), task, variant, episodes, seed + 1);
+                report.rows.push(Row {
+                    what: format!("{} {} {} (seed {seed})", task.name(), variant.name(), method.name()),
+                    value: r.seconds_per_episode * 1e3,
+                    unit: "ms/episode",
+                    note: format!("success {}/{}", r.successes, r.episodes),
+                });
+            }
+        }
+    }
+    if report.rows.is_empty() {
+        return Err(format!(
+            "{}: no `<task>-seed<k>` checkpoint folders (abil table babyai --checkpoints writes them)",
+            root.display()
+        ));
+    }
+    Ok(report)
+}

@@ -321,6 +321,13 @@ struct BenchArgs {
     /// Steps of the demo for --gui.
     #[arg(long, default_value_t = 1000)]
     steps: usize,
+    /// Measure the agents instead: time per evaluation episode of every checkpoint under this
+    /// folder (`abil table … --checkpoints` writes OUT_DIR/checkpoints).
+    #[arg(long, value_name = "DIR")]
+    policies: Option<PathBuf>,
+    /// Evaluation episodes per agent and variant for --policies.
+    #[arg(long, default_value_t = 100)]
+    episodes: usize,
 }
 
 fn main() {
@@ -341,6 +348,13 @@ fn main() {
         Some(Command::Abduce(args)) => abduce(&args),
         Some(Command::Table(args)) => table(&args),
         Some(Command::Bench(args)) if args.gui => bench_gui(args.steps),
+        Some(Command::Bench(BenchArgs {
+            policies: Some(dir),
+            episodes,
+            ..
+        })) => abil::bench::policies(&dir, episodes)
+            .map(|r| print!("{}", r.to_markdown()))
+            .map_err(anyhow::Error::msg),
         Some(Command::Bench(args)) => {
             let report = abil::bench::run(args.seconds);
             print!("{}", report.to_markdown());

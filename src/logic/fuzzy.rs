@@ -37,6 +37,19 @@ impl Truth for Series {
     }
 }
 
+/// One truth value (a single state, as the policies evaluate node conditions): no allocation.
+impl Truth for f32 {
+    fn and(&self, o: &Self) -> Self {
+        self.min(*o)
+    }
+    fn or(&self, o: &Self) -> Self {
+        self.max(*o)
+    }
+    fn not(&self) -> Self {
+        1.0 - self
+    }
+}
+
 /// Evaluates `e` with variable slots `slots` (KB variables already bound; quantifiers fill the rest).
 pub fn eval<T: Truth>(e: &Expr, slots: &mut Vec<usize>, src: &impl AtomValues<T>) -> T {
     match e {

@@ -9,7 +9,7 @@ use crate::kb::{Behaviour, KnowledgeBase};
 use crate::learn::behaviour::{BaselineHead, Module, ModuleHead, goal_tokens};
 use crate::learn::features;
 use crate::learn::perception::Tables;
-use crate::logic::{AtomValues, Expr, Series, compile, eval};
+use crate::logic::{AtomValues, Expr, compile, eval};
 use crate::nn::policy::{GOAL_TOKENS, ITEM_DIM, SceneBatch, scene_batch};
 use burn::prelude::*;
 use serde::Serialize;
@@ -226,11 +226,11 @@ struct OneState<'a> {
     relax_given: bool,
 }
 
-impl AtomValues<Series> for OneState<'_> {
+impl AtomValues<f32> for OneState<'_> {
     fn n_objects(&self) -> usize {
         self.state.objects.len()
     }
-    fn atom(&self, pred: u16, args: &[usize]) -> Series {
+    fn atom(&self, pred: u16, args: &[usize]) -> f32 {
         let v = if self.learned[pred as usize] {
             self.tables.prob(self.state, pred, args)
         } else if self.relax_given {
@@ -238,10 +238,10 @@ impl AtomValues<Series> for OneState<'_> {
         } else {
             self.given[pred as usize].holds(self.state, args) as u8 as f32
         };
-        Series(vec![v])
+        v
     }
-    fn constant(&self, value: f32) -> Series {
-        Series(vec![value])
+    fn constant(&self, value: f32) -> f32 {
+        value
     }
 }
 
@@ -261,7 +261,7 @@ pub struct AbilPolicy<'k> {
     preds: Vec<crate::envs::babyai::Predicate>,
     learned: Vec<bool>,
     /// Compiled node conditions per mission parameters.
-    compiled: std::collections::HashMap<Vec<(String, String)>, Vec<Expr>>,
+    compiled: std::collections::HashMap<Vec<(String, String)>, std::rc::Rc<Vec<Expr>>>,
     /// Remaining plan length and first edge from each node.
     plans: Vec<Option<(usize, usize)>>,
 }
@@ -295,7 +295,7 @@ impl<'k> AbilPolicy<'k> {
         }
     }
 
-    fn exprs(&mut self, params: &[(String, String)]) -> &Vec<Expr> {
+    fn exprs(&mut self, params: &[(String, String)]) -> std::rc::Rc<Vec<Expr>> {
         if !self.compiled.contains_key(params) {
             let spec = crate::envs::babyai::state::domain_spec();
             let resolve = |name: &str, arity: usize| match spec.predicate(name) {
@@ -311,9 +311,9 @@ impl<'k> AbilPolicy<'k> {
                     compile(&n.condition, &vars, params, &resolve).unwrap_or(Expr::Const(false))
                 })
                 .collect();
-            self.compiled.insert(params.to_vec(), exprs);
+            self.compiled.insert(params.to_vec(), std::rc::Rc::new(exprs));
         }
-        &self.compiled[params]
+        self.compiled[params].clone()
     }
 
     /// The best binding of `vars` (others fixed in `slots`) over the candidate objects `cands`, for
@@ -340,7 +340,7 @@ impl<'k> AbilPolicy<'k> {
             terms
                 .iter()
                 .zip(&views)
-                .map(|((e, _), v)| eval(e, &mut sl.clone(), v).0[0])
+                .map(|((e, _), v)| eval(e, sl, v))
                 .fold(f32::MAX, f32::min)
         };
         if vars.is_empty() || cands.is_empty() {
@@ -395,7 +395,7 @@ impl Policy for AbilPolicy<'_> {
     }
     fn act(&mut self, s: &ObjectState, mission: &Mission) -> Decision {
         let params = mission.owned_params();
-        let exprs = self.exprs(&params).clone();
+        let exprs = self.exprs(&params);
         let n_vars = self.kb.vars.len();
         // Variables range over the scene's objects (walls are scenery, as for the networks).
         let cands = features::scene_objects(s);
