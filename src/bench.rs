@@ -187,7 +187,11 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
     dirs.sort();
     let mut report = Report::default();
     for dir in dirs {
-        let name = dir.file_name().unwrap_or_default().to_string_lossy().to_string();
+        let name = dir
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
         let Some((task, seed)) = name
             .rsplit_once("-seed")
             .and_then(|(t, s)| Some((Task::from_name(t)?, s.parse::<u64>().ok()?)))
@@ -207,10 +211,14 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
                 let Ok(mut policy) = crate::policy::from_checkpoint(&trained, method, &kb) else {
                     continue;
                 };
-                let r =
-                    crate::eval::evaluate(policy.as_mut(), task, variant, episodes, seed + 1);
+                let r = crate::eval::evaluate(policy.as_mut(), task, variant, episodes, seed + 1);
                 report.rows.push(Row {
-                    what: format!("{} {} {} (seed {seed})", task.name(), variant.name(), method.name()),
+                    what: format!(
+                        "{} {} {} (seed {seed})",
+                        task.name(),
+                        variant.name(),
+                        method.name()
+                    ),
                     value: r.seconds_per_episode * 1e3,
                     unit: "ms/episode",
                     note: format!("success {}/{}", r.successes, r.episodes),

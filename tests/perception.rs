@@ -64,10 +64,9 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
     use abil::babyai::trajectory::BabyAiTrajectory;
     use abil::envs::Trajectory;
     use abil::learn::goal;
-    let kb = KnowledgeBase::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"),
-    )
-    .unwrap();
+    let kb =
+        KnowledgeBase::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"))
+            .unwrap();
     let ds = generate(
         &GenConfig::new(Task::Pickup, Variant::Basic, 80, 4),
         &indicatif::ProgressBar::hidden(),
@@ -90,7 +89,11 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
         let traj = &trajs[g.traj];
         let last = traj.n_states() - 1;
         let ids = goal::binding_at(g, last).expect("a binding at every step");
-        assert!(traj.truth(last, holding, &ids), "demo {} binds {ids:?}", g.traj);
+        assert!(
+            traj.truth(last, holding, &ids),
+            "demo {} binds {ids:?}",
+            g.traj
+        );
     }
     // The trained network satisfies the goal where the demos do; a fresh one does not.
     let device = abil::nn::device();
@@ -112,5 +115,8 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
     ));
     eprintln!("goal loss: trained {trained}, fresh {fresh}");
     assert!(trained.is_finite() && fresh.is_finite());
-    assert!(trained < 0.5 * fresh, "goal loss trained {trained} vs fresh {fresh}");
+    assert!(
+        trained < 0.5 * fresh,
+        "goal loss trained {trained} vs fresh {fresh}"
+    );
 }

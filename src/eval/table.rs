@@ -8,7 +8,8 @@ use crate::envs::babyai::trajectory::BabyAiTrajectory;
 use crate::envs::babyai::{Task, Variant};
 use crate::kb::KnowledgeBase;
 use crate::learn::behaviour::{
-    BehaviourConfig, HeadKind, fit_bc, fit_modules, prepare_bc, prepare_modules,
+    BcJob, BehaviourConfig, HeadKind, Module, ModuleJob, fit_bc, fit_module, fit_modules,
+    prepare_bc, prepare_modules,
 };
 use crate::learn::perception::{PerceptionConfig, TablePerception, grounding, train};
 use crate::policy::{AbilPolicy, BcPolicy};
@@ -189,6 +190,100 @@ fn lap(t: &mut std::time::Instant) -> f64 {
     s
 }
 
+type Baseline = (crate::learn::behaviour::BaselineHead, Vec<String>);
+type Fits = (
+    Option<Vec<Module>>,
+    Option<Baseline>,
+    Option<Vec<Module>>,
+    Option<Baseline>,
+);
+
+/// Fits every network on two threads from one queue, the most expensive first (longest
+/// processing time first), so neither core idles while the other has two fits left. Each fit has
+/// its own initial weights and seeded batch order, so the results do not depend on which thread
+/// ran what. Without dropout only: dropout draws from flex's process-global RNG.
+fn fit_queued(
+    jobs: (
+        Option<Vec<ModuleJob>>,
+        Option<BcJob>,
+        Option<Vec<ModuleJob>>,
+        Option<BcJob>,
+    ),
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+) -> Fits {
+    enum Job {
+        AbilBc(usize, ModuleJob),
+        AbilDt(usize, ModuleJob),
+        Bc(BcJob),
+        Dt(BcJob),
+    }
+    enum Done {
+        AbilBc(usize, Module),
+        AbilDt(usize, Module),
+        Bc(Baseline),
+        Dt(Baseline),
+    }
+    let (abil_bc, bc, abil_dt, dt) = jobs;
+    let (has_abil_bc, has_abil_dt) = (abil_bc.is_some(), abil_dt.is_some());
+    let mut queue: Vec<(f64, Job)> = Vec::new();
+    for (i, j) in abil_bc.into_iter().flatten().enumerate() {
+        queue.push((j.cost(cfg), Job::AbilBc(i, j)));
+    }
+    for (i, j) in abil_dt.into_iter().flatten().enumerate() {
+        queue.push((j.cost(cfg), Job::AbilDt(i, j)));
+    }
+    if let Some(j) = bc {
+        queue.push((j.cost(cfg), Job::Bc(j)));
+    }
+    if let Some(j) = dt {
+        queue.push((j.cost(cfg), Job::Dt(j)));
+    }
+    // Cheapest first in the vector, so `pop` takes the most expensive.
+    queue.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let queue = std::sync::Mutex::new(queue);
+    let done = std::sync::Mutex::new(Vec::new());
+    let work = || {
+        loop {
+            let Some((_, job)) = queue.lock().expect("queue").pop() else {
+                break;
+            };
+            let d = match job {
+                Job::AbilBc(i, j) => Done::AbilBc(i, fit_module(j, cfg, progress)),
+                Job::AbilDt(i, j) => Done::AbilDt(i, fit_module(j, cfg, progress)),
+                Job::Bc(j) => Done::Bc(fit_bc(j, cfg, progress)),
+                Job::Dt(j) => Done::Dt(fit_bc(j, cfg, progress)),
+            };
+            done.lock().expect("results").push(d);
+        }
+    };
+    std::thread::scope(|sc| {
+        let t = sc.spawn(work);
+        work();
+        t.join().expect("a training thread panicked");
+    });
+    let mut done = done.into_inner().expect("results");
+    done.sort_by_key(|d| match d {
+        Done::AbilBc(i, _) | Done::AbilDt(i, _) => *i,
+        _ => 0,
+    });
+    let (mut out_abil_bc, mut out_bc, mut out_abil_dt, mut out_dt) = (
+        has_abil_bc.then(Vec::new),
+        None,
+        has_abil_dt.then(Vec::new),
+        None,
+    );
+    for d in done {
+        match d {
+            Done::AbilBc(_, m) => out_abil_bc.get_or_insert_with(Vec::new).push(m),
+            Done::AbilDt(_, m) => out_abil_dt.get_or_insert_with(Vec::new).push(m),
+            Done::Bc(b) => out_bc = Some(b),
+            Done::Dt(b) => out_dt = Some(b),
+        }
+    }
+    (out_abil_bc, out_bc, out_abil_dt, out_dt)
+}
+
 pub fn run(
     proto: &Protocol,
     cfg: &TableConfig,
@@ -281,17 +376,10 @@ pub fn run(
                 let (abil_dt, dt) = t.join().expect("DT training panicked");
                 (abil_bc, bc, abil_dt, dt)
             } else {
-                let t = sc.spawn(|| fit_base(dt_job));
-                let (abil_bc, bc, abil_dt) = (
-                    fit_abil(abil_bc_jobs),
-                    fit_base(bc_job),
-                    fit_abil(abil_dt_jobs),
-                );
-                (
-                    abil_bc,
-                    bc,
-                    abil_dt,
-                    t.join().expect("DT training panicked"),
+                fit_queued(
+                    (abil_bc_jobs, bc_job, abil_dt_jobs, dt_job),
+                    &bcfg,
+                    progress,
                 )
             }
         });

@@ -392,35 +392,62 @@ pub fn fit_modules(
     progress: &indicatif::ProgressBar,
 ) -> Vec<Module> {
     jobs.into_iter()
-        .map(
-            |ModuleJob {
-                 op,
-                 actions,
-                 examples,
-                 net,
-             }| {
-                let net = match net {
-                    ModuleHead::Bc(net) => ModuleHead::Bc(fit(
-                        net,
-                        &examples,
-                        (HeadKind::Bc, true),
-                        cfg,
-                        progress,
-                        |net, b| net.forward(b.scene, b.bound),
-                    )),
-                    ModuleHead::Dt(net) => ModuleHead::Dt(fit(
-                        net,
-                        &examples,
-                        (HeadKind::Dt, true),
-                        cfg,
-                        progress,
-                        |net, b| net.forward(b.scene, b.bound, b.prev),
-                    )),
-                };
-                Module { op, actions, net }
-            },
-        )
+        .map(|j| fit_module(j, cfg, progress))
         .collect()
+}
+
+/// Fits one module (its own seeded batch order: the result does not depend on the thread).
+pub fn fit_module(
+    job: ModuleJob,
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+) -> Module {
+    let ModuleJob {
+        op,
+        actions,
+        examples,
+        net,
+    } = job;
+    let net = match net {
+        ModuleHead::Bc(net) => ModuleHead::Bc(fit(
+            net,
+            &examples,
+            (HeadKind::Bc, true),
+            cfg,
+            progress,
+            |net, b| net.forward(b.scene, b.bound),
+        )),
+        ModuleHead::Dt(net) => ModuleHead::Dt(fit(
+            net,
+            &examples,
+            (HeadKind::Dt, true),
+            cfg,
+            progress,
+            |net, b| net.forward(b.scene, b.bound, b.prev),
+        )),
+    };
+    Module { op, actions, net }
+}
+
+/// Relative cost of a fit, for scheduling: examples × epochs, a DT head about three times a BC
+/// head's per example (it encodes two states and runs the transformer), a baseline's scene
+/// encoder about 1.5 times a module's pair of encoders.
+fn fit_cost(examples: usize, cfg: &BehaviourConfig, head: HeadKind, abil: bool) -> f64 {
+    let per = match head {
+        HeadKind::Bc => 1.0,
+        HeadKind::Dt => 3.0,
+    } * if abil { 1.0 } else { 1.5 };
+    examples as f64 * cfg.epochs_of(head, abil) as f64 * per
+}
+
+impl ModuleJob {
+    pub fn cost(&self, cfg: &BehaviourConfig) -> f64 {
+        let head = match self.net {
+            ModuleHead::Bc(_) => HeadKind::Bc,
+            ModuleHead::Dt(_) => HeadKind::Dt,
+        };
+        fit_cost(self.examples.len(), cfg, head, true)
+    }
 }
 
 /// Seeded mini-batches of `examples`. With `windows`, a batch holds only examples with a previous
@@ -503,6 +530,12 @@ pub struct BcJob {
     actions: Vec<String>,
     examples: Vec<Example>,
     net: BaselineHead,
+}
+
+impl BcJob {
+    pub fn cost(&self, cfg: &BehaviourConfig) -> f64 {
+        fit_cost(self.examples.len(), cfg, self.net.kind(), false)
+    }
 }
 
 /// The BC (or DT) baseline: every step of every successful demo, over the KB's whole action set.

@@ -311,7 +311,8 @@ impl<'k> AbilPolicy<'k> {
                     compile(&n.condition, &vars, params, &resolve).unwrap_or(Expr::Const(false))
                 })
                 .collect();
-            self.compiled.insert(params.to_vec(), std::rc::Rc::new(exprs));
+            self.compiled
+                .insert(params.to_vec(), std::rc::Rc::new(exprs));
         }
         self.compiled[params].clone()
     }
