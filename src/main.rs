@@ -882,11 +882,27 @@ fn table(a: &TableArgs) -> Result<()> {
                     .map(|((t, v, _), k)| (*t, *v, k))
                     .collect(),
             };
+            // One step per perception round, per epoch of each network (ABIL fits one module per
+            // learned operator name), per evaluation.
+            let modules = {
+                let mut ops: Vec<&str> = train_kb
+                    .edges
+                    .iter()
+                    .filter(|e| e.is_learned())
+                    .map(|e| e.op.as_str())
+                    .collect();
+                ops.sort_unstable();
+                ops.dedup();
+                ops.len()
+            };
             let per_seed = cfg.perception.rounds
                 + cfg
                     .methods
                     .iter()
-                    .map(|m| cfg.behaviour.epochs_of(m.head(), m.is_abil()))
+                    .map(|m| {
+                        let nets = if m.is_abil() { modules } else { 1 };
+                        nets * cfg.behaviour.epochs_of(m.head(), m.is_abil())
+                    })
                     .sum::<usize>()
                 + proto.evals.len();
             let bar = if show {
