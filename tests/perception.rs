@@ -98,11 +98,7 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
     // The trained network satisfies the goal where the demos do; a fresh one does not.
     let device = abil::nn::device();
     let heads = abil::learn::perception::Heads::of(&kb).unwrap();
-    let learned: Vec<bool> = domain
-        .predicates
-        .iter()
-        .map(|p| p.kind == abil::envs::PredicateKind::Learned)
-        .collect();
+    let learned = domain.learned_mask();
     let all: Vec<usize> = (0..goals.len()).collect();
     let value = |net: &abil::nn::perception::PerceptionNet| {
         let l = goal::loss(net, &heads, &goals, &all, &trajs, &learned, &device).unwrap();

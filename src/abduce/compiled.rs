@@ -1,6 +1,6 @@
 //! A KB compiled for one mission: node conditions and effects over resolved domain predicates.
 
-use crate::envs::{DomainSpec, PredicateKind};
+use crate::envs::DomainSpec;
 use crate::kb::{Behaviour, ConstraintKind, KnowledgeBase};
 use crate::logic::{Expr, Formula, compile, instantiate};
 
@@ -160,11 +160,7 @@ impl CompiledKb {
             });
         }
         let out: Vec<Vec<usize>> = (0..kb.nodes.len()).map(|n| kb.out_edges(n)).collect();
-        let learned: Vec<bool> = domain
-            .predicates
-            .iter()
-            .map(|p| p.kind == PredicateKind::Learned)
-            .collect();
+        let learned = domain.learned_mask();
         let is_static: Vec<bool> = domain
             .predicates
             .iter()

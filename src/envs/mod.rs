@@ -91,6 +91,13 @@ impl DomainSpec {
             .enumerate()
             .find(|(_, p)| p.name == name)
     }
+    /// Per domain predicate (by index): is it learned (perceived) rather than given?
+    pub fn learned_mask(&self) -> Vec<bool> {
+        self.predicates
+            .iter()
+            .map(|p| p.kind == PredicateKind::Learned)
+            .collect()
+    }
     pub fn sort(&self, name: &str) -> Option<&[&'static str]> {
         self.sorts
             .iter()

@@ -442,11 +442,7 @@ fn fit_cost(examples: usize, cfg: &BehaviourConfig, head: HeadKind, abil: bool) 
 
 impl ModuleJob {
     pub fn cost(&self, cfg: &BehaviourConfig) -> f64 {
-        let head = match self.net {
-            ModuleHead::Bc(_) => HeadKind::Bc,
-            ModuleHead::Dt(_) => HeadKind::Dt,
-        };
-        fit_cost(self.examples.len(), cfg, head, true)
+        fit_cost(self.examples.len(), cfg, self.net.kind(), true)
     }
 }
 

@@ -96,11 +96,7 @@ pub fn prepare(
 ) -> Result<Vec<GoalDemo>, String> {
     let domain = crate::envs::domain(&kb.domain).ok_or("unknown domain")?;
     let resolve = crate::abduce::resolver(&domain);
-    let learned: Vec<bool> = domain
-        .predicates
-        .iter()
-        .map(|p| p.kind == crate::envs::PredicateKind::Learned)
-        .collect();
+    let learned = domain.learned_mask();
     let goal = crate::abduce::goal_formula(kb);
     let vars = kb.var_names();
     let mut out = Vec::new();

@@ -243,12 +243,9 @@ pub fn train(
     let mut tables = Tables::of(&net.valid(), &heads, &Device::flex());
     let mut reports = Vec::new();
     let mut ab = Abductor::new(kb)?;
-    let learned: Vec<bool> = crate::envs::domain(&kb.domain)
+    let learned = crate::envs::domain(&kb.domain)
         .ok_or("unknown domain")?
-        .predicates
-        .iter()
-        .map(|p| p.kind == crate::envs::PredicateKind::Learned)
-        .collect();
+        .learned_mask();
     for round in 0..cfg.rounds {
         // Perceive and abduce.
         let mut counts = Counts::default();

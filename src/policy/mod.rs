@@ -285,11 +285,7 @@ impl<'k> AbilPolicy<'k> {
                 .into_iter()
                 .map(|(p, _)| p)
                 .collect(),
-            learned: spec
-                .predicates
-                .iter()
-                .map(|p| p.kind == crate::envs::PredicateKind::Learned)
-                .collect(),
+            learned: spec.learned_mask(),
             compiled: Default::default(),
             plans,
         }
