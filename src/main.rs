@@ -139,6 +139,10 @@ struct TableArgs {
     /// Imperfect grounding: force the perception's accuracy to this value (Table 5: 1, 0.9, 0.75, 0.5).
     #[arg(long)]
     grounding_acc: Option<f64>,
+    /// How --grounding-acc makes the perception wrong: `reading` (each atom in each state, the
+    /// default) or `code` (each object code's entry, then wrong in every state).
+    #[arg(long, value_parser = parse_noise, requires = "grounding_acc")]
+    grounding_noise: Option<abil::eval::table::GroundingNoise>,
     /// Weight of the perception's goal-consistency loss (the KB's goal evaluated fuzzily on the
     /// network at every step of a demo; 0, the default, leaves it to abduction's labels).
     #[arg(long)]
@@ -785,6 +789,15 @@ fn parse_method(s: &str) -> std::result::Result<abil::eval::table::Method, Strin
         .ok_or_else(|| format!("unknown method `{s}` (bc, dt, abil-bc, abil-dt)"))
 }
 
+fn parse_noise(s: &str) -> std::result::Result<abil::eval::table::GroundingNoise, String> {
+    use abil::eval::table::GroundingNoise;
+    match s {
+        "reading" => Ok(GroundingNoise::Reading),
+        "code" => Ok(GroundingNoise::Code),
+        _ => Err(format!("unknown grounding noise `{s}` (reading, code)")),
+    }
+}
+
 fn table(a: &TableArgs) -> Result<()> {
     use abil::eval::table::{Protocol, TableConfig, markdown, run};
     let zeroshot = match a.which.as_str() {
@@ -817,6 +830,9 @@ fn table(a: &TableArgs) -> Result<()> {
             bail!("--grounding-acc {acc} is not within [0, 1]");
         }
         cfg.forced_grounding = Some(acc);
+    }
+    if let Some(n) = a.grounding_noise {
+        cfg.grounding_noise = n;
     }
     if let Some(w) = a.goal_weight {
         if !(w >= 0.0 && w.is_finite()) {

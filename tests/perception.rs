@@ -116,3 +116,55 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
         "goal loss trained {trained} vs fresh {fresh}"
     );
 }
+
+#[test]
+fn a_forced_grounding_accuracy_is_the_accuracy_measured_on_held_out_states() {
+    use abil::eval::table::corrupt;
+    use abil::learn::perception::{ReadingNoise, grounding};
+    let kb =
+        KnowledgeBase::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"))
+            .unwrap();
+    let hidden = indicatif::ProgressBar::hidden();
+    let ds = generate(
+        &GenConfig::new(Task::Pickup, Variant::Basic, 80, 5),
+        &hidden,
+    )
+    .unwrap();
+    let held_out = generate(
+        &GenConfig::new(Task::Pickup, Variant::Basic, 60, 1005),
+        &hidden,
+    )
+    .unwrap();
+    let (_, clean, _) = train(&kb, &ds, &PerceptionConfig::default(), &hidden).unwrap();
+    let base = grounding(&clean, &kb, &held_out);
+    assert!(base.accuracy > 0.98, "clean grounding {}", base.accuracy);
+    for acc in [0.9, 0.75, 0.5] {
+        let mut noisy = clean.clone();
+        noisy.noise = Some(ReadingNoise {
+            flip: 1.0 - acc,
+            seed: 7,
+        });
+        let g = grounding(&noisy, &kb, &held_out);
+        // Thousands of readings (every object of every state), each flipped independently.
+        assert!(g.checked > 2000, "{} readings", g.checked);
+        assert!(
+            (g.accuracy - acc * base.accuracy - (1.0 - acc) * (1.0 - base.accuracy)).abs() < 0.03,
+            "reading noise {acc}: measured {}",
+            g.accuracy
+        );
+        // Deterministic: the same tables read the same state the same way.
+        assert_eq!(grounding(&noisy, &kb, &held_out).accuracy, g.accuracy);
+        // Per-code noise makes whole table entries wrong; its accuracy is A only on average
+        // over seeds, so here only: it is wrong somewhere and not everywhere for A < 1.
+        let mut coded = clean.clone();
+        corrupt(&mut coded, acc, 3);
+        let c = grounding(&coded, &kb, &held_out).accuracy;
+        assert!(
+            c < base.accuracy && c > 0.0,
+            "code noise {acc}: measured {c}"
+        );
+    }
+    let mut none = clean.clone();
+    none.noise = Some(ReadingNoise { flip: 0.0, seed: 7 });
+    assert_eq!(grounding(&none, &kb, &held_out).accuracy, base.accuracy);
+}

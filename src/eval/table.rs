@@ -37,8 +37,10 @@ pub struct TableConfig {
     pub perception: PerceptionConfig,
     pub behaviour: BehaviourConfig,
     pub tasks: Vec<Task>,
-    /// Force the perception's accuracy (flip table entries) before abduction and acting.
+    /// Force the perception's accuracy to this value before abduction and acting.
     pub forced_grounding: Option<f64>,
+    /// How a forced accuracy is applied.
+    pub grounding_noise: GroundingNoise,
     /// Save perception, modules and baseline weights (burnpack) under this folder.
     pub checkpoints: Option<std::path::PathBuf>,
 }
@@ -55,6 +57,7 @@ impl TableConfig {
             behaviour: BehaviourConfig::default(),
             tasks: Task::PAPER.to_vec(),
             forced_grounding: None,
+            grounding_noise: GroundingNoise::Reading,
             checkpoints: None,
         }
     }
@@ -78,6 +81,7 @@ impl TableConfig {
             },
             tasks: Task::PAPER.to_vec(),
             forced_grounding: None,
+            grounding_noise: GroundingNoise::Reading,
             checkpoints: None,
         }
     }
@@ -169,6 +173,18 @@ pub fn run_task(
     progress: &indicatif::ProgressBar,
 ) -> Result<TaskReport, String> {
     run(&Protocol::same(task, kb), cfg, progress)
+}
+
+/// How `--grounding-acc A` makes the perception wrong (the paper does not say how it injected
+/// its errors).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum GroundingNoise {
+    /// Each reading of a learned atom in a state is wrong with probability 1 − A, independently
+    /// per state and atom ([`ReadingNoise`](crate::learn::perception::ReadingNoise)).
+    Reading,
+    /// Each perception table entry (a predicate of one object code, `nextto` of one pair of
+    /// positions) is wrong with probability 1 − A, and then wrong in every state.
+    Code,
 }
 
 /// Flips each perception table entry to the other side of 0.5 with probability `1 − accuracy`
@@ -320,7 +336,15 @@ pub fn run(
         };
         let (pnet, mut tables, _) = train(kb, &ds, &pcfg, progress)?;
         if let Some(acc) = cfg.forced_grounding {
-            corrupt(&mut tables, acc, seed);
+            match cfg.grounding_noise {
+                GroundingNoise::Code => corrupt(&mut tables, acc, seed),
+                GroundingNoise::Reading => {
+                    tables.noise = Some(crate::learn::perception::ReadingNoise {
+                        flip: (1.0 - acc).clamp(0.0, 1.0),
+                        seed: seed ^ 0xbad_9e0,
+                    })
+                }
+            }
         }
         let g = grounding(&tables, kb, &held_out);
         ground.push(g.accuracy);
@@ -350,10 +374,10 @@ pub fn run(
             seed,
             ..cfg.behaviour.clone()
         };
-        // Initialise in order (seeded), then fit on two threads. Dropout draws from flex's
-        // process-global RNG, so DT heads with dropout fit one after the other on one thread (the
-        // draws keep their order and the weights are the same run to run); without dropout the
-        // DT baseline, the longest fit, gets a thread to itself.
+        // Initialise in order (seeded), then fit. Dropout draws from flex's process-global RNG,
+        // so with dropout the DT fits run in order on one thread and the BC fits on the other
+        // (the draws keep their order and the weights are the same run to run); without it,
+        // `fit_queued` shares every fit out over both.
         let jobs_for = |head| -> Result<_, String> {
             Ok(match (has(Method::AbilBc), has(Method::AbilDt), head) {
                 (true, _, HeadKind::Bc) | (_, true, HeadKind::Dt) => {

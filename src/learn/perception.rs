@@ -104,6 +104,49 @@ pub struct Tables {
     pub unary: Vec<f32>,
     /// Probabilities over `(x1, y1, x2, y2)`, each in −1..=MAX_COORD.
     pub nextto: Vec<f32>,
+    /// Forced imperfect grounding per reading, if any (the imperfect-grounding study).
+    pub noise: Option<ReadingNoise>,
+}
+
+/// Forced imperfect grounding per reading (the paper's Table 5): every learned atom read in a
+/// state is put on the other side of 0.5 (`p` becomes `1 − p`) with probability `flip`,
+/// independently per state and atom. The draw is a hash of the seed, the whole state and the
+/// atom, so the same state always reads the same and a run is deterministic.
+#[derive(Clone, Copy, Debug)]
+pub struct ReadingNoise {
+    pub flip: f64,
+    pub seed: u64,
+}
+
+impl ReadingNoise {
+    /// Whether the reading of `pred(objs)` in `s` is flipped.
+    fn flips(&self, s: &crate::envs::babyai::ObjectState, pred: u16, objs: &[usize]) -> bool {
+        fn mix(h: u64, v: u64) -> u64 {
+            // splitmix64's finaliser over the running hash.
+            let mut z = (h ^ v).wrapping_add(0x9e37_79b9_7f4a_7c15);
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        }
+        let mut h = mix(self.seed, 0x6e6f_6973_65);
+        for &r in &s.robot {
+            h = mix(h, r as u32 as u64);
+        }
+        h = mix(
+            h,
+            u32::from_le_bytes([s.holding[0], s.holding[1], s.holding[2], 0]) as u64,
+        );
+        for o in &s.objects {
+            let code = u32::from_le_bytes([o.code[0], o.code[1], o.code[2], 0]) as u64;
+            h = mix(h, (o.id as u64) << 32 | code);
+            h = mix(h, (o.pos[0] as u32 as u64) << 32 | o.pos[1] as u32 as u64);
+        }
+        h = mix(h, pred as u64);
+        for &o in objs {
+            h = mix(h, s.objects.get(o).map_or(u64::MAX, |f| f.id as u64));
+        }
+        ((h >> 11) as f64 / (1u64 << 53) as f64) < self.flip
+    }
 }
 
 fn pose_index(a: [i32; 2], b: [i32; 2]) -> Option<usize> {
@@ -143,6 +186,7 @@ impl Tables {
             heads: heads.clone(),
             unary,
             nextto,
+            noise: None,
         }
     }
 
@@ -150,8 +194,21 @@ impl Tables {
         self.heads.unary.iter().position(|&p| p == pred)
     }
 
-    /// P(pred(objects)) in state `s`.
+    /// P(pred(objects)) in state `s`, after the forced reading noise if there is one.
     pub fn prob(&self, s: &crate::envs::babyai::ObjectState, pred: u16, objs: &[usize]) -> f32 {
+        let p = self.clean_prob(s, pred, objs);
+        match self.noise {
+            Some(n) if self.is_learned(pred) && n.flips(s, pred, objs) => 1.0 - p,
+            _ => p,
+        }
+    }
+
+    fn is_learned(&self, pred: u16) -> bool {
+        self.column(pred).is_some() || Some(pred) == self.heads.nextto
+    }
+
+    /// P(pred(objects)) in state `s` as the network reads it.
+    fn clean_prob(&self, s: &crate::envs::babyai::ObjectState, pred: u16, objs: &[usize]) -> f32 {
         if let Some(c) = self.column(pred) {
             return objs
                 .first()
