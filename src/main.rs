@@ -842,6 +842,12 @@ fn table(a: &TableArgs) -> Result<()> {
     }
     if a.checkpoints {
         cfg.checkpoints = Some(a.out_dir.join("checkpoints"));
+        if cfg.forced_grounding.is_some() {
+            eprintln!(
+                "note: the checkpoints hold the trained perception without the forced grounding \
+                 errors; `bench --policies` on them replays the agents with clean perception"
+            );
+        }
     }
     let budgets = if a.budgets.is_empty() {
         vec![cfg.demos]
