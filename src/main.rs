@@ -143,6 +143,10 @@ struct TableArgs {
     /// default) or `code` (each object code's entry, then wrong in every state).
     #[arg(long, value_parser = parse_noise, requires = "grounding_acc")]
     grounding_noise: Option<abil::eval::table::GroundingNoise>,
+    /// Where --grounding-acc's errors act: `learning` (the segmentation the modules learn from),
+    /// `acting` (operator selection and binding at run time) or `both` (the default).
+    #[arg(long, value_parser = parse_scope, requires = "grounding_acc")]
+    grounding_noise_in: Option<abil::eval::table::NoiseScope>,
     /// Weight of the perception's goal-consistency loss (the KB's goal evaluated fuzzily on the
     /// network at every step of a demo; 0, the default, leaves it to abduction's labels).
     #[arg(long)]
@@ -798,6 +802,16 @@ fn parse_noise(s: &str) -> std::result::Result<abil::eval::table::GroundingNoise
     }
 }
 
+fn parse_scope(s: &str) -> std::result::Result<abil::eval::table::NoiseScope, String> {
+    use abil::eval::table::NoiseScope;
+    match s {
+        "learning" => Ok(NoiseScope::Learning),
+        "acting" => Ok(NoiseScope::Acting),
+        "both" => Ok(NoiseScope::Both),
+        _ => Err(format!("unknown scope `{s}` (learning, acting, both)")),
+    }
+}
+
 fn table(a: &TableArgs) -> Result<()> {
     use abil::eval::table::{Protocol, TableConfig, markdown, run};
     let zeroshot = match a.which.as_str() {
@@ -833,6 +847,9 @@ fn table(a: &TableArgs) -> Result<()> {
     }
     if let Some(n) = a.grounding_noise {
         cfg.grounding_noise = n;
+    }
+    if let Some(n) = a.grounding_noise_in {
+        cfg.grounding_noise_in = n;
     }
     if let Some(w) = a.goal_weight {
         if !(w >= 0.0 && w.is_finite()) {

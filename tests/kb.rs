@@ -127,6 +127,16 @@ fn plans_from_start_are_the_expected_operator_sequences() {
         .map(|p| p.operators(&kb))
         .collect();
     assert!(to_door.contains(&vec!["goto(d)".to_string(), "toggle(d)".to_string()]));
+    // While the episode goes on past that goal, the way on is to the door.
+    let onward = kb
+        .plan_onward(kb.node_index("has-obj").unwrap(), 1)
+        .unwrap();
+    assert_eq!(onward.operators(&kb), ["goto(d)", "toggle(d)"]);
+    assert_eq!(onward.goal, kb.node_index("opened").unwrap());
+    assert!(
+        kb.plan_onward(kb.node_index("opened").unwrap(), 1)
+            .is_none()
+    );
 }
 
 const BOTH_ORDERS: &str = "

@@ -152,7 +152,16 @@ fn the_same_seed_gives_identical_weights_and_reports() {
 fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
     let dir = tempfile::tempdir().unwrap();
     let doc = table(
-        &["babyai-zeroshot", "--demos", "100", "--episodes", "10"],
+        &[
+            "babyai-zeroshot",
+            "--demos",
+            "100",
+            "--episodes",
+            "10",
+            "--methods",
+            "abil-bc,abil-dt",
+            "--checkpoints",
+        ],
         dir.path(),
     );
     let cells = doc["runs"][0]["reports"][0]["cells"].as_array().unwrap();
@@ -166,6 +175,39 @@ fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
             .iter()
             .any(|c| c["task"] == "unlock" && c["method"] == "ABIL-DT")
     );
+    // On the mix's open half the agent starts holding the key: in `has-obj`, one of the KB's two
+    // goals, with the episode going on. The policy goes on from there to the mission's door
+    // (checkpoints without the baselines load; their BC and DT are reported missing).
+    use abil::envs::babyai::state::ObjectState;
+    use abil::envs::babyai::{Mission, Task, Variant};
+    use abil::policy::Method;
+    let kb = abil::kb::bundled("kbs/babyai/zeroshot-unlock.kb").unwrap();
+    let trained =
+        abil::learn::checkpoint::load(&dir.path().join("checkpoints/zeroshot-seed0"), &kb).unwrap();
+    assert!(abil::policy::from_checkpoint(&trained, Method::Bc, &kb).is_err());
+    let mut open_halves = 0;
+    for i in 0..20 {
+        let ep = abil::eval::episode(Task::Zeroshot, Variant::Basic, 1, i);
+        let Mission::Open { colour } = ep.mission else {
+            continue;
+        };
+        open_halves += 1;
+        let s = ObjectState::of(&ep.world);
+        for method in [Method::AbilBc, Method::AbilDt] {
+            let mut policy = abil::policy::from_checkpoint(&trained, method, &kb).unwrap();
+            let d = policy.act(&s, &ep.mission);
+            assert_eq!(d.node.as_deref(), Some("has-obj"), "episode {i}");
+            assert_eq!(d.operator.as_deref(), Some("goto(d)"), "episode {i}");
+            let door = s
+                .objects
+                .iter()
+                .find(|o| o.id as usize == d.objects[0])
+                .unwrap();
+            assert_eq!(door.kind(), Some(abil::envs::babyai::ObjType::Door));
+            assert_eq!(door.code[1], colour.idx(), "episode {i}");
+        }
+    }
+    assert!(open_halves > 3, "{open_halves} open halves in 20 episodes");
 }
 
 /// A DT policy reads the step before (its window), and `reset` forgets it: the same state after

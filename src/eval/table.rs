@@ -41,6 +41,8 @@ pub struct TableConfig {
     pub forced_grounding: Option<f64>,
     /// How a forced accuracy is applied.
     pub grounding_noise: GroundingNoise,
+    /// Where the forced errors act.
+    pub grounding_noise_in: NoiseScope,
     /// Save perception, modules and baseline weights (burnpack) under this folder.
     pub checkpoints: Option<std::path::PathBuf>,
 }
@@ -58,6 +60,7 @@ impl TableConfig {
             tasks: Task::PAPER.to_vec(),
             forced_grounding: None,
             grounding_noise: GroundingNoise::Reading,
+            grounding_noise_in: NoiseScope::Both,
             checkpoints: None,
         }
     }
@@ -82,6 +85,7 @@ impl TableConfig {
             tasks: Task::PAPER.to_vec(),
             forced_grounding: None,
             grounding_noise: GroundingNoise::Reading,
+            grounding_noise_in: NoiseScope::Both,
             checkpoints: None,
         }
     }
@@ -185,6 +189,24 @@ pub enum GroundingNoise {
     /// Each perception table entry (a predicate of one object code, `nextto` of one pair of
     /// positions) is wrong with probability 1 − A, and then wrong in every state.
     Code,
+}
+
+/// Where forced grounding errors act: on the segmentation the behaviour modules learn from, on
+/// the operator selection and binding at run time, or on both.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum NoiseScope {
+    Learning,
+    Acting,
+    Both,
+}
+
+impl NoiseScope {
+    fn learning(self) -> bool {
+        self != NoiseScope::Acting
+    }
+    fn acting(self) -> bool {
+        self != NoiseScope::Learning
+    }
 }
 
 /// Flips each perception table entry to the other side of 0.5 with probability `1 − accuracy`
@@ -335,6 +357,7 @@ pub fn run(
             ..cfg.perception.clone()
         };
         let (pnet, mut tables, _) = train(kb, &ds, &pcfg, progress)?;
+        let clean = tables.clone();
         if let Some(acc) = cfg.forced_grounding {
             match cfg.grounding_noise {
                 GroundingNoise::Code => corrupt(&mut tables, acc, seed),
@@ -347,6 +370,21 @@ pub fn run(
             }
         }
         let g = grounding(&tables, kb, &held_out);
+        let (learn_tables, act_tables) = match cfg.forced_grounding {
+            Some(_) => (
+                if cfg.grounding_noise_in.learning() {
+                    &tables
+                } else {
+                    &clean
+                },
+                if cfg.grounding_noise_in.acting() {
+                    &tables
+                } else {
+                    &clean
+                },
+            ),
+            None => (&tables, &tables),
+        };
         ground.push(g.accuracy);
         ground_per.push(g.per_predicate);
         phases.perception += lap(&mut lap_t);
@@ -359,7 +397,7 @@ pub fn run(
                     ab.abduce(
                         &traj,
                         &TablePerception {
-                            tables: &tables,
+                            tables: learn_tables,
                             traj: &traj,
                         },
                     )
@@ -446,7 +484,7 @@ pub fn run(
             for (mi, m) in Method::ALL.into_iter().enumerate() {
                 let abil_policy = |mods: &Option<Vec<crate::learn::behaviour::Module>>| {
                     mods.as_ref()
-                        .map(|mods| AbilPolicy::new(ekb, tables.clone(), mods.clone()))
+                        .map(|mods| AbilPolicy::new(ekb, act_tables.clone(), mods.clone()))
                 };
                 let r = match m {
                     Method::Bc => bc_policy

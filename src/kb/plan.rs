@@ -85,6 +85,27 @@ impl KnowledgeBase {
         None
     }
 
+    /// The shortest plan of at least one step from `from`: the way on from a goal node while the
+    /// episode goes on (a KB with several goals, whose mission wants another one). Ties go to the
+    /// edge written first. `None` if no goal lies beyond.
+    pub fn plan_onward(&self, from: usize, repeat: usize) -> Option<Plan> {
+        self.out_edges(from)
+            .into_iter()
+            .filter_map(|e| {
+                let rest = self.plan(self.edge_target(e), repeat)?;
+                let mut steps = vec![PlanStep {
+                    node: from,
+                    edge: e,
+                }];
+                steps.extend(rest.steps);
+                Some(Plan {
+                    steps,
+                    goal: rest.goal,
+                })
+            })
+            .min_by_key(|p| p.steps.len())
+    }
+
     /// Every plan from `from` that visits no node twice, depth first in file order: the
     /// alternatives an "or" or "both orders" structure allows.
     pub fn all_plans(&self, from: usize) -> Vec<Plan> {

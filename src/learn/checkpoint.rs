@@ -3,7 +3,7 @@
 //! `dt-module-<operator>.bpk` (ABIL-DT), all burnpack. The shapes come from the KB, so loading
 //! needs the KB the agent was trained with; a missing or mismatched file is an error naming it.
 
-use super::behaviour::{BaselineHead, Module, ModuleHead, kb_actions, token_vocab};
+use super::behaviour::{BaselineHead, HeadKind, Module, ModuleHead, kb_actions, token_vocab};
 use super::perception::{Heads, Tables};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::nn::perception::PerceptionNet;
@@ -15,11 +15,12 @@ use std::path::{Path, PathBuf};
 /// A trained agent, ready for `AbilPolicy` and `BcPolicy`.
 pub struct Trained {
     pub tables: Tables,
-    /// ABIL-BC's modules.
-    pub modules: Vec<Module>,
+    /// ABIL-BC's modules, if the folder has them.
+    pub modules: Option<Vec<Module>>,
     /// ABIL-DT's modules, if the folder has them.
     pub dt_modules: Option<Vec<Module>>,
-    pub bc: BaselineHead,
+    /// The BC baseline, if the folder has it.
+    pub bc: Option<BaselineHead>,
     /// The DT baseline, if the folder has it.
     pub dt: Option<BaselineHead>,
     pub bc_actions: Vec<String>,
@@ -118,9 +119,15 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
     let bc_actions = kb_actions(kb);
     let n_tokens = token_vocab(kb).len();
     let p = dir.join("bc.bpk");
-    let bc = BcNet::new(n_tokens, bc_actions.len(), &device)
-        .try_load_file(&p)
-        .map_err(|e| file_err(&p, e))?;
+    let bc = if p.exists() {
+        Some(BaselineHead::Bc(
+            BcNet::new(n_tokens, bc_actions.len(), &device)
+                .try_load_file(&p)
+                .map_err(|e| file_err(&p, e))?,
+        ))
+    } else {
+        None
+    };
     let p = dir.join("dt.bpk");
     let dt = if p.exists() {
         Some(BaselineHead::Dt(
@@ -131,36 +138,52 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
     } else {
         None
     };
-    let mut modules = Vec::new();
-    let mut dt_modules = Vec::new();
     let ops = learned_ops(kb);
-    for (op, actions) in &ops {
-        let p = dir.join(format!("module-{op}.bpk"));
-        let net = ModuleNet::new(actions.len(), &device)
-            .try_load_file(&p)
-            .map_err(|e| file_err(&p, e))?;
-        modules.push(Module {
-            op: op.clone(),
-            actions: actions.clone(),
-            net: ModuleHead::Bc(net),
-        });
-        let p = dir.join(format!("dt-module-{op}.bpk"));
-        if p.exists() {
-            let net = ModuleDtNet::new(actions.len(), 0.0, &device)
-                .try_load_file(&p)
-                .map_err(|e| file_err(&p, e))?;
-            dt_modules.push(Module {
-                op: op.clone(),
-                actions: actions.clone(),
-                net: ModuleHead::Dt(net),
-            });
+    // One family of modules (ABIL-BC's `module-*`, ABIL-DT's `dt-module-*`): absent if none of its
+    // files is there (that method was not trained), an error naming the file if only some are.
+    let family = |prefix: &str, kind: HeadKind| -> Result<Option<Vec<Module>>, CheckpointError> {
+        let paths: Vec<PathBuf> = ops
+            .iter()
+            .map(|(op, _)| dir.join(format!("{prefix}{op}.bpk")))
+            .collect();
+        if !ops.is_empty() && paths.iter().all(|p| !p.exists()) {
+            return Ok(None);
         }
-    }
+        ops.iter()
+            .zip(&paths)
+            .map(|((op, actions), p)| {
+                if !p.exists() {
+                    return Err(file_err(
+                        p,
+                        "missing: the folder has the other operators' modules of this method",
+                    ));
+                }
+                let net = match kind {
+                    HeadKind::Bc => ModuleHead::Bc(
+                        ModuleNet::new(actions.len(), &device)
+                            .try_load_file(p)
+                            .map_err(|e| file_err(p, e))?,
+                    ),
+                    HeadKind::Dt => ModuleHead::Dt(
+                        ModuleDtNet::new(actions.len(), 0.0, &device)
+                            .try_load_file(p)
+                            .map_err(|e| file_err(p, e))?,
+                    ),
+                };
+                Ok(Module {
+                    op: op.clone(),
+                    actions: actions.clone(),
+                    net,
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(Some)
+    };
     Ok(Trained {
         tables,
-        modules,
-        dt_modules: (!ops.is_empty() && dt_modules.len() == ops.len()).then_some(dt_modules),
-        bc: BaselineHead::Bc(bc),
+        modules: family("module-", HeadKind::Bc)?,
+        dt_modules: family("dt-module-", HeadKind::Dt)?,
+        bc,
         dt,
         bc_actions,
     })

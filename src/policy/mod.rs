@@ -64,7 +64,7 @@ pub fn from_checkpoint<'k>(
     Ok(match method {
         Method::Bc => Box::new(BcPolicy::new(
             kb,
-            trained.bc.clone(),
+            trained.bc.clone().ok_or_else(missing)?,
             trained.bc_actions.clone(),
         )),
         Method::Dt => Box::new(BcPolicy::new(
@@ -75,7 +75,7 @@ pub fn from_checkpoint<'k>(
         Method::AbilBc => Box::new(AbilPolicy::new(
             kb,
             trained.tables.clone(),
-            trained.modules.clone(),
+            trained.modules.clone().ok_or_else(missing)?,
         )),
         Method::AbilDt => Box::new(AbilPolicy::new(
             kb,
@@ -269,9 +269,13 @@ pub struct AbilPolicy<'k> {
 impl<'k> AbilPolicy<'k> {
     pub fn new(kb: &'k KnowledgeBase, tables: Tables, modules: Vec<Module>) -> AbilPolicy<'k> {
         let spec = crate::envs::babyai::state::domain_spec();
+        // A goal node the agent is in while the episode goes on is not the mission's goal (the
+        // zero-shot mix's KB ends at `has-obj` or at `opened`): from there, go on to the next.
         let plans = (0..kb.nodes.len())
             .map(|n| {
                 kb.plan(n, 1)
+                    .filter(|p| !p.steps.is_empty())
+                    .or_else(|| kb.plan_onward(n, 1))
                     .and_then(|p| p.steps.first().map(|s| (p.steps.len(), s.edge)))
             })
             .collect();
