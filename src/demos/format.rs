@@ -26,11 +26,10 @@ pub const FORMAT_VERSION: u16 = 1;
 /// A dataset that could not be read or written, naming the file.
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
-    #[error("{file}: {source}")]
-    Io {
-        file: String,
-        source: std::io::Error,
-    },
+    /// The message carries the I/O error, so it is not also a `source` (anyhow would print it
+    /// twice).
+    #[error("{file}: {error}")]
+    Io { file: String, error: std::io::Error },
     #[error("{file}: not an ABIL dataset (the file does not start with `ABILDEMO`)")]
     Foreign { file: String },
     #[error(
@@ -326,17 +325,17 @@ fn decode_demo(r: &mut Reader, i: usize, header: &DatasetHeader) -> Result<Demo,
 impl Dataset {
     /// Writes the dataset atomically (temp file + rename).
     pub fn save(&self, path: &Path) -> Result<(), DatasetError> {
-        crate::fsio::write_atomic(path, &encode(self)).map_err(|source| DatasetError::Io {
+        crate::fsio::write_atomic(path, &encode(self)).map_err(|error| DatasetError::Io {
             file: path.display().to_string(),
-            source,
+            error,
         })
     }
     /// Reads and fully validates a dataset.
     pub fn load(path: &Path) -> Result<Dataset, DatasetError> {
         let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| DatasetError::Io {
+        let bytes = std::fs::read(path).map_err(|error| DatasetError::Io {
             file: file.clone(),
-            source,
+            error,
         })?;
         decode(&bytes, &file)
     }

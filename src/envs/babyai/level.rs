@@ -37,11 +37,8 @@ pub struct Level {
 /// A level that could not be read: the file and the place in it.
 #[derive(Debug, thiserror::Error)]
 pub enum LevelError {
-    #[error("{file}: {source}")]
-    Io {
-        file: String,
-        source: std::io::Error,
-    },
+    #[error("{file}: {error}")]
+    Io { file: String, error: std::io::Error },
     #[error("{file}:{line}:{column}: {message}")]
     Syntax {
         file: String,
@@ -61,9 +58,9 @@ impl Level {
     /// Reads a level file (a level object, or a trace object whose `initial` holds the level).
     pub fn load(path: &Path) -> Result<Level, LevelError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| LevelError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| LevelError::Io {
             file: file.clone(),
-            source,
+            error,
         })?;
         Level::from_json(&text, &file)
     }
