@@ -961,7 +961,7 @@ fn table(a: &TableArgs) -> Result<()> {
         if budgets.len() > 1 {
             md += &format!("\n### {budget} demos\n\n");
         }
-        md += &markdown(&reports);
+        md += &markdown(&reports, cfg.forced_grounding);
         all.push(serde_json::json!({ "demos": budget, "reports": reports }));
     }
     print!("{md}");

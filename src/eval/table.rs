@@ -129,6 +129,20 @@ pub struct PhaseSeconds {
     pub evaluation: f64,
 }
 
+/// The paper's Table 5 (imperfect grounding, Pickup only): ABIL-BC and ABIL-DT at a forced
+/// accuracy of 0.9, 0.75 or 0.5, in [`paper`]'s columns (the others NaN: not reported).
+pub fn paper_forced(task: Task, variant: Variant, accuracy: f64) -> Option<[f64; 5]> {
+    let (bc, dt) = match (task, variant) {
+        (Task::Pickup, Variant::Basic) => ([0.787, 0.763, 0.717], [0.860, 0.800, 0.733]),
+        (Task::Pickup, Variant::Gen) => ([0.667, 0.653, 0.560], [0.740, 0.597, 0.563]),
+        _ => return None,
+    };
+    let k = [0.9, 0.75, 0.5]
+        .iter()
+        .position(|&a| (a - accuracy).abs() < 1e-9)?;
+    Some([f64::NAN, f64::NAN, f64::NAN, bc[k], dt[k]])
+}
+
 /// Paper Table 1 values: (task, variant) → (BC, DT, PDSketch, ABIL-BC, ABIL-DT).
 pub fn paper(task: Task, variant: Variant) -> Option<[f64; 5]> {
     use Task::*;
@@ -539,7 +553,9 @@ pub fn run(
 }
 
 /// The report as Markdown, each method beside the paper's number (in brackets).
-pub fn markdown(reports: &[TaskReport]) -> String {
+/// The report as a Markdown table, the paper's numbers in brackets (Table 5's where
+/// `forced_grounding` is one of its accuracies, none at another).
+pub fn markdown(reports: &[TaskReport], forced_grounding: Option<f64>) -> String {
     let methods: Vec<Method> = Method::ALL
         .into_iter()
         .filter(|m| {
@@ -574,7 +590,9 @@ pub fn markdown(reports: &[TaskReport]) -> String {
                     .iter()
                     .find(|x| x.task == c.task && x.variant == c.variant && x.method == m)
             };
-            let p = if r.task == c.task {
+            let p = if let Some(acc) = forced_grounding {
+                paper_forced(c.task, c.variant, acc)
+            } else if r.task == c.task {
                 paper(c.task, c.variant)
             } else {
                 paper_zeroshot(c.task)
@@ -586,7 +604,10 @@ pub fn markdown(reports: &[TaskReport]) -> String {
             };
             s += &format!("| {label} | {} |", c.variant.name());
             for &m in &methods {
-                let paper = p.map_or("–".into(), |p| format!("{:.3}", p[paper_column(m)]));
+                let paper = p
+                    .map(|p| p[paper_column(m)])
+                    .filter(|v| v.is_finite())
+                    .map_or("–".into(), |v| format!("{v:.3}"));
                 s += &match cell(m) {
                     Some(x) => format!(" {:.3} ± {:.3} ({paper}) |", x.mean, x.std),
                     None => format!(" – ({paper}) |"),
