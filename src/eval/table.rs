@@ -223,11 +223,35 @@ impl NoiseScope {
     }
 }
 
+/// Salt of the forced-grounding draws, so they are not the training seed's own stream.
+const NOISE_SALT: u64 = 0xbad_9e0;
+
+/// `tables` with their accuracy forced to `accuracy` in the way `kind` says, deterministically
+/// from `seed` (the paper's imperfect-grounding study, Table 5).
+pub fn force_grounding(
+    tables: &crate::learn::perception::Tables,
+    accuracy: f64,
+    kind: GroundingNoise,
+    seed: u64,
+) -> crate::learn::perception::Tables {
+    let mut t = tables.clone();
+    match kind {
+        GroundingNoise::Code => corrupt(&mut t, accuracy, seed),
+        GroundingNoise::Reading => {
+            t.noise = Some(crate::learn::perception::ReadingNoise {
+                flip: (1.0 - accuracy).clamp(0.0, 1.0),
+                seed: seed ^ NOISE_SALT,
+            })
+        }
+    }
+    t
+}
+
 /// Flips each perception table entry to the other side of 0.5 with probability `1 − accuracy`
 /// (the paper's imperfect-grounding study, Table 5), deterministically from `seed`.
 pub fn corrupt(tables: &mut crate::learn::perception::Tables, accuracy: f64, seed: u64) {
     use rand::{RngExt, SeedableRng};
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0xbad_9e0);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ NOISE_SALT);
     for p in tables.unary.iter_mut().chain(tables.nextto.iter_mut()) {
         if rng.random_bool((1.0 - accuracy).clamp(0.0, 1.0)) {
             *p = 1.0 - *p;
@@ -370,35 +394,15 @@ pub fn run(
             seed,
             ..cfg.perception.clone()
         };
-        let (pnet, mut tables, _) = train(kb, &ds, &pcfg, progress)?;
-        let clean = tables.clone();
-        if let Some(acc) = cfg.forced_grounding {
-            match cfg.grounding_noise {
-                GroundingNoise::Code => corrupt(&mut tables, acc, seed),
-                GroundingNoise::Reading => {
-                    tables.noise = Some(crate::learn::perception::ReadingNoise {
-                        flip: (1.0 - acc).clamp(0.0, 1.0),
-                        seed: seed ^ 0xbad_9e0,
-                    })
-                }
-            }
-        }
-        let g = grounding(&tables, kb, &held_out);
-        let (learn_tables, act_tables) = match cfg.forced_grounding {
-            Some(_) => (
-                if cfg.grounding_noise_in.learning() {
-                    &tables
-                } else {
-                    &clean
-                },
-                if cfg.grounding_noise_in.acting() {
-                    &tables
-                } else {
-                    &clean
-                },
-            ),
-            None => (&tables, &tables),
-        };
+        let (pnet, tables, _) = train(kb, &ds, &pcfg, progress)?;
+        let forced = cfg
+            .forced_grounding
+            .map(|acc| force_grounding(&tables, acc, cfg.grounding_noise, seed));
+        // The forced accuracy is what is measured; where its errors act is the scope's choice.
+        let g = grounding(forced.as_ref().unwrap_or(&tables), kb, &held_out);
+        let in_scope = |on: bool| forced.as_ref().filter(|_| on).unwrap_or(&tables);
+        let learn_tables = in_scope(cfg.grounding_noise_in.learning());
+        let act_tables = in_scope(cfg.grounding_noise_in.acting());
         ground.push(g.accuracy);
         ground_per.push(g.per_predicate);
         phases.perception += lap(&mut lap_t);
@@ -552,7 +556,6 @@ pub fn run(
     })
 }
 
-/// The report as Markdown, each method beside the paper's number (in brackets).
 /// The report as a Markdown table, the paper's numbers in brackets (Table 5's where
 /// `forced_grounding` is one of its accuracies, none at another).
 pub fn markdown(reports: &[TaskReport], forced_grounding: Option<f64>) -> String {
