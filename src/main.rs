@@ -1149,7 +1149,12 @@ fn record(cmd: RecordCommand) -> Result<()> {
                 let ep = abil::eval::episode(task, variant, seed, i);
                 let mut policy: Box<dyn Policy + '_> = match (&trained, method) {
                     (Some(t), Some(m)) => {
-                        abil::policy::from_checkpoint(t, m, &kb).map_err(anyhow::Error::msg)?
+                        abil::policy::from_checkpoint(t, m, &kb).map_err(|e| {
+                            anyhow::anyhow!(
+                                "{}: {e}",
+                                checkpoint.as_deref().unwrap_or(Path::new("")).display()
+                            )
+                        })?
                     }
                     _ => Box::new(ExpertPolicy::new(task, &ep)),
                 };
