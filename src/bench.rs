@@ -146,7 +146,7 @@ pub fn run(seconds: f64) -> Report {
     let cfg = GenConfig::new(Task::Unlock, Variant::Basic, 1000, 0);
     if let (Ok(ds), Some(kb)) = (
         crate::demos::generate(&cfg, &indicatif::ProgressBar::hidden()),
-        crate::kb::bundled("kbs/babyai/unlock.kb"),
+        crate::catalogue::bundled("kbs/babyai/unlock.kb"),
     ) {
         for perception in [
             crate::abduce::Synthetic::Oracle,
@@ -202,7 +202,7 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
             continue; // its agents are evaluated on Unlock with another KB (`abil table babyai-zeroshot`)
         }
         let kb_path = crate::eval::task_kb_path(task);
-        let kb = crate::kb::KnowledgeBase::load(std::path::Path::new(&kb_path))
+        let kb = crate::catalogue::load_kb(std::path::Path::new(&kb_path))
             .map_err(|e| format!("{kb_path}: {e}"))?;
         let trained = crate::learn::checkpoint::load(&dir, &kb)
             .map_err(|e| format!("{}: {e}", dir.display()))?;

@@ -5,7 +5,9 @@
 pub mod abduce;
 pub mod app;
 pub mod bench;
+pub mod catalogue;
 pub mod demos;
+pub mod domain;
 pub mod envs;
 pub mod eval;
 pub(crate) mod fsio;

@@ -663,12 +663,11 @@ fn source_world(src: &StateSource, step: usize) -> Result<World> {
 }
 
 fn kb_command(cmd: KbCommand) -> Result<()> {
-    use abil::kb::KnowledgeBase;
     match cmd {
         KbCommand::Check { files } => {
             let mut failed = 0;
             for f in &files {
-                match KnowledgeBase::load(f) {
+                match abil::catalogue::load_kb(f) {
                     Ok(kb) => println!(
                         "{}: ok ({} nodes, {} edges, plan: {})",
                         f.display(),
@@ -689,7 +688,7 @@ fn kb_command(cmd: KbCommand) -> Result<()> {
             Ok(())
         }
         KbCommand::Show { file, dot, output } => {
-            let kb = KnowledgeBase::load(&file)?;
+            let kb = abil::catalogue::load_kb(&file)?;
             let text = if dot {
                 kb.to_dot()
             } else {
@@ -727,7 +726,7 @@ fn kb_command(cmd: KbCommand) -> Result<()> {
 }
 
 fn abduce(a: &AbduceArgs) -> Result<()> {
-    let kb = abil::kb::KnowledgeBase::load(&a.kb)?;
+    let kb = abil::catalogue::load_kb(&a.kb)?;
     let ds = Dataset::load(&a.demos)?;
     let show = !a.quiet && std::io::stderr().is_terminal();
     let bar = if show {
@@ -741,8 +740,20 @@ fn abduce(a: &AbduceArgs) -> Result<()> {
     let secs = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let s = abil::abduce::run::summarise(&results);
+    let nothing_graded = || {
+        anyhow::anyhow!(
+            "nothing could be graded: {} of {} demos fit no path of {} (see the misfits), so there \
+             is no segmentation or label to check",
+            s.misfits,
+            s.demos,
+            a.kb.display()
+        )
+    };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&s)?);
+        if !s.graded() {
+            return Err(nothing_graded());
+        }
         return Ok(());
     }
     println!(
@@ -757,11 +768,18 @@ fn abduce(a: &AbduceArgs) -> Result<()> {
         "| segmentation acc | pseudo-label acc | perception acc (same atoms) | labels | fit cost p50 / p90 / max | misfits |"
     );
     println!("|---:|---:|---:|---:|---:|---:|");
+    let acc = |x: f64| {
+        if s.graded() {
+            format!("{x:.4}")
+        } else {
+            "—".to_string()
+        }
+    };
     println!(
-        "| {:.4} | {:.4} | {:.4} | {} | {:.3} / {:.3} / {:.3} | {} |",
-        s.segmentation_accuracy,
-        s.label_accuracy,
-        s.perception_accuracy,
+        "| {} | {} | {} | {} | {:.3} / {:.3} / {:.3} | {} |",
+        acc(s.segmentation_accuracy),
+        acc(s.label_accuracy),
+        acc(s.perception_accuracy),
         s.labels,
         s.cost_p50,
         s.cost_p90,
@@ -777,14 +795,17 @@ fn abduce(a: &AbduceArgs) -> Result<()> {
             println!("misfit: demo {}: {m}", r.index);
         }
     }
+    if !s.graded() {
+        return Err(nothing_graded());
+    }
     Ok(())
 }
 
 fn load_kb(path: &str) -> Result<abil::kb::KnowledgeBase> {
-    match abil::kb::KnowledgeBase::load(Path::new(path)) {
+    match abil::catalogue::load_kb(Path::new(path)) {
         Ok(kb) => Ok(kb),
         Err(e) if Path::new(path).exists() => Err(e.into()),
-        Err(_) => abil::kb::bundled(path).with_context(|| format!("no KB at {path}")),
+        Err(_) => abil::catalogue::bundled(path).with_context(|| format!("no KB at {path}")),
     }
 }
 

@@ -10,7 +10,7 @@ use abil::kb::KnowledgeBase;
 use std::path::Path;
 
 fn kb(name: &str) -> KnowledgeBase {
-    KnowledgeBase::load(
+    abil::catalogue::load_kb(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("kbs/babyai/{name}.kb")),
     )
     .unwrap()

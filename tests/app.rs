@@ -17,7 +17,7 @@ fn harness(wb: Workbench) -> Harness<'static, Workbench> {
 fn workbench(dir: &Path) -> (Workbench, std::path::PathBuf) {
     let kb_path = dir.join("pickup.kb");
     if !kb_path.exists() {
-        let (_, text) = abil::kb::BUNDLED
+        let (_, text) = abil::catalogue::BUNDLED
             .iter()
             .find(|(p, _)| p.ends_with("pickup.kb"))
             .unwrap();
@@ -108,7 +108,7 @@ fn kb_editor_add_validate_undo_save_reload() {
     );
     let saved = std::fs::read_to_string(&kb_path).unwrap();
     assert_eq!(saved, h.state().editor.doc.source());
-    let kb = abil::kb::KnowledgeBase::load(&kb_path).unwrap();
+    let kb = abil::catalogue::load_kb(&kb_path).unwrap();
     assert_eq!(kb.nodes.len(), nodes0 + 1);
     assert_eq!(kb.edges.len(), edges0 + 1);
     let (wb2, _) = workbench(dir.path());
@@ -148,7 +148,7 @@ fn unsaved_edits_survive_a_restart_and_need_confirmation_to_discard() {
     assert!(h.state().editor.is_dirty());
 
     // Opening another KB asks first; Cancel keeps the edits.
-    let (p, text) = abil::kb::BUNDLED[0];
+    let (p, text) = abil::catalogue::BUNDLED[0];
     h.state_mut().editor.request_open(p, None, text.to_string());
     h.run_steps(2);
     assert!(h.state().editor.confirming());

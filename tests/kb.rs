@@ -5,7 +5,7 @@ use abil::kb::{DiagnosticKind, KnowledgeBase};
 use std::path::Path;
 
 fn load(path: &str) -> KnowledgeBase {
-    KnowledgeBase::load(Path::new(env!("CARGO_MANIFEST_DIR")).join(path).as_path())
+    abil::catalogue::load_kb(Path::new(env!("CARGO_MANIFEST_DIR")).join(path).as_path())
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -20,7 +20,7 @@ fn expect_broken(name: &str) {
         .unwrap()
         .trim_start_matches("# expect: ");
     let (kind, loc) = expect.split_once(" at ").unwrap();
-    let err = KnowledgeBase::from_source(&text, &format!("{name}.kb"))
+    let err = abil::catalogue::parse_kb(&text, &format!("{name}.kb"))
         .expect_err("a broken KB must not load");
     let found: Vec<String> = err
         .diagnostics
@@ -62,12 +62,15 @@ broken! {
     foreach_in_a_node_condition_is_located => "foreach",
     a_learned_given_mismatch_is_located => "kind-mismatch",
     an_effect_on_a_static_predicate_is_located => "static-effect",
+    a_name_declared_twice_is_located => "duplicate-name",
+    an_unknown_goal_node_is_located => "unknown-node",
+    an_out_of_range_threshold_is_located_at_its_line => "threshold",
 }
 
 #[test]
 fn every_broken_file_has_a_test() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/kbs/broken");
-    assert_eq!(std::fs::read_dir(dir).unwrap().count(), 14);
+    assert_eq!(std::fs::read_dir(dir).unwrap().count(), 17);
 }
 
 #[test]
@@ -78,7 +81,7 @@ fn a_malformed_file_never_panics() {
             .unwrap();
     for cut in (0..text.len()).step_by(7) {
         if text.is_char_boundary(cut) {
-            let _ = KnowledgeBase::from_source(&text[..cut], "cut.kb");
+            let _ = abil::catalogue::parse_kb(&text[..cut], "cut.kb");
         }
     }
 }
@@ -159,7 +162,7 @@ goal goal
 
 #[test]
 fn both_orders_give_two_plans_and_the_first_written_wins_ties() {
-    let kb = KnowledgeBase::from_source(BOTH_ORDERS, "both.kb").unwrap();
+    let kb = abil::catalogue::parse_kb(BOTH_ORDERS, "both.kb").unwrap();
     let plans: Vec<_> = kb.all_plans(0).iter().map(|p| p.operators(&kb)).collect();
     assert_eq!(
         plans,
@@ -192,7 +195,7 @@ goal thrown
 
 #[test]
 fn repetition_unrolls_the_loop_once_per_further_object() {
-    let kb = KnowledgeBase::from_source(REPEAT, "repeat.kb").unwrap();
+    let kb = abil::catalogue::parse_kb(REPEAT, "repeat.kb").unwrap();
     assert_eq!(
         kb.plan(0, 1).unwrap().operators(&kb),
         ["fetch(h)", "throw(h)"]
@@ -219,7 +222,7 @@ fn printing_and_parsing_again_gives_the_same_kb() {
     ] {
         let kb = load(&format!("kbs/babyai/{name}.kb"));
         let src = kb.to_source();
-        let again = KnowledgeBase::from_source(&src, "printed.kb")
+        let again = abil::catalogue::parse_kb(&src, "printed.kb")
             .unwrap_or_else(|e| panic!("{name}: {e}\n{src}"));
         assert_eq!(again.to_source(), src, "{name}");
         assert_eq!(again.nodes.len(), kb.nodes.len());
@@ -236,7 +239,7 @@ fn diagnostics_of_a_file_are_all_reported_in_order() {
     let text = BOTH_ORDERS
         .replace("holding(a)", "holding(z)")
         .replace("learned [left]", "learned []");
-    let err = KnowledgeBase::from_source(&text, "two.kb").unwrap_err();
+    let err = abil::catalogue::parse_kb(&text, "two.kb").unwrap_err();
     let kinds: Vec<DiagnosticKind> = err.diagnostics.iter().map(|d| d.kind).collect();
     assert_eq!(
         kinds,

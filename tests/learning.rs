@@ -181,7 +181,7 @@ fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
     use abil::envs::babyai::state::ObjectState;
     use abil::envs::babyai::{Mission, Task, Variant};
     use abil::policy::Method;
-    let kb = abil::kb::bundled("kbs/babyai/zeroshot-unlock.kb").unwrap();
+    let kb = abil::catalogue::bundled("kbs/babyai/zeroshot-unlock.kb").unwrap();
     let trained =
         abil::learn::checkpoint::load(&dir.path().join("checkpoints/zeroshot-seed0"), &kb).unwrap();
     assert!(abil::policy::from_checkpoint(&trained, Method::Bc, &kb).is_err());
@@ -218,7 +218,7 @@ fn a_dt_policy_reads_its_history_and_reset_forgets_it() {
     use abil::envs::babyai::{Task, Variant};
     use abil::learn::behaviour::{BaselineHead, kb_actions, token_vocab};
     use abil::policy::{BcPolicy, Policy};
-    let kb = abil::kb::bundled("kbs/babyai/pickup.kb").unwrap();
+    let kb = abil::catalogue::bundled("kbs/babyai/pickup.kb").unwrap();
     let device = abil::nn::inference_device();
     let actions = kb_actions(&kb);
     let net = abil::nn::policy::DtNet::new(token_vocab(&kb).len(), actions.len(), 0.0, &device);

@@ -4,13 +4,12 @@
 use abil::babyai::state::ObjectState;
 use abil::babyai::{ObjType, Task, Variant};
 use abil::demos::{GenConfig, generate};
-use abil::kb::KnowledgeBase;
 use abil::learn::perception::{PerceptionConfig, train};
 use std::path::Path;
 
 #[test]
 fn a_type_the_demos_never_show_satisfies_no_learned_type_predicate() {
-    let kb = KnowledgeBase::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/put.kb"))
+    let kb = abil::catalogue::load_kb(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/put.kb"))
         .unwrap();
     // Put's training scenes hold a ball and a box, never a key; its generalisation scenes add one.
     let ds = generate(
@@ -31,7 +30,7 @@ fn a_type_the_demos_never_show_satisfies_no_learned_type_predicate() {
         &indicatif::ProgressBar::hidden(),
     )
     .unwrap();
-    let domain = abil::envs::domain("babyai").unwrap();
+    let domain = abil::babyai::state::domain_spec();
     let pred = |name: &str| domain.predicate(name).unwrap().0 as u16;
     let mut keys = 0;
     for i in 0..20 {
@@ -62,10 +61,10 @@ fn a_type_the_demos_never_show_satisfies_no_learned_type_predicate() {
 #[test]
 fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
     use abil::babyai::trajectory::BabyAiTrajectory;
-    use abil::envs::Trajectory;
+    use abil::domain::Trajectory;
     use abil::learn::goal;
     let kb =
-        KnowledgeBase::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"))
+        abil::catalogue::load_kb(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"))
             .unwrap();
     let ds = generate(
         &GenConfig::new(Task::Pickup, Variant::Basic, 80, 4),
@@ -83,7 +82,7 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
     let goals = goal::prepare(&kb, &trajs, &tables).unwrap();
     assert_eq!(goals.len(), trajs.len(), "every pickup goal compiles");
     // At the last step the goal's best binding is the object the expert holds.
-    let domain = abil::envs::domain("babyai").unwrap();
+    let domain = abil::babyai::state::domain_spec();
     let holding = domain.predicate("holding").unwrap().0 as u16;
     for g in &goals {
         let traj = &trajs[g.traj];
@@ -122,7 +121,7 @@ fn a_forced_grounding_accuracy_is_the_accuracy_measured_on_held_out_states() {
     use abil::eval::table::corrupt;
     use abil::learn::perception::{ReadingNoise, grounding};
     let kb =
-        KnowledgeBase::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"))
+        abil::catalogue::load_kb(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"))
             .unwrap();
     let hidden = indicatif::ProgressBar::hidden();
     let ds = generate(

@@ -49,7 +49,7 @@ fn demo_recording_has_grid_kb_lanes_and_atoms_per_step() {
         &indicatif::ProgressBar::hidden(),
     )
     .unwrap();
-    let kb = abil::kb::bundled("kbs/babyai/pickup.kb").unwrap();
+    let kb = abil::catalogue::bundled("kbs/babyai/pickup.kb").unwrap();
     let demo = &ds.demos[0];
     let traj = BabyAiTrajectory::new(demo);
     let perc = SyntheticPerception {

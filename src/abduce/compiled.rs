@@ -1,6 +1,6 @@
 //! A KB compiled for one mission: node conditions and effects over resolved domain predicates.
 
-use crate::envs::DomainSpec;
+use crate::domain::DomainSpec;
 use crate::kb::{Behaviour, ConstraintKind, KnowledgeBase};
 use crate::logic::{Expr, Formula, compile, instantiate};
 

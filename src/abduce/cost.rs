@@ -4,7 +4,7 @@
 //! cheapest object.
 
 use super::perception::Perception;
-use crate::envs::Trajectory;
+use crate::domain::Trajectory;
 use crate::logic::Expr;
 
 pub(crate) struct Scene<'a, T: Trajectory, P: Perception> {

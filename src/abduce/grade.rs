@@ -3,7 +3,7 @@
 
 use super::{Abduction, Perception};
 use crate::demos::LegTruth;
-use crate::envs::Trajectory;
+use crate::domain::Trajectory;
 use crate::kb::{Behaviour, KnowledgeBase};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

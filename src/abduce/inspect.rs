@@ -4,7 +4,7 @@
 //! disagreements between the three are the grounding errors a user hunts for.
 
 use super::{Abduction, Abductor, Perception};
-use crate::envs::Trajectory;
+use crate::domain::Trajectory;
 use serde::Serialize;
 
 /// One learned ground atom, `is-red(key:0)`.

@@ -19,7 +19,7 @@ pub use compiled::goal_formula;
 pub(crate) use compiled::resolver;
 pub use perception::{Perception, Synthetic, SyntheticPerception};
 
-use crate::envs::{DomainSpec, Trajectory};
+use crate::domain::{DomainSpec, Trajectory};
 use crate::kb::{ConstraintKind, KnowledgeBase};
 use compiled::CompiledKb;
 use cost::Scene;
@@ -92,8 +92,13 @@ struct St {
 
 impl<'k> Abductor<'k> {
     pub fn new(kb: &'k KnowledgeBase) -> Result<Abductor<'k>, String> {
-        let domain = crate::envs::domain(&kb.domain)
-            .ok_or_else(|| format!("unknown domain `{}`", kb.domain))?;
+        if kb.spec.name != kb.domain {
+            return Err(format!(
+                "KB `{}` was not resolved against its domain `{}` (load it with `KnowledgeBase::from_source`)",
+                kb.name, kb.domain
+            ));
+        }
+        let domain = kb.spec.clone();
         Ok(Abductor {
             kb,
             domain,

@@ -3,7 +3,7 @@
 //! testing abduction itself: the env's truth, the truth with atoms pushed to the wrong side at a
 //! given rate, or no information at all.
 
-use crate::envs::Trajectory;
+use crate::domain::Trajectory;
 
 /// Probabilities of learned ground atoms.
 pub trait Perception {

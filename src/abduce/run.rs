@@ -27,6 +27,9 @@ pub struct Summary {
     pub label_accuracy: f64,
     pub perception_accuracy: f64,
     pub labels: usize,
+    /// Steps whose segmentation was graded (0 when no demo fits the KB: then nothing was graded,
+    /// and the accuracies mean nothing).
+    pub graded_steps: usize,
     /// Fit cost quantiles over fitted demos: p50, p90, max.
     pub cost_p50: f32,
     pub cost_p90: f32,
@@ -80,6 +83,13 @@ pub fn all(
         .collect())
 }
 
+impl Summary {
+    /// Whether anything was graded (a demo fitted the KB and had steps or labels to check).
+    pub fn graded(&self) -> bool {
+        self.graded_steps > 0 || self.labels > 0
+    }
+}
+
 pub fn summarise(results: &[DemoResult]) -> Summary {
     let mut seg = Counts::default();
     let mut lab = Counts::default();
@@ -107,6 +117,7 @@ pub fn summarise(results: &[DemoResult]) -> Summary {
         label_accuracy: lab.rate(),
         perception_accuracy: per.rate(),
         labels: lab.total,
+        graded_steps: seg.total,
         cost_p50: q(0.5),
         cost_p90: q(0.9),
         cost_max: costs.last().copied().unwrap_or(0.0),

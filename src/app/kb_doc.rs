@@ -411,7 +411,7 @@ impl KbDoc {
     /// with the item it points at.
     pub fn validate(&self, file: &str) -> (Option<KnowledgeBase>, Vec<(Diagnostic, Item)>) {
         let (text, map) = self.print();
-        match KnowledgeBase::from_source(&text, file) {
+        match crate::catalogue::parse_kb(&text, file) {
             Ok(kb) => (Some(kb), Vec::new()),
             Err(e) => {
                 let diags = e
@@ -437,7 +437,7 @@ mod tests {
 
     #[test]
     fn bundled_kbs_round_trip_and_validate() {
-        for (path, text) in crate::kb::BUNDLED {
+        for (path, text) in crate::catalogue::BUNDLED {
             let doc = KbDoc::parse(text);
             assert!(doc.node_count() > 0, "{path}");
             assert_eq!(
@@ -447,7 +447,7 @@ mod tests {
             );
             let (kb, diags) = doc.validate(path);
             assert!(diags.is_empty(), "{path}: {diags:?}");
-            let original = KnowledgeBase::from_source(text, path).unwrap();
+            let original = crate::catalogue::parse_kb(text, path).unwrap();
             let kb = kb.unwrap();
             assert_eq!(kb.nodes.len(), original.nodes.len(), "{path}");
             assert_eq!(kb.edges.len(), original.edges.len(), "{path}");
@@ -464,7 +464,7 @@ mod tests {
 
     #[test]
     fn edits_map_diagnostics_to_items() {
-        let (_, text) = crate::kb::BUNDLED[0];
+        let (_, text) = crate::catalogue::BUNDLED[0];
         let mut doc = KbDoc::parse(text);
         let n = doc.add_node([10.0, 20.0]);
         doc.node_mut(n).unwrap().condition = "holding(zz)".into();

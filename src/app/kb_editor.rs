@@ -327,7 +327,7 @@ impl KbEditor {
             egui::ComboBox::from_id_salt("open-bundled")
                 .selected_text("Open bundled KB")
                 .show_ui(ui, |ui| {
-                    for (p, text) in crate::kb::BUNDLED {
+                    for (p, text) in crate::catalogue::BUNDLED {
                         if ui.selectable_label(false, p).clicked() {
                             let path = Path::new(p);
                             let on_disk = path.exists().then(|| path.to_path_buf());

@@ -97,7 +97,7 @@ impl Workbench {
                 .map(|text| (p.display().to_string(), Some(p.clone()), text))
         });
         let (label, path, text) = opened.unwrap_or_else(|| {
-            let text = crate::kb::BUNDLED
+            let text = crate::catalogue::BUNDLED
                 .iter()
                 .find(|(p, _)| *p == DEFAULT_KB)
                 .map(|(_, t)| t.to_string())
@@ -305,7 +305,7 @@ pub fn bench_scrub(steps: usize, frames: usize) -> Result<ScrubBench, String> {
         },
         "long demo".into(),
     );
-    let kb = crate::kb::bundled(DEFAULT_KB).ok_or("bundled KB")?;
+    let kb = crate::catalogue::bundled(DEFAULT_KB).ok_or("bundled KB")?;
     wb.inspector.abduce(kb);
     wb.inspector.wait();
     if let Some(e) = &wb.inspector.error {

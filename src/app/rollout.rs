@@ -59,7 +59,7 @@ pub struct RolloutViewer {
 /// The bundled KB of a task.
 fn task_kb(task: Task) -> Result<KnowledgeBase, String> {
     let path = crate::eval::task_kb_path(task);
-    crate::kb::bundled(&path).ok_or_else(|| format!("no bundled KB {path}"))
+    crate::catalogue::bundled(&path).ok_or_else(|| format!("no bundled KB {path}"))
 }
 
 impl RolloutViewer {

@@ -1,28 +1,29 @@
 //! Validation of a parsed KB against its domain, with a located diagnostic per problem.
 
 use super::{Behaviour, Diagnostic, DiagnosticKind as K, KnowledgeBase};
-use crate::envs::{DomainSpec, PredicateKind};
+use crate::domain::{DomainSpec, PredicateKind};
 use crate::logic::{AtomExpr, Formula, Loc, Quantifier};
 use std::collections::HashSet;
 
-/// Every problem found, in file order.
-pub fn check(kb: &KnowledgeBase) -> Vec<Diagnostic> {
-    let mut out = Vec::new();
-    let Some(domain) = crate::envs::domain(&kb.domain) else {
-        out.push(Diagnostic::new(
+/// The spec among `domains` that the KB's `domain` line names, or a diagnostic at that line
+/// listing the known ones.
+pub fn resolve<'d>(kb: &KnowledgeBase, domains: &'d [DomainSpec]) -> Result<&'d DomainSpec, Diagnostic> {
+    domains.iter().find(|d| d.name == kb.domain).ok_or_else(|| {
+        let known: Vec<&str> = domains.iter().map(|d| d.name).collect();
+        Diagnostic::new(
             kb.domain_loc,
             K::UnknownDomain,
-            format!(
-                "unknown domain `{}` (known: {})",
-                kb.domain,
-                crate::envs::DOMAINS.join(", ")
-            ),
-        ));
-        return out;
-    };
+            format!("unknown domain `{}` (known: {})", kb.domain, known.join(", ")),
+        )
+    })
+}
+
+/// Every problem found against the domain's spec, in file order.
+pub fn check(kb: &KnowledgeBase, domain: &DomainSpec) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
     if !(kb.threshold > 0.0 && kb.threshold < 1.0) {
         out.push(Diagnostic::new(
-            kb.domain_loc,
+            kb.threshold_loc,
             K::Threshold,
             format!("threshold {} must be within (0, 1)", kb.threshold),
         ));

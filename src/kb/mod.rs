@@ -8,7 +8,7 @@ mod parse;
 mod plan;
 mod print;
 
-pub use check::check;
+pub use check::{check, resolve};
 pub use parse::parse;
 pub use plan::{Plan, PlanStep};
 
@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 pub struct PredicateDecl {
     pub name: String,
     pub arity: usize,
-    pub kind: crate::envs::PredicateKind,
+    pub kind: crate::domain::PredicateKind,
     /// Static predicates (colour, type) never change along a demo, so a label at one step is a
     /// label at every step.
     pub is_static: bool,
@@ -137,6 +137,12 @@ pub struct KnowledgeBase {
     pub goals: Vec<(String, Loc)>,
     /// Truth threshold for operator selection at run time.
     pub threshold: f32,
+    /// The `threshold` line (the domain line when there is none).
+    pub threshold_loc: Loc,
+    /// The domain the KB was resolved against when it was loaded (`from_source`, `load`): what
+    /// the abductor, the learners and the policies read. Empty for a KB that was only parsed.
+    #[serde(skip)]
+    pub spec: crate::domain::DomainSpec,
 }
 
 /// One finding of `check` or `parse`, with its place.
@@ -192,8 +198,11 @@ pub struct KbError {
 }
 
 impl KnowledgeBase {
-    /// Reads, parses and validates a KB file.
-    pub fn load(path: &std::path::Path) -> Result<KnowledgeBase, KbError> {
+    /// Reads, parses and validates a KB file against the domains it may name.
+    pub fn load(
+        path: &std::path::Path,
+        domains: &[crate::domain::DomainSpec],
+    ) -> Result<KnowledgeBase, KbError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| KbError {
             file: file.clone(),
@@ -203,24 +212,39 @@ impl KnowledgeBase {
                 format!("cannot read: {e}"),
             )],
         })?;
-        KnowledgeBase::from_source(&text, &file)
+        KnowledgeBase::from_source(&text, &file, domains)
     }
 
-    /// Parses and validates KB source; `file` names it in diagnostics.
-    pub fn from_source(text: &str, file: &str) -> Result<KnowledgeBase, KbError> {
-        let kb = parse(text).map_err(|d| KbError {
+    /// Parses KB source, resolves its `domain` line among `domains` and validates it against that
+    /// domain's spec; `file` names it in diagnostics.
+    pub fn from_source(
+        text: &str,
+        file: &str,
+        domains: &[crate::domain::DomainSpec],
+    ) -> Result<KnowledgeBase, KbError> {
+        let err = |diagnostics| KbError {
             file: file.into(),
-            diagnostics: vec![d],
-        })?;
-        let diagnostics = check(&kb);
-        if diagnostics.is_empty() {
-            Ok(kb)
-        } else {
-            Err(KbError {
-                file: file.into(),
-                diagnostics,
-            })
+            diagnostics,
+        };
+        let mut kb = parse(text).map_err(|d| err(vec![d]))?;
+        let spec = resolve(&kb, domains).map_err(|d| err(vec![d]))?;
+        let diagnostics = check(&kb, spec);
+        if !diagnostics.is_empty() {
+            return Err(err(diagnostics));
         }
+        kb.spec = spec.clone();
+        Ok(kb)
+    }
+
+    /// A fingerprint of what the KB says (its printed source, so layout and comments do not
+    /// count): checkpoints record it, to refuse another KB.
+    pub fn fingerprint(&self) -> String {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in self.to_source().bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        format!("{h:016x}")
     }
 
     pub fn node_index(&self, name: &str) -> Option<usize> {
@@ -270,41 +294,4 @@ impl KnowledgeBase {
         }
         g
     }
-}
-
-/// The KBs that ship with the program (`kbs/`), by path: the embedded defaults.
-pub const BUNDLED: [(&str, &str); 7] = [
-    (
-        "kbs/babyai/gotosingle.kb",
-        include_str!("../../kbs/babyai/gotosingle.kb"),
-    ),
-    (
-        "kbs/babyai/goto.kb",
-        include_str!("../../kbs/babyai/goto.kb"),
-    ),
-    (
-        "kbs/babyai/pickup.kb",
-        include_str!("../../kbs/babyai/pickup.kb"),
-    ),
-    (
-        "kbs/babyai/open.kb",
-        include_str!("../../kbs/babyai/open.kb"),
-    ),
-    ("kbs/babyai/put.kb", include_str!("../../kbs/babyai/put.kb")),
-    (
-        "kbs/babyai/unlock.kb",
-        include_str!("../../kbs/babyai/unlock.kb"),
-    ),
-    (
-        "kbs/babyai/zeroshot-unlock.kb",
-        include_str!("../../kbs/babyai/zeroshot-unlock.kb"),
-    ),
-];
-
-/// A bundled KB by its path under `kbs/` (e.g. `kbs/babyai/unlock.kb`).
-pub fn bundled(path: &str) -> Option<KnowledgeBase> {
-    BUNDLED
-        .iter()
-        .find(|(p, _)| *p == path)
-        .and_then(|(p, text)| KnowledgeBase::from_source(text, p).ok())
 }

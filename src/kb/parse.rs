@@ -21,7 +21,7 @@ use super::{
     Behaviour, Constraint, ConstraintKind, Diagnostic, DiagnosticKind, Edge, KnowledgeBase, Node,
     Param, PredicateDecl,
 };
-use crate::envs::PredicateKind;
+use crate::domain::PredicateKind;
 use crate::logic::syntax::{Cursor, SyntaxError, Tok, Token, lex, parse_formula};
 use crate::logic::{AtomExpr, Loc};
 
@@ -68,7 +68,10 @@ pub fn parse(text: &str) -> Result<KnowledgeBase, Diagnostic> {
         starts: Vec::new(),
         goals: Vec::new(),
         threshold: 0.5,
+        threshold_loc: Loc::default(),
+        spec: Default::default(),
     };
+    let mut threshold_loc = None;
     let mut have_start = false;
     let mut domain_loc = None;
     for stmt in statements(&toks) {
@@ -114,6 +117,7 @@ pub fn parse(text: &str) -> Result<KnowledgeBase, Diagnostic> {
                 kb.threshold = w
                     .parse()
                     .map_err(|_| err(wloc, format!("`{w}` is not a number")))?;
+                threshold_loc = Some(wloc);
             }
             "predicate" => {
                 let names = name_pattern(&mut c)?;
@@ -226,9 +230,10 @@ pub fn parse(text: &str) -> Result<KnowledgeBase, Diagnostic> {
         }
     }
     let eof = toks.last().map(|t| t.loc).unwrap_or_default();
-    if domain_loc.is_none() {
+    let Some(domain_loc) = domain_loc else {
         return Err(err(eof, "missing `domain` statement"));
-    }
+    };
+    kb.threshold_loc = threshold_loc.unwrap_or(domain_loc);
     if !have_start {
         return Err(err(eof, "missing `start` statement"));
     }

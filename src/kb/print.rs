@@ -1,7 +1,7 @@
 //! Printing a KB back to its source syntax (for editors that save) and to Graphviz DOT.
 
 use super::{Behaviour, ConstraintKind, KnowledgeBase};
-use crate::envs::PredicateKind;
+use crate::domain::PredicateKind;
 use crate::logic::{AtomExpr, Formula};
 
 fn atom(a: &AtomExpr) -> String {

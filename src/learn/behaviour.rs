@@ -177,15 +177,11 @@ pub fn goal_tokens(kb: &KnowledgeBase, params: &[(String, String)]) -> [i64; GOA
 
 /// Every value of every parameter sort of the KB's domain.
 pub fn token_vocab(kb: &KnowledgeBase) -> Vec<String> {
-    let domain = crate::envs::domain(&kb.domain);
-    domain
-        .map(|d| {
-            d.sorts
-                .iter()
-                .flat_map(|(_, vs)| vs.iter().map(|v| v.to_string()))
-                .collect()
-        })
-        .unwrap_or_default()
+    kb.spec
+        .sorts
+        .iter()
+        .flat_map(|(_, vs)| vs.iter().map(|v| v.to_string()))
+        .collect()
 }
 
 /// Every action the KB's operators use, in first-seen order: the baselines' action set.

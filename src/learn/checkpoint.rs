@@ -9,7 +9,6 @@ use crate::kb::{Behaviour, KnowledgeBase};
 use crate::nn::perception::PerceptionNet;
 use crate::nn::policy::{BcNet, DtNet, ModuleDtNet, ModuleNet};
 use burn::module::Module as _;
-use burn::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// A trained agent, ready for `AbilPolicy` and `BcPolicy`.
@@ -109,7 +108,7 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
     if !dir.is_dir() {
         return Err(file_err(dir, "not a checkpoint folder"));
     }
-    let device = Device::flex();
+    let device = crate::nn::inference_device();
     let heads = Heads::of(kb).map_err(CheckpointError::Kb)?;
     let p = dir.join("perception.bpk");
     let pnet = PerceptionNet::new(heads.unary.len(), &device)

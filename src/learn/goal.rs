@@ -11,7 +11,7 @@
 //! the tape. Quantifiers inside the condition are evaluated in full.
 
 use crate::abduce::Perception;
-use crate::envs::Trajectory;
+use crate::domain::Trajectory;
 use crate::envs::babyai::trajectory::BabyAiTrajectory;
 use crate::kb::KnowledgeBase;
 use crate::learn::features::slot_of;
@@ -94,8 +94,8 @@ pub fn prepare(
     trajs: &[BabyAiTrajectory],
     tables: &Tables,
 ) -> Result<Vec<GoalDemo>, String> {
-    let domain = crate::envs::domain(&kb.domain).ok_or("unknown domain")?;
-    let resolve = crate::abduce::resolver(&domain);
+    let domain = &kb.spec;
+    let resolve = crate::abduce::resolver(domain);
     let learned = domain.learned_mask();
     let goal = crate::abduce::goal_formula(kb);
     let vars = kb.var_names();

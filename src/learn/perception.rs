@@ -5,7 +5,7 @@
 
 use crate::abduce::{Abductor, Perception};
 use crate::demos::Dataset;
-use crate::envs::Trajectory;
+use crate::domain::Trajectory;
 use crate::envs::babyai::trajectory::BabyAiTrajectory;
 use crate::kb::KnowledgeBase;
 use crate::nn::perception::{N_CODES, PerceptionNet, SeenParts, UNKNOWN_PART, code_index};
@@ -67,27 +67,36 @@ pub struct Heads {
 impl Heads {
     /// The learned predicates the KB declares.
     pub fn of(kb: &KnowledgeBase) -> Result<Heads, String> {
-        let domain = crate::envs::domain(&kb.domain).ok_or("unknown domain")?;
+        let domain = &kb.spec;
         let mut unary = Vec::new();
         let mut reads = Vec::new();
-        let mut nextto = None;
-        let preds = crate::envs::babyai::state::predicates();
+        let mut nextto: Option<(u16, &str)> = None;
         for p in &kb.predicates {
-            if p.kind != crate::envs::PredicateKind::Learned {
+            if p.kind != crate::domain::PredicateKind::Learned {
                 continue;
             }
-            let (i, _) = domain
+            let (i, spec) = domain
                 .predicate(&p.name)
                 .ok_or_else(|| format!("unknown predicate {}", p.name))?;
             match p.arity {
                 1 => {
                     unary.push(i as u16);
-                    reads.push(preds.get(i).map_or([true; 3], |(q, _)| q.reads()));
+                    reads.push([0, 1, 2].map(|k| spec.reads_part(k)));
                 }
-                2 => nextto = Some(i as u16),
+                2 => {
+                    if let Some((_, first)) = nextto {
+                        return Err(format!(
+                            "learned binary predicates `{first}` and `{}`: one learned binary \
+                             predicate (the pairwise head) is supported",
+                            p.name
+                        ));
+                    }
+                    nextto = Some((i as u16, p.name.as_str()));
+                }
                 a => return Err(format!("learned predicates of arity {a} are not supported")),
             }
         }
+        let nextto = nextto.map(|(i, _)| i);
         Ok(Heads {
             unary,
             reads,
@@ -297,12 +306,10 @@ pub fn train(
     crate::nn::fingerprint(&net); // draw the initial weights now, in order
     let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
     let trajs: Vec<BabyAiTrajectory> = ds.demos.iter().map(BabyAiTrajectory::new).collect();
-    let mut tables = Tables::of(&net.valid(), &heads, &Device::flex());
+    let mut tables = Tables::of(&net.valid(), &heads, &crate::nn::inference_device());
     let mut reports = Vec::new();
     let mut ab = Abductor::new(kb)?;
-    let learned = crate::envs::domain(&kb.domain)
-        .ok_or("unknown domain")?
-        .learned_mask();
+    let learned = kb.spec.learned_mask();
     for round in 0..cfg.rounds {
         // Perceive and abduce.
         let mut counts = Counts::default();
@@ -383,7 +390,7 @@ pub fn train(
             let grads = GradientsParams::from_grads(loss.backward(), &net);
             net = optim.step(cfg.lr, net, grads);
         }
-        tables = Tables::of(&net.valid(), &heads, &Device::flex());
+        tables = Tables::of(&net.valid(), &heads, &crate::nn::inference_device());
         reports.push(RoundReport {
             round,
             demos_fitted: fitted,
@@ -393,7 +400,7 @@ pub fn train(
         progress.inc(1);
     }
     let net = net.forget_unseen(&seen_parts(&trajs));
-    let tables = Tables::of(&net.valid(), &heads, &Device::flex());
+    let tables = Tables::of(&net.valid(), &heads, &crate::nn::inference_device());
     Ok((net, tables, reports))
 }
 
@@ -489,7 +496,7 @@ pub struct Grounding {
 }
 
 pub fn grounding(tables: &Tables, kb: &KnowledgeBase, ds: &Dataset) -> Grounding {
-    let domain = crate::envs::babyai::state::domain_spec();
+    let domain = &kb.spec;
     let relevant = relevant_predicates(kb);
     let mut per: BTreeMap<u16, (usize, usize)> = BTreeMap::new();
     for d in &ds.demos {
@@ -552,9 +559,7 @@ pub fn grounding(tables: &Tables, kb: &KnowledgeBase, ds: &Dataset) -> Grounding
 /// The learned predicates a KB's nodes and effects mention, every mission-parameter instantiation
 /// included, with the constraint groups they belong to: what its abduction can ground.
 pub fn relevant_predicates(kb: &KnowledgeBase) -> Vec<u16> {
-    let Some(domain) = crate::envs::domain(&kb.domain) else {
-        return Vec::new();
-    };
+    let domain = &kb.spec;
     let mut names: Vec<String> = Vec::new();
     let mut add = |a: &crate::logic::AtomExpr| {
         let mut inst = vec![a.name.clone()];
@@ -593,7 +598,7 @@ pub fn relevant_predicates(kb: &KnowledgeBase) -> Vec<u16> {
     let mut out: Vec<u16> = names
         .iter()
         .filter_map(|n| domain.predicate(n))
-        .filter(|(_, p)| p.kind == crate::envs::PredicateKind::Learned)
+        .filter(|(_, p)| p.kind == crate::domain::PredicateKind::Learned)
         .map(|(i, _)| i as u16)
         .collect();
     out.sort_unstable();

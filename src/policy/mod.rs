@@ -268,7 +268,6 @@ pub struct AbilPolicy<'k> {
 
 impl<'k> AbilPolicy<'k> {
     pub fn new(kb: &'k KnowledgeBase, tables: Tables, modules: Vec<Module>) -> AbilPolicy<'k> {
-        let spec = crate::envs::babyai::state::domain_spec();
         // A goal node the agent is in while the episode goes on is not the mission's goal (the
         // zero-shot mix's KB ends at `has-obj` or at `opened`): from there, go on to the next.
         let plans = (0..kb.nodes.len())
@@ -289,7 +288,7 @@ impl<'k> AbilPolicy<'k> {
                 .into_iter()
                 .map(|(p, _)| p)
                 .collect(),
-            learned: spec.learned_mask(),
+            learned: kb.spec.learned_mask(),
             compiled: Default::default(),
             plans,
         }
@@ -297,7 +296,7 @@ impl<'k> AbilPolicy<'k> {
 
     fn exprs(&mut self, params: &[(String, String)]) -> std::rc::Rc<Vec<Expr>> {
         if !self.compiled.contains_key(params) {
-            let spec = crate::envs::babyai::state::domain_spec();
+            let spec = &self.kb.spec;
             let resolve = |name: &str, arity: usize| match spec.predicate(name) {
                 Some((i, p)) if p.arity == arity => Ok(i as u16),
                 _ => Err(format!("unknown predicate {name}")),

@@ -3,7 +3,7 @@
 
 use super::object::{DoorState, Obj, ObjType};
 use super::world::World;
-use crate::envs::RgbaImage;
+use crate::domain::RgbaImage;
 
 /// Default tile size in pixels.
 pub const TILE: u32 = 32;

@@ -4,7 +4,7 @@
 
 use super::object::{Colour, ObjId, ObjType};
 use super::world::{Pos, World};
-use crate::envs::{PredicateKind, PredicateSpec};
+use crate::domain::PredicateSpec;
 use serde::{Deserialize, Serialize};
 
 /// Position of a carried object in the state (the authors' `(-1, -1)`).
@@ -131,35 +131,27 @@ const LEARNED_TYPES: [ObjType; 5] = [
 /// Every BabyAI predicate with its arity and kind.
 pub fn predicates() -> Vec<(Predicate, PredicateSpec)> {
     let mut out = Vec::new();
-    let learned = |name: String, arity| PredicateSpec {
-        name,
-        arity,
-        kind: PredicateKind::Learned,
+    let learned = |p: Predicate, name: String, arity| {
+        let reads = if arity == 1 { p.reads().to_vec() } else { Vec::new() };
+        (p, PredicateSpec::learned(name, arity, reads))
     };
-    let given = |name: &str, arity| PredicateSpec {
-        name: name.to_string(),
-        arity,
-        kind: PredicateKind::Given,
-    };
+    let given = |p: Predicate, name: &str, arity| (p, PredicateSpec::given(name, arity));
     for c in Colour::ALL {
-        out.push((
-            Predicate::IsColour(c),
-            learned(format!("is-{}", c.name()), 1),
-        ));
+        out.push(learned(Predicate::IsColour(c), format!("is-{}", c.name()), 1));
     }
     for t in LEARNED_TYPES {
-        out.push((Predicate::IsType(t), learned(format!("is-{}", t.name()), 1)));
+        out.push(learned(Predicate::IsType(t), format!("is-{}", t.name()), 1));
     }
-    out.push((Predicate::IsOpen, learned("is-open".into(), 1)));
-    out.push((Predicate::NextTo, learned("nextto".into(), 2)));
-    out.push((Predicate::Facing, given("facing", 1)));
-    out.push((Predicate::Holding, given("holding", 1)));
-    out.push((Predicate::HandsFree, given("hands-free", 0)));
-    out.push((Predicate::RobotAt, given("robot-at", 1)));
-    out.push((Predicate::Adjacent, given("adjacent", 2)));
-    out.push((Predicate::FacingAdjacent, given("facing-adjacent", 1)));
-    out.push((Predicate::Pickable, given("pickable", 1)));
-    out.push((Predicate::Toggleable, given("toggleable", 1)));
+    out.push(learned(Predicate::IsOpen, "is-open".into(), 1));
+    out.push(learned(Predicate::NextTo, "nextto".into(), 2));
+    out.push(given(Predicate::Facing, "facing", 1));
+    out.push(given(Predicate::Holding, "holding", 1));
+    out.push(given(Predicate::HandsFree, "hands-free", 0));
+    out.push(given(Predicate::RobotAt, "robot-at", 1));
+    out.push(given(Predicate::Adjacent, "adjacent", 2));
+    out.push(given(Predicate::FacingAdjacent, "facing-adjacent", 1));
+    out.push(given(Predicate::Pickable, "pickable", 1));
+    out.push(given(Predicate::Toggleable, "toggleable", 1));
     out
 }
 
@@ -220,9 +212,9 @@ impl Predicate {
 }
 
 /// The BabyAI domain as a KB sees it.
-pub fn domain_spec() -> crate::envs::DomainSpec {
+pub fn domain_spec() -> crate::domain::DomainSpec {
     use super::world::Action;
-    crate::envs::DomainSpec {
+    crate::domain::DomainSpec {
         name: "babyai",
         predicates: predicates().into_iter().map(|(_, s)| s).collect(),
         sorts: vec![

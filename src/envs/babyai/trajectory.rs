@@ -2,7 +2,7 @@
 
 use super::state::{ObjectState, Predicate, predicates};
 use crate::demos::Demo;
-use crate::envs::Trajectory;
+use crate::domain::Trajectory;
 
 /// A demo with its states rebuilt and an id → slot index per step.
 pub struct BabyAiTrajectory<'a> {

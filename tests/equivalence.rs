@@ -1,0 +1,81 @@
+//! BabyAI's behaviour is pinned across refactors: the same seeds give byte-identical datasets and
+//! the same quick table (every cell, grounding accuracy and weight fingerprint; timings aside) as
+//! the run saved in `tests/fixtures/babyai/` before the domain interface was introduced.
+
+use std::path::Path;
+use std::process::Command;
+
+fn abil(args: &[&str]) {
+    let o = Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn fixture(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/babyai")
+        .join(name)
+}
+
+/// The report without wall-clock timings (every key that names seconds).
+fn without_timings(v: serde_json::Value) -> serde_json::Value {
+    match v {
+        serde_json::Value::Object(m) => serde_json::Value::Object(
+            m.into_iter()
+                .filter(|(k, _)| !k.contains("seconds"))
+                .map(|(k, v)| (k, without_timings(v)))
+                .collect(),
+        ),
+        serde_json::Value::Array(a) => {
+            serde_json::Value::Array(a.into_iter().map(without_timings).collect())
+        }
+        v => v,
+    }
+}
+
+#[test]
+fn datasets_are_byte_identical_to_the_saved_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, file) in [
+        (
+            vec!["--task", "pickup", "--variant", "basic", "--count", "40", "--seed", "3"],
+            "pickup-basic-40-seed3.abd",
+        ),
+        (
+            vec![
+                "--task", "put", "--variant", "gen", "--count", "40", "--seed", "5", "--fail-prob",
+                "0.4",
+            ],
+            "put-gen-40-seed5-fail0.4.abd",
+        ),
+    ] {
+        let out = dir.path().join(file);
+        let mut a = vec!["demos"];
+        a.extend(args);
+        a.extend(["-q", "-o", out.to_str().unwrap()]);
+        abil(&a);
+        assert!(
+            std::fs::read(&out).unwrap() == std::fs::read(fixture(file)).unwrap(),
+            "{file} differs from the saved dataset"
+        );
+    }
+}
+
+#[test]
+fn the_quick_table_on_pickup_and_put_matches_the_saved_run() {
+    let dir = tempfile::tempdir().unwrap();
+    abil(&[
+        "table", "babyai", "--quick", "--tasks", "pickup,put", "--demos", "120", "--episodes",
+        "20", "-q", "--out-dir", dir.path().to_str().unwrap(),
+    ]);
+    let read = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let now = without_timings(read(&dir.path().join("table.json")));
+    let saved = without_timings(read(&fixture("quick-pickup-put.table.json")));
+    assert!(now["runs"].as_array().is_some_and(|r| !r.is_empty()));
+    assert_eq!(now, saved, "the quick table changed");
+}

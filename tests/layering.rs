@@ -1,0 +1,236 @@
+//! The layering, as tidy tests (after rust-analyzer's): reads `src/` and fails when
+//! - a module below the GUI and the Rerun logger imports egui, eframe, egui_plot or rerun;
+//! - a generic module names a concrete domain (`envs::babyai`, `babyai::`, … for every folder under
+//!   `src/envs/`);
+//! - a backend (`Device::flex`, `Device::wgpu`, `burn::backend`) is named outside `nn`;
+//! - a task name of a bundled manifest appears as a string in generic code.
+//!
+//! Composition roots may name everything: the CLI (`main.rs`, `cli/`), the catalogue of bundled
+//! domains and tasks (`catalogue.rs`), the workbench (`app/`) and the benchmarks (`bench.rs`).
+//! Code under `#[cfg(test)]` is not read. Lines of comments are not read.
+//!
+//! `DEBT` lists the places that still break a rule, each with the rule: a fixed place must leave the
+//! list (the test fails on a stale entry), a new violation fails at once.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Rule {
+    GuiBelowGui,
+    DomainInGenericCode,
+    BackendOutsideNn,
+    TaskNameInGenericCode,
+}
+
+/// Known violations still to remove (rule, file under `src/`). Shrinks; never grows.
+const DEBT: &[(Rule, &str)] = &[
+    (Rule::DomainInGenericCode, "abduce/run.rs"),
+    (Rule::DomainInGenericCode, "demos/format.rs"),
+    (Rule::DomainInGenericCode, "demos/generate.rs"),
+    (Rule::DomainInGenericCode, "demos/mod.rs"),
+    (Rule::DomainInGenericCode, "eval/mod.rs"),
+    (Rule::DomainInGenericCode, "eval/table.rs"),
+    (Rule::DomainInGenericCode, "learn/behaviour.rs"),
+    (Rule::DomainInGenericCode, "learn/features.rs"),
+    (Rule::DomainInGenericCode, "learn/goal.rs"),
+    (Rule::DomainInGenericCode, "learn/perception.rs"),
+    (Rule::DomainInGenericCode, "policy/mod.rs"),
+    (Rule::DomainInGenericCode, "record/mod.rs"),
+];
+
+/// Files (relative to `src/`, `/`-separated) of the composition roots.
+fn is_root(rel: &str) -> bool {
+    rel == "main.rs"
+        || rel == "catalogue.rs"
+        || rel == "bench.rs"
+        || rel.starts_with("cli/")
+        || rel.starts_with("app/")
+        || rel == "lib.rs"
+}
+
+fn is_gui_layer(rel: &str) -> bool {
+    rel.starts_with("app/") || rel.starts_with("record/") || rel == "main.rs" || rel.starts_with("cli/")
+}
+
+fn rs_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            rs_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The code a rule reads: everything before the first `#[cfg(test)]`, without comment lines and
+/// without trailing `//` comments outside strings (roughly: a `//` after the last quote).
+fn code_lines(text: &str) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim_start();
+        if t.starts_with("#[cfg(test)]") {
+            break;
+        }
+        if t.starts_with("//") {
+            continue;
+        }
+        let last_quote = line.rfind('"').map_or(0, |q| q + 1);
+        let code = match line[last_quote..].find("//") {
+            Some(c) => &line[..last_quote + c],
+            None => line,
+        };
+        out.push((i + 1, code.to_string()));
+    }
+    out
+}
+
+/// Every violation in the tree rooted at `src` (a crate's `src/` folder), as (rule, file, line, text).
+fn violations(src: &Path, task_names: &[String]) -> Vec<(Rule, String, usize, String)> {
+    let mut domains: Vec<String> = Vec::new();
+    if let Ok(rd) = std::fs::read_dir(src.join("envs")) {
+        for e in rd {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                domains.push(p.file_name().unwrap().to_string_lossy().into_owned());
+            }
+        }
+    }
+    domains.sort();
+    let mut files = Vec::new();
+    rs_files(src, &mut files);
+    let mut out = Vec::new();
+    for f in files {
+        let rel = f
+            .strip_prefix(src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let text = std::fs::read_to_string(&f).unwrap();
+        let in_domain = domains
+            .iter()
+            .any(|d| rel.starts_with(&format!("envs/{d}/")));
+        let generic = !is_root(&rel) && !in_domain && rel != "envs/mod.rs";
+        for (n, line) in code_lines(&text) {
+            let mut hit = |rule: Rule| out.push((rule, rel.clone(), n, line.trim().to_string()));
+            if !is_gui_layer(&rel)
+                && ["egui", "eframe", "rerun"]
+                    .iter()
+                    .any(|c| line.contains(&format!("{c}::")) || line.contains(&format!("use {c}")))
+            {
+                hit(Rule::GuiBelowGui);
+            }
+            if generic
+                && domains.iter().any(|d| {
+                    line.contains(&format!("envs::{d}"))
+                        || line.contains(&format!("{d}::"))
+                        || line.contains(&format!("\"{d}\""))
+                        || line.contains(&format!("kbs/{d}/"))
+                })
+            {
+                hit(Rule::DomainInGenericCode);
+            }
+            if !rel.starts_with("nn/")
+                && !rel.starts_with("cli/")
+                && rel != "main.rs"
+                && ["Device::flex", "Device::wgpu", "burn::backend"]
+                    .iter()
+                    .any(|b| line.contains(b))
+            {
+                hit(Rule::BackendOutsideNn);
+            }
+            if generic
+                && task_names
+                    .iter()
+                    .any(|t| line.contains(&format!("\"{t}\"")) || line.contains(&format!("\"{t}-")))
+            {
+                hit(Rule::TaskNameInGenericCode);
+            }
+        }
+    }
+    out
+}
+
+/// The task names of every bundled domain: the `.kb` file stems under `kbs/<domain>/`.
+fn task_names(root: &Path) -> Vec<String> {
+    let mut names = BTreeSet::new();
+    for d in std::fs::read_dir(root.join("kbs")).unwrap() {
+        let d = d.unwrap().path();
+        if !d.is_dir() {
+            continue;
+        }
+        for f in std::fs::read_dir(&d).unwrap() {
+            let f = f.unwrap().path();
+            if f.extension().is_some_and(|e| e == "kb") {
+                names.insert(f.file_stem().unwrap().to_string_lossy().into_owned());
+            }
+        }
+    }
+    names.into_iter().collect()
+}
+
+#[test]
+fn the_layering_holds_except_for_the_listed_debt() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let found = violations(&root.join("src"), &task_names(root));
+    let debt: BTreeSet<(Rule, &str)> = DEBT.iter().copied().collect();
+    let new: Vec<String> = found
+        .iter()
+        .filter(|(r, f, _, _)| !debt.contains(&(*r, f.as_str())))
+        .map(|(r, f, n, l)| format!("src/{f}:{n}: {r:?}: {l}"))
+        .collect();
+    assert!(new.is_empty(), "layering violations:\n{}", new.join("\n"));
+    let stale: Vec<String> = debt
+        .iter()
+        .filter(|(r, f)| !found.iter().any(|(r2, f2, _, _)| r2 == r && f2 == f))
+        .map(|(r, f)| format!("{r:?} src/{f}"))
+        .collect();
+    assert!(
+        stale.is_empty(),
+        "fixed, so remove from DEBT in tests/layering.rs:\n{}",
+        stale.join("\n")
+    );
+}
+
+#[test]
+fn a_planted_violation_of_each_rule_is_found() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path();
+    let write = |rel: &str, text: &str| {
+        let p = src.join(rel);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(p, text).unwrap();
+    };
+    write("envs/mod.rs", "pub mod toy;\n");
+    write("envs/toy/mod.rs", "pub struct World;\n");
+    write("app/mod.rs", "use egui::Ui;\nuse crate::envs::toy::World;\n");
+    write(
+        "policy/mod.rs",
+        "// envs::toy in a comment is fine\nuse crate::envs::toy::World;\nfn f() -> &'static str { \"walk\" }\n",
+    );
+    write("learn/mod.rs", "use eframe::App;\nfn d() { let _ = Device::flex(); }\n");
+    write("nn/mod.rs", "fn d() { let _ = Device::flex(); }\n");
+    write(
+        "eval/mod.rs",
+        "fn ok() {}\n#[cfg(test)]\nmod tests { use crate::envs::toy::World; }\n",
+    );
+    let mut found: Vec<(Rule, String, usize)> = violations(src, &["walk".to_string()])
+        .into_iter()
+        .map(|(r, f, n, _)| (r, f, n))
+        .collect();
+    found.sort();
+    assert_eq!(
+        found,
+        vec![
+            (Rule::GuiBelowGui, "learn/mod.rs".to_string(), 1),
+            (Rule::DomainInGenericCode, "policy/mod.rs".to_string(), 2),
+            (Rule::BackendOutsideNn, "learn/mod.rs".to_string(), 2),
+            (Rule::TaskNameInGenericCode, "policy/mod.rs".to_string(), 3),
+        ]
+    );
+}
