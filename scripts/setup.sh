@@ -1,6 +1,14 @@
 #!/usr/bin/env bash
 # Prepares a fresh machine for building and testing ABIL Workbench. Idempotent: safe to run often.
 # Everything the project needs beyond the Rust toolchain is installed here, never by hand.
+#
+# Two groups of Debian packages:
+# - build tools (required): a C compiler, make and pkg-config, since rerun's dependency tree compiles
+#   C (`ring`, `aws-lc-sys`); when they are missing and cannot be installed, setup fails.
+# - display (optional): the X11 / Mesa (software OpenGL) libraries the workbench window loads at run
+#   time, Xvfb + ImageMagick for headless screenshots (scripts/screenshots.sh), Vulkan on the CPU
+#   (lavapipe) for the Rerun viewer. The build and the tests need none of them, so when apt is not
+#   there (or fails) setup warns and goes on. `ABIL_SETUP_DISPLAY=0` skips them.
 set -euo pipefail
 
 if ! command -v cargo >/dev/null 2>&1; then
@@ -8,23 +16,48 @@ if ! command -v cargo >/dev/null 2>&1; then
   exit 1
 fi
 
-# System packages (Debian), in one place so CI and developers install the same things:
-# the X11 / Mesa (software OpenGL) libraries the workbench window loads at run time, and Xvfb +
-# ImageMagick for headless screenshots (scripts/screenshots.sh), Vulkan on the CPU (lavapipe) for the
-# Rerun viewer. The build and the tests need none.
-APT_PACKAGES=(libgl1-mesa-dri libegl1 libxkbcommon-x11-0 libx11-xcb1 libxcursor1 libxrandr2 libxi6
+BUILD_PACKAGES=(gcc g++ make pkg-config)
+DISPLAY_PACKAGES=(libgl1-mesa-dri libegl1 libxkbcommon-x11-0 libx11-xcb1 libxcursor1 libxrandr2 libxi6
   xvfb xauth imagemagick mesa-vulkan-drivers libvulkan1)
-missing=()
-for p in "${APT_PACKAGES[@]}"; do
-  dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
+
+have_apt() { command -v apt-get >/dev/null 2>&1 && command -v dpkg >/dev/null 2>&1; }
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+updated=0
+# apt_install PACKAGE...: installs the ones dpkg does not know; returns non-zero on failure.
+apt_install() {
+  local missing=()
+  for p in "$@"; do
+    dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
   echo "setup: installing ${missing[*]}"
   export DEBIAN_FRONTEND=noninteractive
-  SUDO=""
-  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-  $SUDO apt-get update -qq
+  if [ $updated -eq 0 ]; then
+    $SUDO apt-get update -qq || return 1
+    updated=1
+  fi
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+# Build tools: what matters is a working cc, c++ and pkg-config, however they got there.
+if ! command -v cc >/dev/null 2>&1 || ! command -v c++ >/dev/null 2>&1 || ! command -v make >/dev/null 2>&1 \
+   || ! command -v pkg-config >/dev/null 2>&1; then
+  if ! have_apt || ! apt_install "${BUILD_PACKAGES[@]}"; then
+    echo "setup: a C toolchain (cc, c++, make, pkg-config) is needed to build rerun's dependencies;" \
+         "install ${BUILD_PACKAGES[*]} (or your system's equivalents)" >&2
+    exit 1
+  fi
+fi
+
+if [ "${ABIL_SETUP_DISPLAY:-1}" != "0" ]; then
+  if ! have_apt; then
+    echo "setup: warning: no apt; skipping the display packages (the window and screenshots need" \
+         "them, the build and the tests do not)" >&2
+  elif ! apt_install "${DISPLAY_PACKAGES[@]}"; then
+    echo "setup: warning: could not install the display packages (${DISPLAY_PACKAGES[*]});" \
+         "the build and the tests do not need them" >&2
+  fi
 fi
 
 # Fetch crates now so a build failure later is a build failure, not a network one.

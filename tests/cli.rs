@@ -114,6 +114,139 @@ fn wrong_flags_and_values_are_explained() {
         dir.path(),
     );
     assert!(stderr(&o).contains("not within [0, 1]"), "{}", stderr(&o));
+    // Closed choices are named with the bad value and the valid ones, before anything runs.
+    for (args, says) in [
+        (
+            &["demos", "--variant", "gem"][..],
+            "unknown variant `gem` (basic, gen, both)",
+        ),
+        (
+            &["gui", "--tab", "nowhere"][..],
+            "unknown tab `nowhere` (kb, demos, rollouts, dashboard)",
+        ),
+        (
+            &["table", "nope"][..],
+            "unknown table `nope` (babyai, babyai-zeroshot)",
+        ),
+        (
+            &[
+                "table",
+                "babyai",
+                "--grounding-acc",
+                "0.5",
+                "--grounding-noise",
+                "x",
+            ][..],
+            "unknown grounding noise `x` (reading, code)",
+        ),
+        (
+            &[
+                "table",
+                "babyai",
+                "--grounding-acc",
+                "0.5",
+                "--grounding-noise-in",
+                "x",
+            ][..],
+            "unknown scope `x` (learning, acting, both)",
+        ),
+        (
+            &["table", "babyai", "--methods", "bc,xx"][..],
+            "unknown method `xx` (bc, dt, abil-bc, abil-dt)",
+        ),
+        (
+            &["record", "rollout", "--task", "pickup", "--agent", "robot"][..],
+            "unknown agent `robot` (expert, abil, abil-dt, bc, dt)",
+        ),
+    ] {
+        let o = abil(args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "a bad value writes nothing"
+    );
+    // Spellings accepted before the choices were closed still are: the variant's long names, the
+    // agent's method names in any case.
+    let o = abil(
+        &[
+            "demos",
+            "--task",
+            "open",
+            "--variant",
+            "generalisation",
+            "--count",
+            "2",
+            "-o",
+            "g.abd",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("| open | gen | 2 |"), "{}", stdout(&o));
+    for agent in ["abil-bc", "BC", "Abil-DT"] {
+        let o = abil(
+            &["record", "rollout", "--task", "pickup", "--agent", agent],
+            dir.path(),
+        );
+        assert_eq!(o.status.code(), Some(1), "{agent}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("--checkpoint DIR is needed for"),
+            "{agent}: {}",
+            stderr(&o)
+        );
+    }
+}
+
+#[test]
+fn help_lists_the_subcommands_and_the_closed_choices() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = abil(&["--help"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let commands: Vec<String> = stdout(&o)
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| !l.is_empty())
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .collect();
+    assert_eq!(
+        commands,
+        [
+            "demos", "env", "kb", "abduce", "bench", "table", "gui", "record", "help"
+        ],
+        "{}",
+        stdout(&o)
+    );
+    for (args, values) in [
+        (
+            &["demos", "--help"][..],
+            "[possible values: basic, gen, both]",
+        ),
+        (
+            &["gui", "--help"][..],
+            "[possible values: kb, demos, rollouts, dashboard]",
+        ),
+        (
+            &["table", "--help"][..],
+            "[possible values: babyai, babyai-zeroshot]",
+        ),
+        (&["table", "--help"][..], "[possible values: reading, code]"),
+        (
+            &["table", "--help"][..],
+            "[possible values: learning, acting, both]",
+        ),
+        (
+            &["record", "rollout", "--help"][..],
+            "[possible values: expert, abil, abil-dt, bc, dt]",
+        ),
+    ] {
+        let o = abil(args, dir.path());
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        assert!(stdout(&o).contains(values), "{args:?}: {}", stdout(&o));
+    }
 }
 
 #[test]

@@ -95,6 +95,30 @@ fn quick_training_on_pickup_reaches_its_stated_success_and_grounding() {
             "{method}: report says {expected}/40, the checkpoint: {said}"
         );
     }
+
+    // The folder says which KB trained it: loading it with another is an error naming both.
+    let pickup = abil::catalogue::bundled("kbs/babyai/pickup.kb").unwrap();
+    let put = abil::catalogue::bundled("kbs/babyai/put.kb").unwrap();
+    assert!(abil::learn::checkpoint::load(&ckpt, &pickup).is_ok());
+    let err = abil::learn::checkpoint::load(&ckpt, &put)
+        .err()
+        .expect("another KB must not load")
+        .to_string();
+    assert!(
+        err.contains(&format!("`{}`", pickup.name))
+            && err.contains(&format!("`{}`", put.name))
+            && err.contains(&pickup.fingerprint())
+            && err.contains(&put.fingerprint()),
+        "{err}"
+    );
+    let m = abil::learn::checkpoint::manifest(&ckpt).unwrap();
+    assert_eq!(m.format, abil::learn::checkpoint::FORMAT);
+    std::fs::remove_file(ckpt.join("checkpoint.json")).unwrap();
+    let err = abil::learn::checkpoint::load(&ckpt, &pickup)
+        .err()
+        .expect("a folder without its manifest must not load")
+        .to_string();
+    assert!(err.contains("checkpoint.json"), "{err}");
 }
 
 #[test]
@@ -216,12 +240,18 @@ fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
 fn a_dt_policy_reads_its_history_and_reset_forgets_it() {
     use abil::envs::babyai::state::ObjectState;
     use abil::envs::babyai::{Task, Variant};
-    use abil::learn::behaviour::{BaselineHead, kb_actions, token_vocab};
+    use abil::learn::behaviour::{BaselineHead, goal_width, kb_actions, token_vocab};
     use abil::policy::{BcPolicy, Policy};
     let kb = abil::catalogue::bundled("kbs/babyai/pickup.kb").unwrap();
     let device = abil::nn::inference_device();
     let actions = kb_actions(&kb);
-    let net = abil::nn::policy::DtNet::new(token_vocab(&kb).len(), actions.len(), 0.0, &device);
+    let net = abil::nn::policy::DtNet::new(
+        token_vocab(&kb).len(),
+        goal_width(&kb),
+        actions.len(),
+        0.0,
+        &device,
+    );
     let mut policy = BcPolicy::new(&kb, BaselineHead::Dt(net), actions);
     let ep = abil::eval::episode(Task::Pickup, Variant::Basic, 0, 0);
     let mut w = ep.world.clone();

@@ -18,9 +18,6 @@ impl Progress {
     pub fn inc(&self) {
         self.done.fetch_add(1, Ordering::Relaxed);
     }
-    pub fn set_total(&self, n: u64) {
-        self.total.store(n, Ordering::Relaxed);
-    }
     pub fn cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
     }

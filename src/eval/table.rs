@@ -182,17 +182,6 @@ impl<'k> Protocol<'k> {
     }
 }
 
-/// Trains and evaluates every method on one task. `progress` advances per training round and
-/// epoch and per evaluation.
-pub fn run_task(
-    task: Task,
-    kb: &KnowledgeBase,
-    cfg: &TableConfig,
-    progress: &indicatif::ProgressBar,
-) -> Result<TaskReport, String> {
-    run(&Protocol::same(task, kb), cfg, progress)
-}
-
 /// How `--grounding-acc A` makes the perception wrong (the paper does not say how it injected
 /// its errors).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -476,6 +465,7 @@ pub fn run(
             let baselines: Vec<_> = bc.iter().chain(dt.iter()).map(|(n, _)| n).collect();
             crate::learn::checkpoint::save(
                 &dir,
+                kb,
                 &crate::learn::checkpoint::Nets {
                     perception: &pnet.valid(),
                     modules: &modules,

@@ -18,7 +18,7 @@ use crate::demos::Dataset;
 use crate::envs::babyai::state::ObjectState;
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::nn::policy::{
-    BcNet, DtNet, GOAL_TOKENS, ITEM_DIM, ModuleDtNet, ModuleNet, SceneBatch, scene_batch,
+    BcNet, DtNet, ITEM_DIM, ModuleDtNet, ModuleNet, SceneBatch, scene_batch,
 };
 use burn::nn::loss::CrossEntropyLossConfig;
 use burn::optim::{AdamWConfig, GradientsParams};
@@ -92,7 +92,7 @@ struct Example {
     state: ObjectState,
     /// Slots of the bound objects in `state.objects`.
     bound: Vec<usize>,
-    goal: [i64; GOAL_TOKENS],
+    goal: Vec<i64>,
     action: usize,
     prev: Option<Box<Prev>>,
 }
@@ -161,10 +161,10 @@ impl BaselineHead {
 
 /// The mission's goal tokens: the values of the KB's mission parameters, in declaration order, as
 /// indices into the domain's sort values (0 pads).
-pub fn goal_tokens(kb: &KnowledgeBase, params: &[(String, String)]) -> [i64; GOAL_TOKENS] {
+pub fn goal_tokens(kb: &KnowledgeBase, params: &[(String, String)]) -> Vec<i64> {
     let vocab = token_vocab(kb);
-    let mut out = [0i64; GOAL_TOKENS];
-    for (k, p) in kb.params.iter().take(GOAL_TOKENS).enumerate() {
+    let mut out = vec![0i64; goal_width(kb)];
+    for (k, p) in kb.params.iter().enumerate() {
         if let Some((_, v)) = params.iter().find(|(n, _)| *n == p.name) {
             out[k] = vocab
                 .iter()
@@ -173,6 +173,12 @@ pub fn goal_tokens(kb: &KnowledgeBase, params: &[(String, String)]) -> [i64; GOA
         }
     }
     out
+}
+
+/// Goal tokens per mission: one per mission parameter of the KB, and at least the authors' two
+/// (a KB with one parameter pads with the empty token 0).
+pub fn goal_width(kb: &KnowledgeBase) -> usize {
+    kb.params.len().max(2)
 }
 
 /// Every value of every parameter sort of the KB's domain.
@@ -216,7 +222,7 @@ struct BatchTensors {
 fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensors {
     let with_prev = windows && ex.first().is_some_and(|e| e.prev.is_some());
     // (state, bound slots, goal) per row.
-    let mut rows: Vec<(&ObjectState, &[usize], &[i64; GOAL_TOKENS])> = Vec::new();
+    let mut rows: Vec<(&ObjectState, &[usize], &[i64])> = Vec::new();
     let mut prev = Vec::new();
     for e in ex {
         if with_prev {
@@ -224,12 +230,12 @@ fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensor
                 .prev
                 .as_deref()
                 .expect("a window batch of examples with a previous step");
-            rows.push((&p.state, &p.bound, &e.goal));
+            rows.push((&p.state, &p.bound, e.goal.as_slice()));
             prev.extend([0, p.action as i64 + 1]);
         } else {
             prev.push(0);
         }
-        rows.push((&e.state, &e.bound, &e.goal));
+        rows.push((&e.state, &e.bound, e.goal.as_slice()));
     }
     let b = rows.len();
     let scenes: Vec<Vec<usize>> = rows.iter().map(|r| features::scene_objects(r.0)).collect();
@@ -238,7 +244,8 @@ fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensor
     let mut robot = Vec::with_capacity(b * 6);
     let mut items = Vec::with_capacity(b * n * ITEM_DIM);
     let mut bound = Vec::with_capacity(b * k * ITEM_DIM);
-    let mut goal = Vec::with_capacity(b * GOAL_TOKENS);
+    let width = rows.first().map_or(0, |r| r.2.len());
+    let mut goal = Vec::with_capacity(b * width);
     for ((state, slots, g), all) in rows.iter().zip(&scenes) {
         robot.extend_from_slice(&features::robot(state));
         features::push_items(state, all, n, &mut items);
@@ -250,7 +257,7 @@ fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensor
     BatchTensors {
         scene: scene_batch(robot, items, b, n, device),
         bound: crate::nn::cube(bound, b, k, ITEM_DIM, device),
-        goal: Tensor::from_data(TensorData::new(goal, [b, GOAL_TOKENS]), device),
+        goal: Tensor::from_data(TensorData::new(goal, [b, width]), device),
         prev: Tensor::from_data(TensorData::new(prev, [ex.len(), t]), device),
     }
 }
@@ -317,7 +324,7 @@ fn module_examples(
             entry.2.push(Example {
                 state: states[t].clone(),
                 bound: bound.clone(),
-                goal,
+                goal: goal.clone(),
                 action,
                 prev,
             });
@@ -501,22 +508,6 @@ fn fit<M: burn::module::Module>(
     net.valid().to_device(&crate::nn::inference_device())
 }
 
-/// Trains one module per learned operator on the abduced segmentation.
-pub fn train_modules(
-    kb: &KnowledgeBase,
-    ds: &Dataset,
-    abductions: &[Option<Abduction>],
-    cfg: &BehaviourConfig,
-    head: HeadKind,
-    progress: &indicatif::ProgressBar,
-) -> Result<Vec<Module>, String> {
-    Ok(fit_modules(
-        prepare_modules(kb, ds, abductions, cfg, head)?,
-        cfg,
-        progress,
-    ))
-}
-
 /// A baseline ready to train.
 pub struct BcJob {
     actions: Vec<String>,
@@ -530,17 +521,8 @@ impl BcJob {
     }
 }
 
-/// The BC (or DT) baseline: every step of every successful demo, over the KB's whole action set.
-pub fn train_bc(
-    kb: &KnowledgeBase,
-    ds: &Dataset,
-    cfg: &BehaviourConfig,
-    head: HeadKind,
-    progress: &indicatif::ProgressBar,
-) -> (BaselineHead, Vec<String>) {
-    fit_bc(prepare_bc(kb, ds, cfg, head), cfg, progress)
-}
-
+/// The BC (or DT) baseline, ready to fit: every step of every successful demo, over the KB's whole
+/// action set.
 pub fn prepare_bc(
     kb: &KnowledgeBase,
     ds: &Dataset,
@@ -568,7 +550,7 @@ pub fn prepare_bc(
             examples.push(Example {
                 state: s,
                 bound: vec![],
-                goal,
+                goal: goal.clone(),
                 action,
                 prev,
             });
@@ -577,10 +559,12 @@ pub fn prepare_bc(
     let device = crate::nn::device();
     crate::nn::seed(&device, cfg.seed);
     let n_tokens = token_vocab(kb).len();
+    let width = goal_width(kb);
     let net = match head {
-        HeadKind::Bc => BaselineHead::Bc(BcNet::new(n_tokens, actions.len(), &device)),
+        HeadKind::Bc => BaselineHead::Bc(BcNet::new(n_tokens, width, actions.len(), &device)),
         HeadKind::Dt => BaselineHead::Dt(DtNet::new(
             n_tokens,
+            width,
             actions.len(),
             cfg.dropout_of(false),
             &device,
@@ -623,4 +607,35 @@ pub fn fit_bc(
         )),
     };
     (net, actions)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_mission_parameter_gets_a_goal_token() {
+        let text = "kb three\ndomain babyai\nmission ?C : colour, ?T : type, ?D : colour\nvars k\n\
+                    predicate facing/1 given\nnode start : true\nnode goal : facing(k)\n\
+                    edge start -> goal : goto(k) learned [forward, left, right]\n\
+                    start start\ngoal goal\n";
+        let kb = crate::catalogue::parse_kb(text, "three.kb").unwrap();
+        assert_eq!(goal_width(&kb), 3);
+        let params = |c: &str, t: &str, d: &str| {
+            vec![
+                ("C".to_string(), c.to_string()),
+                ("T".to_string(), t.to_string()),
+                ("D".to_string(), d.to_string()),
+            ]
+        };
+        let a = goal_tokens(&kb, &params("red", "key", "blue"));
+        let b = goal_tokens(&kb, &params("red", "key", "green"));
+        assert_eq!(a.len(), 3);
+        assert_eq!(a[..2], b[..2]);
+        assert_ne!(a[2], b[2], "the third parameter reaches the network");
+        assert!(a.iter().all(|&t| t > 0));
+        // A one-parameter KB keeps the authors' two tokens, the second empty.
+        let pickup = crate::catalogue::bundled("kbs/babyai/goto.kb").unwrap();
+        assert_eq!(goal_width(&pickup), pickup.params.len().max(2));
+    }
 }

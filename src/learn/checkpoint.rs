@@ -2,8 +2,12 @@
 //! `bc.bpk`, `module-<operator>.bpk` (ABIL-BC) and, where DT heads were trained, `dt.bpk` and
 //! `dt-module-<operator>.bpk` (ABIL-DT), all burnpack. The shapes come from the KB, so loading
 //! needs the KB the agent was trained with; a missing or mismatched file is an error naming it.
+//! `checkpoint.json` says the folder's format version and the KB it was trained with (name and
+//! fingerprint), so loading with another KB is an error naming both.
 
-use super::behaviour::{BaselineHead, HeadKind, Module, ModuleHead, kb_actions, token_vocab};
+use super::behaviour::{
+    BaselineHead, HeadKind, Module, ModuleHead, goal_width, kb_actions, token_vocab,
+};
 use super::perception::{Heads, Tables};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::nn::perception::PerceptionNet;
@@ -25,12 +29,38 @@ pub struct Trained {
     pub bc_actions: Vec<String>,
 }
 
+/// The format [`save`] writes and [`load`] reads.
+pub const FORMAT: u32 = 1;
+const MANIFEST: &str = "checkpoint.json";
+
+/// What a checkpoint folder says of itself.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Manifest {
+    pub format: u32,
+    /// The KB the agent was trained with: its name and [`KnowledgeBase::fingerprint`].
+    pub kb: String,
+    pub kb_fingerprint: String,
+    pub domain: String,
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
-    #[error("{path}: {message}")]
+    #[error("{}: {message}", path.display())]
     File { path: PathBuf, message: String },
     #[error("{0}")]
     Kb(String),
+    #[error(
+        "{}: trained with KB `{trained}` (fingerprint {trained_fingerprint}), not with the KB \
+         given, `{given}` (fingerprint {given_fingerprint}); load it with the KB it was trained with",
+        dir.display()
+    )]
+    KbMismatch {
+        dir: PathBuf,
+        trained: String,
+        trained_fingerprint: String,
+        given: String,
+        given_fingerprint: String,
+    },
 }
 
 fn file_err(path: &Path, e: impl std::fmt::Debug) -> CheckpointError {
@@ -55,9 +85,18 @@ fn module_file(m: &Module) -> String {
     }
 }
 
-/// Writes the networks under `dir` (created if needed).
-pub fn save(dir: &Path, nets: &Nets) -> Result<(), CheckpointError> {
+/// Writes the networks under `dir` (created if needed), with a manifest naming `kb`.
+pub fn save(dir: &Path, kb: &KnowledgeBase, nets: &Nets) -> Result<(), CheckpointError> {
     std::fs::create_dir_all(dir).map_err(|e| file_err(dir, e))?;
+    let manifest = Manifest {
+        format: FORMAT,
+        kb: kb.name.clone(),
+        kb_fingerprint: kb.fingerprint(),
+        domain: kb.domain.clone(),
+    };
+    let p = dir.join(MANIFEST);
+    let json = serde_json::to_string_pretty(&manifest).map_err(|e| file_err(&p, e))?;
+    crate::fsio::write_atomic(&p, json.as_bytes()).map_err(|e| file_err(&p, e))?;
     let p = dir.join("perception.bpk");
     nets.perception
         .clone()
@@ -103,10 +142,46 @@ fn learned_ops(kb: &KnowledgeBase) -> Vec<(String, Vec<String>)> {
     ops
 }
 
-/// Loads what [`save`] wrote, for `kb`.
+/// Reads a checkpoint folder's manifest; a missing one or another format is an error naming it.
+pub fn manifest(dir: &Path) -> Result<Manifest, CheckpointError> {
+    let p = dir.join(MANIFEST);
+    let text = std::fs::read_to_string(&p).map_err(|e| CheckpointError::File {
+        path: p.clone(),
+        message: format!(
+            "cannot read ({e}): a checkpoint folder has one since format {FORMAT}; older \
+             checkpoints must be trained again (`abil table … --checkpoints`)"
+        ),
+    })?;
+    let m: Manifest = serde_json::from_str(&text).map_err(|e| CheckpointError::File {
+        path: p.clone(),
+        message: format!("not a checkpoint manifest: {e}"),
+    })?;
+    if m.format != FORMAT {
+        return Err(CheckpointError::File {
+            path: p,
+            message: format!(
+                "checkpoint format {}, this build reads format {FORMAT}",
+                m.format
+            ),
+        });
+    }
+    Ok(m)
+}
+
+/// Loads what [`save`] wrote, for `kb` (the KB it was trained with).
 pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> {
     if !dir.is_dir() {
         return Err(file_err(dir, "not a checkpoint folder"));
+    }
+    let manifest = manifest(dir)?;
+    if manifest.kb_fingerprint != kb.fingerprint() {
+        return Err(CheckpointError::KbMismatch {
+            dir: dir.to_path_buf(),
+            trained: manifest.kb,
+            trained_fingerprint: manifest.kb_fingerprint,
+            given: kb.name.clone(),
+            given_fingerprint: kb.fingerprint(),
+        });
     }
     let device = crate::nn::inference_device();
     let heads = Heads::of(kb).map_err(CheckpointError::Kb)?;
@@ -120,7 +195,7 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
     let p = dir.join("bc.bpk");
     let bc = if p.exists() {
         Some(BaselineHead::Bc(
-            BcNet::new(n_tokens, bc_actions.len(), &device)
+            BcNet::new(n_tokens, goal_width(kb), bc_actions.len(), &device)
                 .try_load_file(&p)
                 .map_err(|e| file_err(&p, e))?,
         ))
@@ -130,7 +205,7 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
     let p = dir.join("dt.bpk");
     let dt = if p.exists() {
         Some(BaselineHead::Dt(
-            DtNet::new(n_tokens, bc_actions.len(), 0.0, &device)
+            DtNet::new(n_tokens, goal_width(kb), bc_actions.len(), 0.0, &device)
                 .try_load_file(&p)
                 .map_err(|e| file_err(&p, e))?,
         ))

@@ -16,8 +16,8 @@ use burn::prelude::*;
 pub const ROBOT_DIM: usize = 6;
 /// Object features: type, colour, state, x, y.
 pub const ITEM_DIM: usize = 5;
-/// Goal tokens per mission (the authors use two).
-pub const GOAL_TOKENS: usize = 2;
+/// Width of one goal token's embedding. A mission has `goal_tokens` of them (one per mission
+/// parameter of the KB, at least the authors' two), so the nets take that count.
 const TOKEN_DIM: usize = 32;
 
 /// A batch of scenes: robot `[B, 6]`, objects `[B, N, 5]` (padded by repeating an object, which
@@ -35,11 +35,11 @@ pub struct BcNet {
 }
 
 impl BcNet {
-    pub fn new(n_tokens: usize, n_actions: usize, device: &Device) -> BcNet {
+    pub fn new(n_tokens: usize, goal_tokens: usize, n_actions: usize, device: &Device) -> BcNet {
         BcNet {
             tokens: EmbeddingConfig::new(n_tokens + 1, TOKEN_DIM).init(device),
             nlm: Nlm::new(
-                ROBOT_DIM + GOAL_TOKENS * TOKEN_DIM,
+                ROBOT_DIM + goal_tokens * TOKEN_DIM,
                 ITEM_DIM,
                 128,
                 64,
@@ -49,13 +49,13 @@ impl BcNet {
             head: LinearConfig::new(128, n_actions).init(device),
         }
     }
-    /// `goal: [B, 2]` token ids → `[B, n_actions]` logits.
+    /// `goal: [B, goal_tokens]` token ids → `[B, n_actions]` logits.
     pub fn forward(&self, scene: SceneBatch, goal: Tensor<2, Int>) -> Tensor<2> {
         let b = scene.robot.dims()[0];
         let g = self
             .tokens
             .forward(goal)
-            .reshape([b as i64, (GOAL_TOKENS * TOKEN_DIM) as i64]);
+            .reshape([b as i64, -1]);
         let nullary = Tensor::cat(vec![scene.robot, g], 1);
         self.head.forward(self.nlm.forward(nullary, scene.items))
     }
@@ -158,11 +158,17 @@ pub struct DtNet {
 }
 
 impl DtNet {
-    pub fn new(n_tokens: usize, n_actions: usize, dropout: f64, device: &Device) -> DtNet {
+    pub fn new(
+        n_tokens: usize,
+        goal_tokens: usize,
+        n_actions: usize,
+        dropout: f64,
+        device: &Device,
+    ) -> DtNet {
         DtNet {
             tokens: EmbeddingConfig::new(n_tokens + 1, TOKEN_DIM).init(device),
             nlm: Nlm::new(
-                ROBOT_DIM + GOAL_TOKENS * TOKEN_DIM,
+                ROBOT_DIM + goal_tokens * TOKEN_DIM,
                 ITEM_DIM,
                 DT_MODEL,
                 64,
@@ -172,7 +178,7 @@ impl DtNet {
             dt: DtHead::new(n_actions, dropout, device),
         }
     }
-    /// `scene`: `B·T` scenes, window-major; `goal: [B·T, 2]`; `prev: [B, T]` → `[B, n_actions]`.
+    /// `scene`: `B·T` scenes, window-major; `goal: [B·T, goal_tokens]`; `prev: [B, T]` → `[B, n_actions]`.
     pub fn forward(
         &self,
         scene: SceneBatch,
@@ -184,7 +190,7 @@ impl DtNet {
         let g = self
             .tokens
             .forward(goal)
-            .reshape([bt as i64, (GOAL_TOKENS * TOKEN_DIM) as i64]);
+            .reshape([bt as i64, -1]);
         let nullary = Tensor::cat(vec![scene.robot, g], 1);
         let states =
             self.nlm

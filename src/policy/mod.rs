@@ -10,7 +10,7 @@ use crate::learn::behaviour::{BaselineHead, Module, ModuleHead, goal_tokens};
 use crate::learn::features;
 use crate::learn::perception::Tables;
 use crate::logic::{AtomValues, Expr, compile, eval};
-use crate::nn::policy::{GOAL_TOKENS, ITEM_DIM, SceneBatch, scene_batch};
+use crate::nn::policy::{ITEM_DIM, SceneBatch, scene_batch};
 use burn::prelude::*;
 use serde::Serialize;
 
@@ -195,8 +195,9 @@ impl Policy for BcPolicy<'_> {
         let t = states.len();
         let (scene, _) = window_tensors(&states, &vec![vec![]; t], &self.device);
         let goal = goal_tokens(self.kb, &mission.owned_params());
+        let width = goal.len();
         let goal = Tensor::from_data(
-            TensorData::new(goal.repeat(t), [t, GOAL_TOKENS]),
+            TensorData::new(goal.repeat(t), [t, width]),
             &self.device,
         );
         let logits = match &self.net {

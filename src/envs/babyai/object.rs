@@ -275,15 +275,6 @@ impl Obj {
         matches!(self.kind, ObjType::Key | ObjType::Ball | ObjType::Box)
     }
 
-    /// Whether light passes (used by rendering of partial views; walls and closed doors block).
-    pub fn see_behind(&self) -> bool {
-        match self.kind {
-            ObjType::Wall => false,
-            ObjType::Door => self.door == DoorState::Open,
-            _ => true,
-        }
-    }
-
     /// MiniGrid's `toggle`, with the agent carrying `carrying`. Same in both rule sets: a locked door
     /// opens only with a key of its colour (the key stays in hand), an unlocked door flips, a box is
     /// replaced by its contents.

@@ -1,0 +1,63 @@
+//! `abil bench`: the throughput table; `--gui`: the workbench's frame times while scrubbing;
+//! `--policies DIR`: time per evaluation episode of every checkpointed agent.
+
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// Seconds spent on each measurement.
+    #[arg(long, default_value_t = 1.0)]
+    seconds: f64,
+    /// Measure the workbench instead: frame times while scrubbing a long demo in the inspector.
+    #[arg(long)]
+    gui: bool,
+    /// Steps of the demo for --gui.
+    #[arg(long, default_value_t = 1000)]
+    steps: usize,
+    /// Measure the agents instead: time per evaluation episode of every checkpoint under this
+    /// folder (`abil table … --checkpoints` writes OUT_DIR/checkpoints).
+    #[arg(long, value_name = "DIR")]
+    policies: Option<PathBuf>,
+    /// Evaluation episodes per agent and variant for --policies.
+    #[arg(long, default_value_t = 100)]
+    episodes: usize,
+}
+
+pub fn run(args: &BenchArgs) -> Result<()> {
+    if args.gui {
+        return gui(args.steps);
+    }
+    if let Some(dir) = &args.policies {
+        return abil::bench::policies(dir, args.episodes)
+            .map(|r| print!("{}", r.to_markdown()))
+            .map_err(anyhow::Error::msg);
+    }
+    let report = abil::bench::run(args.seconds);
+    print!("{}", report.to_markdown());
+    Ok(())
+}
+
+fn gui(steps: usize) -> Result<()> {
+    let b = abil::app::bench_scrub(steps, 120).map_err(anyhow::Error::msg)?;
+    let times = b.frame_ms;
+    let mut sorted = times.clone();
+    sorted.sort_by(f64::total_cmp);
+    let q = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
+    println!(
+        "workbench inspector, a demo of {} states × {} atoms, scrubbing (headless: layout + tessellation, one frame per seek)",
+        b.states, b.atoms
+    );
+    println!("| frames | mean ms | p50 ms | p95 ms | max ms | target |");
+    println!("|---:|---:|---:|---:|---:|---:|");
+    println!(
+        "| {} | {:.2} | {:.2} | {:.2} | {:.2} | ≤ 16 |",
+        times.len(),
+        times.iter().sum::<f64>() / times.len().max(1) as f64,
+        q(0.5),
+        q(0.95),
+        q(1.0)
+    );
+    Ok(())
+}

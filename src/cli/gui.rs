@@ -1,0 +1,43 @@
+//! `abil gui` (and `abil` with no subcommand): open the workbench window.
+
+use super::Choice;
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+
+#[derive(Args, Default)]
+pub struct GuiArgs {
+    /// Open this KB file instead of the bundled Pickup KB.
+    #[arg(long)]
+    kb: Option<PathBuf>,
+    /// The panel to show first: kb, demos, rollouts or dashboard.
+    #[arg(long, default_value = "kb", value_parser = Choice::<Tab>::new("tab"))]
+    tab: Tab,
+}
+
+/// `--tab`: the workbench's panels.
+#[derive(Clone, Copy, Default, ValueEnum)]
+enum Tab {
+    #[default]
+    Kb,
+    Demos,
+    Rollouts,
+    Dashboard,
+}
+
+impl From<Tab> for abil::app::Tab {
+    fn from(t: Tab) -> abil::app::Tab {
+        match t {
+            Tab::Kb => abil::app::Tab::Kb,
+            Tab::Demos => abil::app::Tab::Demos,
+            Tab::Rollouts => abil::app::Tab::Rollouts,
+            Tab::Dashboard => abil::app::Tab::Dashboard,
+        }
+    }
+}
+
+pub fn run(a: &GuiArgs) -> Result<()> {
+    let mut opts = abil::app::Options::from_env();
+    opts.kb = a.kb.clone();
+    abil::app::run(opts, a.tab.into()).map_err(anyhow::Error::msg)
+}

@@ -1,0 +1,240 @@
+//! `abil record`: Rerun recordings (`.rrd`) of a demo, a dataset's abduction, or policy rollouts.
+
+use super::{Choice, load_kb};
+use abil::babyai::{Task, Variant};
+use abil::demos::Dataset;
+use abil::policy::Method;
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand, ValueEnum};
+use std::path::{Path, PathBuf};
+
+#[derive(Args)]
+pub struct RecordSource {
+    /// The dataset file.
+    #[arg(long)]
+    demos: PathBuf,
+    /// The KB (a file, or a bundled path such as kbs/babyai/pickup.kb); default: the dataset's task's.
+    #[arg(long)]
+    kb: Option<String>,
+    /// oracle, uniform, or noisy:P.
+    #[arg(long, default_value = "noisy:0.3")]
+    perception: abil::abduce::Synthetic,
+    /// The .rrd file to write (default under recordings/).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+pub enum RecordCommand {
+    /// One demo with its abduced pseudo-labels, perception and ground truth per atom.
+    Demo {
+        #[command(flatten)]
+        src: RecordSource,
+        /// Which demo of the dataset.
+        #[arg(long, default_value_t = 0)]
+        demo: usize,
+    },
+    /// The first COUNT demos of a dataset with their abduction, on the `episode` timeline.
+    Abduction {
+        #[command(flatten)]
+        src: RecordSource,
+        #[arg(long, default_value_t = 20)]
+        count: usize,
+    },
+    /// Policy rollouts (the expert, or ABIL-BC, ABIL-DT, BC or DT from a checkpoint folder).
+    Rollout {
+        #[arg(long)]
+        task: Task,
+        #[arg(long, default_value = "basic")]
+        variant: Variant,
+        /// expert, abil (ABIL-BC), abil-dt, bc or dt.
+        #[arg(long, default_value = "expert", ignore_case = true,
+              value_parser = Choice::<Agent>::new("agent"))]
+        agent: Agent,
+        /// Checkpoint folder for the learned agents (`abil table babyai --checkpoints` writes them).
+        #[arg(long)]
+        checkpoint: Option<PathBuf>,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, default_value_t = 3)]
+        episodes: usize,
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+    },
+}
+
+/// `--agent`: the expert, or a learned method from a checkpoint.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Agent {
+    Expert,
+    Abil,
+    // The same as `abil` (the method's own name), accepted but not listed.
+    #[value(hide = true)]
+    AbilBc,
+    AbilDt,
+    Bc,
+    Dt,
+}
+
+impl Agent {
+    /// The name as given (in the file name and the summary line).
+    fn name(self) -> &'static str {
+        match self {
+            Agent::Expert => "expert",
+            Agent::Abil => "abil",
+            Agent::AbilBc => "abil-bc",
+            Agent::AbilDt => "abil-dt",
+            Agent::Bc => "bc",
+            Agent::Dt => "dt",
+        }
+    }
+    /// The learned method, or none for the expert.
+    fn method(self) -> Option<Method> {
+        match self {
+            Agent::Expert => None,
+            Agent::Abil | Agent::AbilBc => Some(Method::AbilBc),
+            Agent::AbilDt => Some(Method::AbilDt),
+            Agent::Bc => Some(Method::Bc),
+            Agent::Dt => Some(Method::Dt),
+        }
+    }
+}
+
+fn dataset_kb(kb: &Option<String>, ds: &Dataset) -> Result<abil::kb::KnowledgeBase> {
+    let path = match kb {
+        Some(p) => p.clone(),
+        None => abil::eval::task_kb_path(ds.header.task),
+    };
+    load_kb(&path)
+}
+
+pub fn run(cmd: RecordCommand) -> Result<()> {
+    use abil::abduce::{Abductor, SyntheticPerception, inspect::inspect};
+    use abil::babyai::trajectory::BabyAiTrajectory;
+    let out = |o: &Option<PathBuf>, default: String| {
+        o.clone()
+            .unwrap_or_else(|| PathBuf::from("recordings").join(default))
+    };
+    let (path, rec) = match cmd {
+        RecordCommand::Demo { src, demo: i } => {
+            let ds = Dataset::load(&src.demos)?;
+            let kb = dataset_kb(&src.kb, &ds)?;
+            let demo = ds.demos.get(i).with_context(|| {
+                format!(
+                    "{}: no demo {i} (the dataset has {})",
+                    src.demos.display(),
+                    ds.demos.len()
+                )
+            })?;
+            let path = out(
+                &src.output,
+                format!(
+                    "demo-{}-{}-{i}.rrd",
+                    ds.header.task.name(),
+                    ds.header.variant.name()
+                ),
+            );
+            let rec = abil::record::to_file("abil-demo", &path)?;
+            let traj = BabyAiTrajectory::new(demo);
+            let perc = SyntheticPerception {
+                kind: src.perception,
+                traj: &traj,
+                seed: demo.seed,
+            };
+            let ins = inspect(
+                &mut Abductor::new(&kb).map_err(anyhow::Error::msg)?,
+                &traj,
+                &perc,
+            );
+            abil::record::demo(&rec, demo, Some(&kb), Some(&ins))?;
+            (path, rec)
+        }
+        RecordCommand::Abduction { src, count } => {
+            let ds = Dataset::load(&src.demos)?;
+            let kb = dataset_kb(&src.kb, &ds)?;
+            let path = out(
+                &src.output,
+                format!(
+                    "abduction-{}-{}.rrd",
+                    ds.header.task.name(),
+                    ds.header.variant.name()
+                ),
+            );
+            let rec = abil::record::to_file("abil-abduction", &path)?;
+            let mut ab = Abductor::new(&kb).map_err(anyhow::Error::msg)?;
+            for (i, demo) in ds.demos.iter().take(count).enumerate() {
+                rec.set_time_sequence("episode", i as i64);
+                let traj = BabyAiTrajectory::new(demo);
+                let perc = SyntheticPerception {
+                    kind: src.perception,
+                    traj: &traj,
+                    seed: demo.seed,
+                };
+                let ins = inspect(&mut ab, &traj, &perc);
+                abil::record::demo(&rec, demo, Some(&kb), Some(&ins))?;
+            }
+            (path, rec)
+        }
+        RecordCommand::Rollout {
+            task,
+            variant,
+            agent,
+            checkpoint,
+            seed,
+            episodes,
+            output,
+        } => {
+            use abil::policy::{ExpertPolicy, Policy};
+            let agent_name = agent.name();
+            let path = out(
+                &output,
+                format!(
+                    "rollout-{agent_name}-{}-{}-s{seed}.rrd",
+                    task.name(),
+                    variant.name()
+                ),
+            );
+            let kb = load_kb(&abil::eval::task_kb_path(task))?;
+            let method = agent.method();
+            let trained = match method {
+                None => None,
+                Some(m) => {
+                    let dir = checkpoint
+                        .as_ref()
+                        .with_context(|| format!("--checkpoint DIR is needed for {}", m.name()))?;
+                    Some(abil::learn::checkpoint::load(dir, &kb)?)
+                }
+            };
+            let rec = abil::record::to_file("abil-rollout", &path)?;
+            let mut successes = 0;
+            for i in 0..episodes {
+                let ep = abil::eval::episode(task, variant, seed, i);
+                let mut policy: Box<dyn Policy + '_> = match (&trained, method) {
+                    (Some(t), Some(m)) => {
+                        abil::policy::from_checkpoint(t, m, &kb).map_err(|e| {
+                            anyhow::anyhow!(
+                                "{}: {e}",
+                                checkpoint.as_deref().unwrap_or(Path::new("")).display()
+                            )
+                        })?
+                    }
+                    _ => Box::new(ExpertPolicy::new(task, &ep)),
+                };
+                let r = abil::eval::rollout(policy.as_mut(), &ep);
+                successes += r.success as usize;
+                rec.set_time_sequence("episode", i as i64);
+                abil::record::rollout(&rec, &r)?;
+            }
+            eprintln!("{agent_name}: {successes}/{episodes} episodes succeeded");
+            (path, rec)
+        }
+    };
+    rec.flush_blocking()?;
+    drop(rec);
+    println!(
+        "wrote {} (open it with `rerun {}`)",
+        path.display(),
+        path.display()
+    );
+    Ok(())
+}
