@@ -115,6 +115,7 @@ fn wrong_flags_and_values_are_explained() {
     );
     assert!(stderr(&o).contains("not within [0, 1]"), "{}", stderr(&o));
     // Closed choices are named with the bad value and the valid ones, before anything runs.
+    let fresh = tempfile::tempdir().unwrap();
     for (args, says) in [
         (
             &["demos", "--variant", "gem"][..],
@@ -159,12 +160,12 @@ fn wrong_flags_and_values_are_explained() {
             "unknown agent `robot` (expert, abil, abil-dt, bc, dt)",
         ),
     ] {
-        let o = abil(args, dir.path());
+        let o = abil(args, fresh.path());
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
     }
     assert_eq!(
-        std::fs::read_dir(dir.path()).unwrap().count(),
+        std::fs::read_dir(fresh.path()).unwrap().count(),
         0,
         "a bad value writes nothing"
     );
