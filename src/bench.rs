@@ -198,26 +198,41 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
         else {
             continue;
         };
-        if task == Task::Zeroshot {
-            continue; // its agents are evaluated on Unlock with another KB (`abil table babyai-zeroshot`)
-        }
-        let kb_path = crate::eval::task_kb_path(task);
-        let kb = crate::catalogue::load_kb(std::path::Path::new(&kb_path))
-            .map_err(|e| format!("{kb_path}: {e}"))?;
+        // What the manifest evaluates a model trained on this task on (a zero-shot study's
+        // tasks for its training mix), each with its KB and cap.
+        let manifest = crate::catalogue::manifest("babyai")?;
+        let entry = crate::catalogue::task("babyai", task.name())?;
+        let load = |p: &str| crate::catalogue::kb_file_or_bundled(p).map_err(|e| e.to_string());
+        let kb = load(&entry.kb)?;
         let trained = crate::learn::checkpoint::load(&dir, &kb)
             .map_err(|e| format!("{}: {e}", dir.display()))?;
-        for &variant in task.variants() {
+        for e in manifest.evaluations_of(task.name()) {
+            let (Ok(etask), Some(variant)) = (e.task.parse::<Task>(), Variant::from_name(&e.variant))
+            else {
+                return Err(format!("{}: unknown task or variant in {e:?}", manifest.file));
+            };
+            let ekb = load(&e.kb)?;
             for method in crate::policy::Method::ALL {
-                let Ok(mut policy) = crate::policy::from_checkpoint(&trained, method, &kb) else {
+                // The baselines run with the KB they were trained with, ABIL with the evaluation's.
+                let run_kb = if method.is_abil() { &ekb } else { &kb };
+                let Ok(mut policy) = crate::policy::from_checkpoint(&trained, method, run_kb) else {
                     continue;
                 };
-                let r = crate::eval::evaluate(policy.as_mut(), task, variant, episodes, seed + 1);
+                let r = crate::eval::evaluate(
+                    policy.as_mut(),
+                    etask,
+                    variant,
+                    episodes,
+                    seed + 1,
+                    e.eval_cap,
+                );
                 report.rows.push(Row {
                     what: format!(
-                        "{} {} {} (seed {seed})",
-                        task.name(),
+                        "{} {} {} (trained on {}, seed {seed})",
+                        etask.name(),
                         variant.name(),
-                        method.name()
+                        method.name(),
+                        task.name()
                     ),
                     value: r.seconds_per_episode * 1e3,
                     unit: "ms/episode",

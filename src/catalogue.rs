@@ -4,6 +4,7 @@
 
 use crate::domain::DomainSpec;
 use crate::kb::{KbError, KnowledgeBase};
+use crate::pipeline::manifest::{Experiment, Manifest, ManifestError, TaskEntry};
 use std::path::Path;
 
 /// Every domain a KB may name.
@@ -61,8 +62,82 @@ pub fn kb_file_or_bundled(path: &str) -> Result<KnowledgeBase, KbError> {
     }
 }
 
+/// Each domain's manifest of tasks and experiments, by path: the embedded defaults.
+pub const MANIFESTS: [(&str, &str); 1] = [(
+    "kbs/babyai/manifest.toml",
+    include_str!("../kbs/babyai/manifest.toml"),
+)];
+
+/// Every domain's manifest: the file at its path when there is one (so an edit takes effect
+/// without a rebuild), else the embedded copy.
+pub fn manifests() -> Result<Vec<Manifest>, ManifestError> {
+    MANIFESTS
+        .iter()
+        .map(|(path, text)| match std::fs::read_to_string(path) {
+            Ok(t) => Manifest::parse(&t, path),
+            Err(_) => Manifest::parse(text, path),
+        })
+        .collect()
+}
+
+/// A domain's manifest.
+pub fn manifest(domain: &str) -> Result<Manifest, String> {
+    let all = manifests().map_err(|e| e.to_string())?;
+    let names: Vec<String> = all.iter().map(|m| m.domain.clone()).collect();
+    all.into_iter()
+        .find(|m| m.domain == domain)
+        .ok_or_else(|| format!("no manifest for domain `{domain}` (have: {})", names.join(", ")))
+}
+
+/// An experiment by name, with the manifest it is in; an unknown name lists every experiment.
+pub fn experiment(name: &str) -> Result<(Manifest, Experiment), String> {
+    let all = manifests().map_err(|e| e.to_string())?;
+    let mut names = Vec::new();
+    for m in all {
+        if let Some(x) = m.experiment(name) {
+            let x = x.clone();
+            return Ok((m, x));
+        }
+        names.extend(m.experiments.iter().map(|x| x.name.clone()));
+    }
+    Err(format!(
+        "unknown experiment `{name}` (available: {})",
+        names.join(", ")
+    ))
+}
+
+/// A task of a domain, from its manifest.
+pub fn task(domain: &str, name: &str) -> Result<TaskEntry, String> {
+    let m = manifest(domain)?;
+    m.task(name).cloned().ok_or_else(|| {
+        let names: Vec<&str> = m.tasks.iter().map(|t| t.name.as_str()).collect();
+        format!(
+            "{}: no task `{name}` (have: {})",
+            m.file,
+            names.join(", ")
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn every_manifest_is_valid_and_its_kbs_are_bundled() {
+        for m in super::manifests().unwrap() {
+            for t in &m.tasks {
+                assert!(super::bundled(&t.kb).is_some(), "{}: {}", m.file, t.kb);
+            }
+            for x in &m.experiments {
+                for job in m.jobs(x, &[]).unwrap() {
+                    for e in &job.evals {
+                        assert!(super::bundled(&e.kb).is_some(), "{}: {}", m.file, e.kb);
+                    }
+                }
+            }
+        }
+        assert!(super::experiment("nope").unwrap_err().contains("babyai-zeroshot"));
+    }
+
     #[test]
     fn every_bundled_kb_is_valid() {
         for (p, text) in super::BUNDLED {

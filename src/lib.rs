@@ -15,6 +15,7 @@ pub mod kb;
 pub mod learn;
 pub mod logic;
 pub mod nn;
+pub mod pipeline;
 pub mod policy;
 pub mod record;
 

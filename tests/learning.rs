@@ -266,3 +266,60 @@ fn a_dt_policy_reads_its_history_and_reset_forgets_it() {
     policy.reset();
     assert_eq!(policy.act(&s1, &ep.mission).probs, fresh);
 }
+
+#[test]
+fn a_zero_shot_study_added_to_the_manifest_runs_without_code() {
+    // A user's copy of the BabyAI manifest with one more experiment, as data: train on Pickup,
+    // evaluate on Goto with Pickup's KB (the same operators).
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut text = std::fs::read_to_string(root.join("kbs/babyai/manifest.toml")).unwrap();
+    text += r#"
+[[experiment]]
+name = "pickup-to-goto"
+about = "train on Pickup, evaluate on Goto with Pickup's KB"
+train = "pickup"
+eval = [{ task = "goto", variant = "basic", kb = "pickup.kb" }]
+"#;
+    std::fs::create_dir_all(dir.path().join("kbs/babyai")).unwrap();
+    std::fs::write(dir.path().join("kbs/babyai/manifest.toml"), text).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args([
+            "table",
+            "pickup-to-goto",
+            "--quick",
+            "--demos",
+            "40",
+            "--episodes",
+            "5",
+            "--methods",
+            "abil-bc",
+            "-q",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("runs/table-pickup-to-goto/table.json")).unwrap(),
+    )
+    .unwrap();
+    let report = &doc["runs"][0]["reports"][0];
+    assert_eq!(report["task"], "pickup");
+    let cells = report["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 1);
+    assert_eq!(cells[0]["task"], "goto");
+    assert_eq!(cells[0]["variant"], "basic");
+    // Unknown experiments list the manifest's, the new one included.
+    let o = Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args(["table", "nope"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("pickup-to-goto"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -56,10 +56,11 @@ pub struct RolloutViewer {
     auto_ran: bool,
 }
 
-/// The bundled KB of a task.
-fn task_kb(task: Task) -> Result<KnowledgeBase, String> {
-    let path = crate::eval::task_kb_path(task);
-    crate::catalogue::bundled(&path).ok_or_else(|| format!("no bundled KB {path}"))
+/// A task's KB (from its manifest, the file or the bundled copy) and its evaluation cap.
+fn task_kb(task: Task) -> Result<(KnowledgeBase, usize), String> {
+    let entry = crate::catalogue::task("babyai", task.name())?;
+    let kb = crate::catalogue::kb_file_or_bundled(&entry.kb).map_err(|e| e.to_string())?;
+    Ok((kb, entry.eval_cap))
 }
 
 impl RolloutViewer {
@@ -103,15 +104,15 @@ impl RolloutViewer {
             1,
             move |p: &Progress| {
                 let ep = episode(task, variant, seed, i);
+                let (kb, cap) = task_kb(task)?;
                 let r = match agent {
-                    Agent::Expert => rollout(&mut ExpertPolicy::new(task, &ep), &ep),
+                    Agent::Expert => rollout(&mut ExpertPolicy::new(task, &ep), &ep, cap),
                     Agent::Learned(method) => {
-                        let kb = task_kb(task)?;
                         let trained = crate::learn::checkpoint::load(&ckpt, &kb)
                             .map_err(|e| e.to_string())?;
                         let mut policy = crate::policy::from_checkpoint(&trained, method, &kb)
                             .map_err(|e| format!("{}: {e}", ckpt.display()))?;
-                        rollout(policy.as_mut(), &ep)
+                        rollout(policy.as_mut(), &ep, cap)
                     }
                 };
                 p.inc();

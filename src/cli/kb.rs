@@ -1,7 +1,7 @@
 //! `abil kb`: validate knowledge bases, print one, or export it as Graphviz DOT.
 
 use super::write_output;
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use std::path::PathBuf;
 
@@ -29,6 +29,16 @@ pub fn run(cmd: KbCommand) -> Result<()> {
         KbCommand::Check { files } => {
             let mut failed = 0;
             for f in &files {
+                if f.extension().is_some_and(|e| e == "toml") {
+                    match check_manifest(f) {
+                        Ok(line) => println!("{}: ok ({line})", f.display()),
+                        Err(e) => {
+                            failed += 1;
+                            eprintln!("{e:#}");
+                        }
+                    }
+                    continue;
+                }
                 match abil::catalogue::load_kb(f) {
                     Ok(kb) => println!(
                         "{}: ok ({} nodes, {} edges, plan: {})",
@@ -45,7 +55,7 @@ pub fn run(cmd: KbCommand) -> Result<()> {
                 }
             }
             if failed > 0 {
-                bail!("{failed} of {} KB files have errors", files.len());
+                bail!("{failed} of {} KB and manifest files have errors", files.len());
             }
             Ok(())
         }
@@ -85,4 +95,27 @@ pub fn run(cmd: KbCommand) -> Result<()> {
             write_output(output.as_deref(), &text)
         }
     }
+}
+
+/// A manifest file: it parses, and every KB it names loads.
+fn check_manifest(f: &std::path::Path) -> Result<String> {
+    let text = std::fs::read_to_string(f).with_context(|| format!("{}", f.display()))?;
+    let m = abil::pipeline::manifest::Manifest::parse(&text, &f.display().to_string())?;
+    let mut kbs: Vec<String> = m.tasks.iter().map(|t| t.kb.clone()).collect();
+    for x in &m.experiments {
+        for job in m.jobs(x, &[]).map_err(anyhow::Error::msg)? {
+            kbs.extend(job.evals.into_iter().map(|e| e.kb));
+        }
+    }
+    kbs.sort();
+    kbs.dedup();
+    for kb in kbs {
+        abil::catalogue::load_kb(std::path::Path::new(&kb))
+            .with_context(|| format!("{}: a KB it names", m.file))?;
+    }
+    Ok(format!(
+        "{} tasks, {} experiments",
+        m.tasks.len(),
+        m.experiments.len()
+    ))
 }

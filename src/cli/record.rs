@@ -103,7 +103,11 @@ impl Agent {
 fn dataset_kb(kb: &Option<String>, ds: &Dataset) -> Result<abil::kb::KnowledgeBase> {
     let path = match kb {
         Some(p) => p.clone(),
-        None => abil::eval::task_kb_path(ds.header.task),
+        None => {
+            abil::catalogue::task("babyai", ds.header.task.name())
+                .map_err(anyhow::Error::msg)?
+                .kb
+        }
     };
     load_kb(&path)
 }
@@ -194,7 +198,9 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                     variant.name()
                 ),
             );
-            let kb = load_kb(&abil::eval::task_kb_path(task))?;
+            let entry =
+                abil::catalogue::task("babyai", task.name()).map_err(anyhow::Error::msg)?;
+            let kb = load_kb(&entry.kb)?;
             let method = agent.method();
             let trained = match method {
                 None => None,
@@ -220,7 +226,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                     }
                     _ => Box::new(ExpertPolicy::new(task, &ep)),
                 };
-                let r = abil::eval::rollout(policy.as_mut(), &ep);
+                let r = abil::eval::rollout(policy.as_mut(), &ep, entry.eval_cap);
                 successes += r.success as usize;
                 rec.set_time_sequence("episode", i as i64);
                 abil::record::rollout(&rec, &r)?;

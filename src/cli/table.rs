@@ -1,19 +1,21 @@
-//! `abil table`: reproduce a paper table end to end (demos, perception, behaviour, evaluation),
-//! Table 1 or the zero-shot protocol, with budgets and imperfect grounding; writes Markdown, CSV
-//! and JSON.
+//! `abil table`: run an experiment of a domain's manifest end to end (demos, perception,
+//! behaviour, evaluation): a paper table or a zero-shot study, with budgets and imperfect
+//! grounding; writes Markdown, CSV and JSON.
 
 use super::{Choice, load_kb, progress_bar, show_progress};
-use abil::babyai::{Task, Variant};
-use anyhow::{Result, bail};
+use abil::babyai::Task;
+use anyhow::Result;
+use clap::builder::{PossibleValue, TypedValueParser};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(Args)]
 pub struct TableArgs {
-    /// Which table: babyai (Table 1) or babyai-zeroshot (Table 4, BabyAI part).
-    #[arg(value_parser = Choice::<Which>::new("table"))]
-    which: Which,
+    /// Which experiment of the domains' manifests (`kbs/<domain>/manifest.toml`): babyai (Table 1)
+    /// or babyai-zeroshot (Table 4, BabyAI part).
+    #[arg(value_parser = ExperimentName)]
+    which: String,
     /// Fewer demos, episodes and seeds (for tests and CI).
     #[arg(long)]
     quick: bool,
@@ -53,18 +55,52 @@ pub struct TableArgs {
     /// Save the trained weights (burnpack) under OUT_DIR/checkpoints.
     #[arg(long)]
     checkpoints: bool,
-    /// Write the report as Markdown, CSV and JSON under this folder.
-    #[arg(long, default_value = "runs/table-babyai")]
-    out_dir: PathBuf,
+    /// Write the report as Markdown, CSV and JSON under this folder [default: runs/table-<WHICH>].
+    #[arg(long)]
+    out_dir: Option<PathBuf>,
     #[arg(long, short)]
     quiet: bool,
 }
 
-/// The table to reproduce.
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Which {
-    Babyai,
-    BabyaiZeroshot,
+/// An experiment name, checked against the manifests when parsed.
+#[derive(Clone)]
+struct ExperimentName;
+
+fn experiment_names() -> Vec<String> {
+    abil::catalogue::manifests()
+        .map(|ms| {
+            ms.iter()
+                .flat_map(|m| m.experiments.iter().map(|x| x.name.clone()))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+impl TypedValueParser for ExperimentName {
+    type Value = String;
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> std::result::Result<String, clap::Error> {
+        let check = |s: &str| -> std::result::Result<String, String> {
+            // A broken manifest is reported with its place when the table runs.
+            let names = experiment_names();
+            if names.is_empty() || names.iter().any(|n| n == s) {
+                Ok(s.to_string())
+            } else {
+                Err(format!("unknown table `{s}` ({})", names.join(", ")))
+            }
+        };
+        check.parse_ref(cmd, arg, value)
+    }
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+        let names = experiment_names();
+        Some(Box::new(names.into_iter().map(|n| {
+            PossibleValue::new(&*Box::leak(n.into_boxed_str()))
+        })))
+    }
 }
 
 /// `--grounding-noise`, for [`abil::eval::table::GroundingNoise`].
@@ -106,9 +142,27 @@ fn parse_method(s: &str) -> std::result::Result<abil::eval::table::Method, Strin
         .ok_or_else(|| format!("unknown method `{s}` (bc, dt, abil-bc, abil-dt)"))
 }
 
+/// Prints one line per finished training run and draws its progress bar.
+struct Console {
+    show: bool,
+}
+
+impl abil::pipeline::Observer for Console {
+    fn bar(&mut self, steps: u64) -> indicatif::ProgressBar {
+        progress_bar(self.show, steps)
+    }
+    fn done(&mut self, r: &abil::eval::table::TaskReport, demos: usize) {
+        eprintln!(
+            "{} ({demos} demos): trained and evaluated in {:.0} s",
+            r.task.name(),
+            r.train_seconds
+        );
+    }
+}
+
 pub fn run(a: &TableArgs) -> Result<()> {
-    use abil::eval::table::{Protocol, TableConfig, markdown, run};
-    let zeroshot = a.which == Which::BabyaiZeroshot;
+    use abil::eval::table::TableConfig;
+    let (manifest, experiment) = abil::catalogue::experiment(&a.which).map_err(anyhow::Error::msg)?;
     let mut cfg = if a.quick {
         TableConfig::quick()
     } else {
@@ -129,12 +183,7 @@ pub fn run(a: &TableArgs) -> Result<()> {
     if !a.seeds.is_empty() {
         cfg.seeds = a.seeds.clone();
     }
-    if let Some(acc) = a.grounding_acc {
-        if !(0.0..=1.0).contains(&acc) {
-            bail!("--grounding-acc {acc} is not within [0, 1]");
-        }
-        cfg.forced_grounding = Some(acc);
-    }
+    cfg.forced_grounding = a.grounding_acc;
     if let Some(n) = a.grounding_noise {
         cfg.grounding_noise = n.into();
     }
@@ -142,13 +191,15 @@ pub fn run(a: &TableArgs) -> Result<()> {
         cfg.grounding_noise_in = n.into();
     }
     if let Some(w) = a.goal_weight {
-        if !(w >= 0.0 && w.is_finite()) {
-            bail!("--goal-weight {w} must be a finite number ≥ 0");
-        }
         cfg.perception.goal_weight = w;
     }
+    cfg.validate()?;
+    let out_dir = a
+        .out_dir
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("runs/table-{}", a.which)));
     if a.checkpoints {
-        cfg.checkpoints = Some(a.out_dir.join("checkpoints"));
+        cfg.checkpoints = Some(out_dir.join("checkpoints"));
         if cfg.forced_grounding.is_some() {
             eprintln!(
                 "note: the checkpoints hold the trained perception without the forced grounding \
@@ -161,124 +212,25 @@ pub fn run(a: &TableArgs) -> Result<()> {
     } else {
         a.budgets.clone()
     };
+    let only: Vec<String> = a.tasks.iter().map(|t| t.name().to_string()).collect();
     let t0 = Instant::now();
-    let show = show_progress(a.quiet);
-    let mut md = String::new();
-    let mut all = Vec::new();
-    for &budget in &budgets {
-        cfg.demos = budget;
-        let mut reports = Vec::new();
-        // (training task, its KB, [(evaluated task, variant, the KB the policy runs)])
-        #[allow(clippy::type_complexity)]
-        let jobs: Vec<(Task, String, Vec<(Task, Variant, String)>)> = if zeroshot {
-            vec![(
-                Task::Zeroshot,
-                "kbs/babyai/zeroshot-unlock.kb".into(),
-                vec![
-                    (
-                        Task::Zeroshot,
-                        Variant::Basic,
-                        "kbs/babyai/zeroshot-unlock.kb".into(),
-                    ),
-                    (Task::Unlock, Variant::Basic, "kbs/babyai/unlock.kb".into()),
-                ],
-            )]
-        } else {
-            cfg.tasks
-                .iter()
-                .map(|&t| {
-                    let kb = abil::eval::task_kb_path(t);
-                    (
-                        t,
-                        kb.clone(),
-                        t.variants().iter().map(|&v| (t, v, kb.clone())).collect(),
-                    )
-                })
-                .collect()
-        };
-        for (task, train_kb, evals) in jobs {
-            let train_kb = load_kb(&train_kb)?;
-            let eval_kbs: Vec<abil::kb::KnowledgeBase> = evals
-                .iter()
-                .map(|(_, _, k)| load_kb(k))
-                .collect::<Result<_>>()?;
-            let proto = Protocol {
-                train_task: task,
-                train_kb: &train_kb,
-                evals: evals
-                    .iter()
-                    .zip(&eval_kbs)
-                    .map(|((t, v, _), k)| (*t, *v, k))
-                    .collect(),
-            };
-            // One step per perception round, per epoch of each network (ABIL fits one module per
-            // learned operator name), per evaluation.
-            let modules = {
-                let mut ops: Vec<&str> = train_kb
-                    .edges
-                    .iter()
-                    .filter(|e| e.is_learned())
-                    .map(|e| e.op.as_str())
-                    .collect();
-                ops.sort_unstable();
-                ops.dedup();
-                ops.len()
-            };
-            let per_seed = cfg.perception.rounds
-                + cfg
-                    .methods
-                    .iter()
-                    .map(|m| {
-                        let nets = if m.is_abil() { modules } else { 1 };
-                        nets * cfg.behaviour.epochs_of(m.head(), m.is_abil())
-                    })
-                    .sum::<usize>()
-                + proto.evals.len();
-            let bar = progress_bar(show, (per_seed * cfg.seeds.len()) as u64);
-            let r = run(&proto, &cfg, &bar).map_err(anyhow::Error::msg)?;
-            bar.finish_and_clear();
-            eprintln!(
-                "{} ({budget} demos): trained and evaluated in {:.0} s",
-                task.name(),
-                r.train_seconds
-            );
-            reports.push(r);
-        }
-        if budgets.len() > 1 {
-            md += &format!("\n### {budget} demos\n\n");
-        }
-        md += &markdown(&reports, cfg.forced_grounding);
-        all.push(serde_json::json!({ "demos": budget, "reports": reports }));
-    }
+    let doc = abil::pipeline::run(
+        &manifest,
+        &experiment,
+        &cfg,
+        &only,
+        &budgets,
+        &|p| load_kb(p).map_err(|e| format!("{e:#}")),
+        &mut Console {
+            show: show_progress(a.quiet),
+        },
+    )?;
+    let md = doc.to_markdown();
     print!("{md}");
     println!("total wall time: {:.0} s", t0.elapsed().as_secs_f64());
-    let json = serde_json::to_string_pretty(&serde_json::json!({ "config": cfg, "runs": all }))?;
-    let mut csv = String::from(
-        "demos,train_task,task,variant,method,mean,std,grounding,seconds_per_episode\n",
-    );
-    for run in &all {
-        let budget = run["demos"].as_u64().unwrap_or(0);
-        for r in run["reports"].as_array().into_iter().flatten() {
-            let g = r["grounding"].as_array().map_or(0.0, |g| {
-                g.iter().filter_map(|x| x.as_f64()).sum::<f64>() / g.len().max(1) as f64
-            });
-            for c in r["cells"].as_array().into_iter().flatten() {
-                csv += &format!(
-                    "{budget},{},{},{},{},{:.4},{:.4},{g:.4},{:.6}\n",
-                    r["task"].as_str().unwrap_or(""),
-                    c["task"].as_str().unwrap_or(""),
-                    c["variant"].as_str().unwrap_or(""),
-                    c["method"].as_str().unwrap_or(""),
-                    c["mean"].as_f64().unwrap_or(0.0),
-                    c["std"].as_f64().unwrap_or(0.0),
-                    c["seconds_per_episode"].as_f64().unwrap_or(0.0)
-                );
-            }
-        }
-    }
-    abil::fsio_write(&a.out_dir.join("table.md"), md.as_bytes())?;
-    abil::fsio_write(&a.out_dir.join("table.csv"), csv.as_bytes())?;
-    abil::fsio_write(&a.out_dir.join("table.json"), json.as_bytes())?;
-    eprintln!("wrote {}/table.{{md,csv,json}}", a.out_dir.display());
+    abil::fsio_write(&out_dir.join("table.md"), md.as_bytes())?;
+    abil::fsio_write(&out_dir.join("table.csv"), doc.to_csv().as_bytes())?;
+    abil::fsio_write(&out_dir.join("table.json"), doc.to_json()?.as_bytes())?;
+    eprintln!("wrote {}/table.{{md,csv,json}}", out_dir.display());
     Ok(())
 }

@@ -1,10 +1,11 @@
-//! Evaluation: roll policies out in fresh episodes (30-action cap, success = the mission predicate
-//! after a step), success over episodes × seeds, and the time per episode.
+//! Evaluation: roll policies out in fresh episodes (the task's action cap from its manifest,
+//! success = the mission predicate after a step), success over episodes × seeds, and the time per
+//! episode.
 
 pub mod table;
 
 use crate::envs::babyai::state::ObjectState;
-use crate::envs::babyai::tasks::{self, EVAL_MAX_ACTIONS};
+use crate::envs::babyai::tasks;
 use crate::envs::babyai::{Episode, Mission, RuleSet, Task, Variant, World};
 use crate::policy::{Decision, Policy};
 use rand::SeedableRng;
@@ -27,13 +28,14 @@ impl EvalResult {
 }
 
 /// Runs `episodes` episodes of `task`/`variant` from evaluation seed `seed` (episode i uses its own
-/// stream, so methods see the same layouts).
+/// stream, so methods see the same layouts), each at most `cap` actions.
 pub fn evaluate(
     policy: &mut dyn Policy,
     task: Task,
     variant: Variant,
     episodes: usize,
     seed: u64,
+    cap: usize,
 ) -> EvalResult {
     let t0 = Instant::now();
     let mut successes = 0;
@@ -41,7 +43,7 @@ pub fn evaluate(
         let ep = episode(task, variant, seed, i);
         let mut w = ep.world;
         policy.reset();
-        for _ in 0..EVAL_MAX_ACTIONS {
+        for _ in 0..cap {
             let s = ObjectState::of(&w);
             let Some(a) = policy.act(&s, &ep.mission).action else {
                 break;
@@ -57,15 +59,6 @@ pub fn evaluate(
         episodes,
         successes,
         seconds_per_episode: t0.elapsed().as_secs_f64() / episodes.max(1) as f64,
-    }
-}
-
-/// The bundled KB a task is trained and run with: `kbs/babyai/<task>.kb`, and the Unlock-operator KB
-/// for the zero-shot training mix.
-pub fn task_kb_path(task: Task) -> String {
-    match task {
-        Task::Zeroshot => "kbs/babyai/zeroshot-unlock.kb".to_string(),
-        t => format!("kbs/babyai/{}.kb", t.name()),
     }
 }
 
@@ -92,8 +85,8 @@ pub struct Rollout {
     pub success: bool,
 }
 
-/// Plays `ep` with `policy` (30-action cap).
-pub fn rollout(policy: &mut dyn Policy, ep: &Episode) -> Rollout {
+/// Plays `ep` with `policy`, at most `cap` actions.
+pub fn rollout(policy: &mut dyn Policy, ep: &Episode, cap: usize) -> Rollout {
     let mut w = ep.world.clone();
     policy.reset();
     let mut out = Rollout {
@@ -102,7 +95,7 @@ pub fn rollout(policy: &mut dyn Policy, ep: &Episode) -> Rollout {
         decisions: Vec::new(),
         success: false,
     };
-    for _ in 0..EVAL_MAX_ACTIONS {
+    for _ in 0..cap {
         let d = policy.act(&ObjectState::of(&w), &ep.mission);
         let Some(a) = d.action else {
             out.decisions.push(d);

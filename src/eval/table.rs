@@ -168,17 +168,30 @@ pub fn paper(task: Task, variant: Variant) -> Option<[f64; 5]> {
 pub struct Protocol<'k> {
     pub train_task: Task,
     pub train_kb: &'k KnowledgeBase,
-    /// `(task, variant, KB the ABIL policy runs)`.
-    pub evals: Vec<(Task, Variant, &'k KnowledgeBase)>,
+    /// `(task, variant, KB the ABIL policy runs, evaluation action cap)`.
+    pub evals: Vec<(Task, Variant, &'k KnowledgeBase, usize)>,
 }
 
 impl<'k> Protocol<'k> {
-    pub fn same(task: Task, kb: &'k KnowledgeBase) -> Protocol<'k> {
-        Protocol {
-            train_task: task,
-            train_kb: kb,
-            evals: task.variants().iter().map(|&v| (task, v, kb)).collect(),
-        }
+    /// A manifest's job with its KBs loaded: `kbs[0]` the training KB, `kbs[1 + k]` the KB of
+    /// evaluation `k`. A task or variant name the domain does not have is an error naming it.
+    pub fn of_job(
+        job: &crate::pipeline::manifest::Job,
+        kbs: &'k [KnowledgeBase],
+    ) -> Result<Protocol<'k>, String> {
+        let task = |n: &str| n.parse::<Task>();
+        let variant =
+            |n: &str| Variant::from_name(n).ok_or_else(|| format!("unknown variant `{n}`"));
+        Ok(Protocol {
+            train_task: task(&job.train)?,
+            train_kb: &kbs[0],
+            evals: job
+                .evals
+                .iter()
+                .zip(&kbs[1..])
+                .map(|(e, kb)| Ok((task(&e.task)?, variant(&e.variant)?, kb, e.eval_cap)))
+                .collect::<Result<_, String>>()?,
+        })
     }
 }
 
@@ -488,7 +501,7 @@ pub fn run(
             net.map(|(net, actions)| BcPolicy::new(kb, net, actions))
         };
         let (mut bc_policy, mut dt_policy) = (baseline(bc), baseline(dt));
-        for (k, &(etask, variant, ekb)) in proto.evals.iter().enumerate() {
+        for (k, &(etask, variant, ekb, cap)) in proto.evals.iter().enumerate() {
             for (mi, m) in Method::ALL.into_iter().enumerate() {
                 let abil_policy = |mods: &Option<Vec<crate::learn::behaviour::Module>>| {
                     mods.as_ref()
@@ -497,14 +510,14 @@ pub fn run(
                 let r = match m {
                     Method::Bc => bc_policy
                         .as_mut()
-                        .map(|p| evaluate(p, etask, variant, cfg.episodes, seed + 1)),
+                        .map(|p| evaluate(p, etask, variant, cfg.episodes, seed + 1, cap)),
                     Method::Dt => dt_policy
                         .as_mut()
-                        .map(|p| evaluate(p, etask, variant, cfg.episodes, seed + 1)),
+                        .map(|p| evaluate(p, etask, variant, cfg.episodes, seed + 1, cap)),
                     Method::AbilBc => abil_policy(&abil_bc)
-                        .map(|mut p| evaluate(&mut p, etask, variant, cfg.episodes, seed + 1)),
+                        .map(|mut p| evaluate(&mut p, etask, variant, cfg.episodes, seed + 1, cap)),
                     Method::AbilDt => abil_policy(&abil_dt)
-                        .map(|mut p| evaluate(&mut p, etask, variant, cfg.episodes, seed + 1)),
+                        .map(|mut p| evaluate(&mut p, etask, variant, cfg.episodes, seed + 1, cap)),
                 };
                 if let Some(r) = r {
                     results[k][mi].push(r);
@@ -515,7 +528,7 @@ pub fn run(
         phases.evaluation += lap(&mut lap_t);
     }
     let mut cells = Vec::new();
-    for (k, &(etask, variant, _)) in proto.evals.iter().enumerate() {
+    for (k, &(etask, variant, _, _)) in proto.evals.iter().enumerate() {
         for (mi, method) in Method::ALL.into_iter().enumerate() {
             let res = &results[k][mi];
             if res.is_empty() {

@@ -9,8 +9,6 @@ use serde::{Deserialize, Serialize};
 
 /// Room size including the outer wall ring (interior `1..=5 × 1..=5`).
 pub const GRID_SIZE: i32 = 7;
-/// Actions allowed per episode in evaluation (the authors' `while steps < 30`).
-pub const EVAL_MAX_ACTIONS: usize = 30;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

@@ -1,0 +1,405 @@
+//! Tasks and experiments as data: one manifest per domain (`kbs/<domain>/manifest.toml`) names
+//! its tasks (generator, KB file, variants, evaluation cap) and its experiments (a table over
+//! tasks, or a transfer study: one training task and the tasks it is evaluated on). Generic: a
+//! task is a name the domain's generator knows; nothing here names a domain.
+
+use serde::Deserialize;
+use std::ops::Range;
+use toml::Spanned;
+
+/// A manifest that could not be used: the file, the place (line:column) and what is wrong.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{file}:{line}:{column}: {message}")]
+pub struct ManifestError {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    pub message: String,
+}
+
+/// One task of a domain.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TaskEntry {
+    /// The domain's generator of that name.
+    pub name: String,
+    /// The KB file, as a path from the crate root (`kbs/<domain>/<file>`).
+    pub kb: String,
+    pub variants: Vec<String>,
+    /// The evaluation episode's action limit.
+    pub eval_cap: usize,
+}
+
+/// One evaluation of a transfer study: a task's variant, run with a KB.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EvalEntry {
+    pub task: String,
+    pub variant: String,
+    /// The KB the policy runs (the task's own unless the manifest says another).
+    pub kb: String,
+    pub eval_cap: usize,
+}
+
+/// What an experiment trains and evaluates.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Design {
+    /// Each task trained on its own demos, evaluated on its own variants with its own KB.
+    Each(Vec<String>),
+    /// One training task (with its KB), evaluated on other tasks: zero-shot transfer.
+    Transfer { train: String, eval: Vec<EvalEntry> },
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Experiment {
+    pub name: String,
+    pub about: String,
+    pub design: Design,
+}
+
+/// A domain's manifest.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Manifest {
+    /// Where it was read from (for messages).
+    pub file: String,
+    pub domain: String,
+    pub tasks: Vec<TaskEntry>,
+    pub experiments: Vec<Experiment>,
+}
+
+/// One training run of an experiment: a task with its KB, and what it is evaluated on.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Job {
+    pub train: String,
+    pub train_kb: String,
+    pub evals: Vec<EvalEntry>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawManifest {
+    domain: String,
+    #[serde(default, rename = "task")]
+    tasks: Vec<RawTask>,
+    #[serde(default, rename = "experiment")]
+    experiments: Vec<RawExperiment>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTask {
+    name: Spanned<String>,
+    kb: String,
+    variants: Vec<Spanned<String>>,
+    eval_cap: Spanned<usize>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawExperiment {
+    name: Spanned<String>,
+    #[serde(default)]
+    about: String,
+    tasks: Option<Vec<Spanned<String>>>,
+    train: Option<Spanned<String>>,
+    eval: Option<Vec<RawEval>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEval {
+    task: Spanned<String>,
+    variant: Spanned<String>,
+    kb: Option<String>,
+}
+
+/// 1-based line and column of byte `offset` in `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.chars().rev().take_while(|&c| c != '\n').count() + 1;
+    (line, column)
+}
+
+impl Manifest {
+    /// Parses and validates a manifest. `file` names it in errors and locates its KB files: they
+    /// are relative to its folder.
+    pub fn parse(text: &str, file: &str) -> Result<Manifest, ManifestError> {
+        let err = |span: Range<usize>, message: String| {
+            let (line, column) = line_col(text, span.start);
+            ManifestError {
+                file: file.to_string(),
+                line,
+                column,
+                message,
+            }
+        };
+        let raw: RawManifest = toml::from_str(text).map_err(|e| {
+            err(
+                e.span().unwrap_or(0..0),
+                e.message().trim_end().to_string(),
+            )
+        })?;
+        let dir = std::path::Path::new(file)
+            .parent()
+            .map(|p| p.to_string_lossy().replace('\\', "/"))
+            .unwrap_or_default();
+        let path = |kb: &str| {
+            if dir.is_empty() {
+                kb.to_string()
+            } else {
+                format!("{dir}/{kb}")
+            }
+        };
+        let mut tasks: Vec<TaskEntry> = Vec::new();
+        for t in &raw.tasks {
+            if tasks.iter().any(|x| x.name == *t.name.get_ref()) {
+                return Err(err(
+                    t.name.span(),
+                    format!("task `{}` is declared twice", t.name.get_ref()),
+                ));
+            }
+            if *t.eval_cap.get_ref() == 0 {
+                return Err(err(
+                    t.eval_cap.span(),
+                    "eval_cap must be at least 1".to_string(),
+                ));
+            }
+            if t.variants.is_empty() {
+                return Err(err(
+                    t.name.span(),
+                    format!("task `{}` has no variants", t.name.get_ref()),
+                ));
+            }
+            tasks.push(TaskEntry {
+                name: t.name.get_ref().clone(),
+                kb: path(&t.kb),
+                variants: t.variants.iter().map(|v| v.get_ref().clone()).collect(),
+                eval_cap: *t.eval_cap.get_ref(),
+            });
+        }
+        let known = |name: &Spanned<String>| -> Result<&TaskEntry, ManifestError> {
+            tasks
+                .iter()
+                .find(|t| t.name == *name.get_ref())
+                .ok_or_else(|| {
+                    let names: Vec<&str> = tasks.iter().map(|t| t.name.as_str()).collect();
+                    err(
+                        name.span(),
+                        format!(
+                            "unknown task `{}` (this manifest's tasks: {})",
+                            name.get_ref(),
+                            names.join(", ")
+                        ),
+                    )
+                })
+        };
+        let mut experiments: Vec<Experiment> = Vec::new();
+        for x in &raw.experiments {
+            let name = x.name.get_ref().clone();
+            if experiments.iter().any(|e| e.name == name) {
+                return Err(err(
+                    x.name.span(),
+                    format!("experiment `{name}` is declared twice"),
+                ));
+            }
+            let design = match (&x.tasks, &x.train, &x.eval) {
+                (Some(ts), None, None) => {
+                    for t in ts {
+                        known(t)?;
+                    }
+                    Design::Each(ts.iter().map(|t| t.get_ref().clone()).collect())
+                }
+                (None, Some(train), Some(evals)) => {
+                    known(train)?;
+                    let mut out = Vec::new();
+                    for e in evals {
+                        let task = known(&e.task)?;
+                        if !task.variants.contains(e.variant.get_ref()) {
+                            return Err(err(
+                                e.variant.span(),
+                                format!(
+                                    "task `{}` has no variant `{}` (it has: {})",
+                                    task.name,
+                                    e.variant.get_ref(),
+                                    task.variants.join(", ")
+                                ),
+                            ));
+                        }
+                        out.push(EvalEntry {
+                            task: task.name.clone(),
+                            variant: e.variant.get_ref().clone(),
+                            kb: e.kb.as_deref().map_or_else(|| task.kb.clone(), path),
+                            eval_cap: task.eval_cap,
+                        });
+                    }
+                    Design::Transfer {
+                        train: train.get_ref().clone(),
+                        eval: out,
+                    }
+                }
+                _ => {
+                    return Err(err(
+                        x.name.span(),
+                        format!(
+                            "experiment `{name}` needs either `tasks = [...]` or both `train` and \
+                             `eval = [...]`"
+                        ),
+                    ));
+                }
+            };
+            experiments.push(Experiment {
+                name,
+                about: x.about.clone(),
+                design,
+            });
+        }
+        Ok(Manifest {
+            file: file.to_string(),
+            domain: raw.domain,
+            tasks,
+            experiments,
+        })
+    }
+
+    pub fn task(&self, name: &str) -> Option<&TaskEntry> {
+        self.tasks.iter().find(|t| t.name == name)
+    }
+
+    pub fn experiment(&self, name: &str) -> Option<&Experiment> {
+        self.experiments.iter().find(|e| e.name == name)
+    }
+
+    /// What a model trained on `task` is evaluated on: a transfer experiment's evaluations when
+    /// one trains on it, else the task's own variants with its own KB.
+    pub fn evaluations_of(&self, task: &str) -> Vec<EvalEntry> {
+        for x in &self.experiments {
+            if let Design::Transfer { train, eval } = &x.design
+                && train == task
+            {
+                return eval.clone();
+            }
+        }
+        self.task(task).map_or_else(Vec::new, |t| {
+            t.variants
+                .iter()
+                .map(|v| EvalEntry {
+                    task: t.name.clone(),
+                    variant: v.clone(),
+                    kb: t.kb.clone(),
+                    eval_cap: t.eval_cap,
+                })
+                .collect()
+        })
+    }
+
+    /// The training runs of an experiment. `only` (when not empty) keeps the tasks of an `Each`
+    /// design it names; a name the experiment does not have is an error listing those it has.
+    pub fn jobs(&self, x: &Experiment, only: &[String]) -> Result<Vec<Job>, String> {
+        match &x.design {
+            Design::Each(tasks) => {
+                if let Some(bad) = only.iter().find(|t| !tasks.contains(t)) {
+                    return Err(format!(
+                        "experiment `{}` has no task `{bad}` (it has: {})",
+                        x.name,
+                        tasks.join(", ")
+                    ));
+                }
+                Ok(tasks
+                    .iter()
+                    .filter(|t| only.is_empty() || only.contains(t))
+                    .filter_map(|t| self.task(t))
+                    .map(|t| Job {
+                        train: t.name.clone(),
+                        train_kb: t.kb.clone(),
+                        evals: self.evaluations_of(&t.name),
+                    })
+                    .collect())
+            }
+            Design::Transfer { train, eval } => {
+                if !only.is_empty() {
+                    return Err(format!(
+                        "experiment `{}` trains on `{train}` only; --tasks does not apply",
+                        x.name
+                    ));
+                }
+                let t = self.task(train).ok_or("validated")?;
+                Ok(vec![Job {
+                    train: t.name.clone(),
+                    train_kb: t.kb.clone(),
+                    evals: eval.clone(),
+                }])
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OK: &str = r#"
+domain = "toy"
+[[task]]
+name = "walk"
+kb = "walk.kb"
+variants = ["basic", "gen"]
+eval_cap = 12
+[[task]]
+name = "fetch"
+kb = "fetch.kb"
+variants = ["basic"]
+eval_cap = 20
+[[experiment]]
+name = "toy"
+tasks = ["walk", "fetch"]
+[[experiment]]
+name = "toy-zeroshot"
+train = "walk"
+eval = [{ task = "fetch", variant = "basic", kb = "other.kb" }]
+"#;
+
+    #[test]
+    fn a_manifest_gives_jobs_with_kb_paths_from_its_folder() {
+        let m = Manifest::parse(OK, "kbs/toy/manifest.toml").unwrap();
+        assert_eq!(m.task("walk").unwrap().kb, "kbs/toy/walk.kb");
+        let x = m.experiment("toy").unwrap();
+        let jobs = m.jobs(x, &["fetch".to_string()]).unwrap();
+        assert_eq!(jobs.len(), 1);
+        assert_eq!(jobs[0].evals[0].eval_cap, 20);
+        assert!(
+            m.jobs(x, &["swim".to_string()])
+                .unwrap_err()
+                .contains("walk, fetch")
+        );
+        let z = m.jobs(m.experiment("toy-zeroshot").unwrap(), &[]).unwrap();
+        assert_eq!(z[0].train_kb, "kbs/toy/walk.kb");
+        assert_eq!(z[0].evals[0].kb, "kbs/toy/other.kb");
+        // A model trained on the transfer study's task is evaluated as the study says.
+        assert_eq!(m.evaluations_of("walk")[0].task, "fetch");
+        assert_eq!(m.evaluations_of("fetch")[0].variant, "basic");
+    }
+
+    #[test]
+    fn errors_name_the_file_and_the_place() {
+        let bad = OK.replace(r#"tasks = ["walk", "fetch"]"#, r#"tasks = ["walk", "swim"]"#);
+        let e = Manifest::parse(&bad, "m.toml").unwrap_err();
+        assert_eq!((e.line, e.column), (15, 18), "{e}");
+        assert!(e.to_string().starts_with("m.toml:15:18: unknown task `swim`"), "{e}");
+        let bad = OK.replace(r#"variant = "basic", kb"#, r#"variant = "gen", kb"#);
+        let e = Manifest::parse(&bad, "m.toml").unwrap_err();
+        assert!(e.message.contains("no variant `gen`"), "{e}");
+        let bad = OK.replace("eval_cap = 12", "eval_cap = 0");
+        assert_eq!(Manifest::parse(&bad, "m.toml").unwrap_err().line, 7);
+        let bad = OK.replace("eval_cap = 12", "eval_cap = \"x\"");
+        let e = Manifest::parse(&bad, "m.toml").unwrap_err();
+        assert_eq!(e.line, 7, "{e}");
+        let bad = OK.replace("train = \"walk\"\n", "");
+        assert!(
+            Manifest::parse(&bad, "m.toml")
+                .unwrap_err()
+                .message
+                .contains("needs either")
+        );
+        let bad = OK.replace("kb = \"walk.kb\"", "kb = \"walk.kb\"\ncolour = 3");
+        assert!(Manifest::parse(&bad, "m.toml").unwrap_err().message.contains("colour"));
+    }
+}

@@ -1,0 +1,194 @@
+//! Experiments as data, end to end: a manifest's experiment (a table over tasks, or a transfer
+//! study) run for each data budget, and the typed report written as Markdown, CSV and JSON from
+//! one struct. `abil table <experiment>` is a thin layer over [`run`].
+
+pub mod manifest;
+
+use crate::eval::table::{Protocol, TableConfig, TaskReport};
+use crate::kb::KnowledgeBase;
+use manifest::{Experiment, Manifest};
+use serde::Serialize;
+
+/// Why an experiment could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    #[error("{0}")]
+    Config(String),
+    #[error("{0}")]
+    Kb(String),
+    #[error("{task}: {message}")]
+    Run { task: String, message: String },
+}
+
+/// One data budget's reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct BudgetRun {
+    pub demos: usize,
+    pub reports: Vec<TaskReport>,
+}
+
+/// What `abil table` writes: the configuration and every budget's reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct TableDoc {
+    pub config: TableConfig,
+    pub runs: Vec<BudgetRun>,
+}
+
+impl TableConfig {
+    /// Checks the ranges a user can get wrong on the command line.
+    pub fn validate(&self) -> Result<(), PipelineError> {
+        if let Some(acc) = self.forced_grounding
+            && !(0.0..=1.0).contains(&acc)
+        {
+            return Err(PipelineError::Config(format!(
+                "--grounding-acc {acc} is not within [0, 1]"
+            )));
+        }
+        let w = self.perception.goal_weight;
+        if !(w >= 0.0 && w.is_finite()) {
+            return Err(PipelineError::Config(format!(
+                "--goal-weight {w} must be a finite number ≥ 0"
+            )));
+        }
+        if self.seeds.is_empty() || self.methods.is_empty() {
+            return Err(PipelineError::Config(
+                "at least one seed and one method are needed".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Progress steps of one training run: one per perception round, per epoch of each network (ABIL
+/// fits one module per learned operator name), per evaluation; times the seeds.
+pub fn progress_steps(train_kb: &KnowledgeBase, evals: usize, cfg: &TableConfig) -> u64 {
+    let mut ops: Vec<&str> = train_kb
+        .edges
+        .iter()
+        .filter(|e| e.is_learned())
+        .map(|e| e.op.as_str())
+        .collect();
+    ops.sort_unstable();
+    ops.dedup();
+    let per_seed = cfg.perception.rounds
+        + cfg
+            .methods
+            .iter()
+            .map(|m| {
+                let nets = if m.is_abil() { ops.len() } else { 1 };
+                nets * cfg.behaviour.epochs_of(m.head(), m.is_abil())
+            })
+            .sum::<usize>()
+        + evals;
+    (per_seed * cfg.seeds.len()) as u64
+}
+
+/// What [`run`] reports as it goes.
+pub trait Observer {
+    /// A progress bar for one training run of `steps` steps.
+    fn bar(&mut self, steps: u64) -> indicatif::ProgressBar;
+    /// One training run finished.
+    fn done(&mut self, report: &TaskReport, demos: usize);
+}
+
+/// Runs experiment `x` of `m` for each budget (demos per task); `only` keeps those of its tasks
+/// (empty: all). `load_kb` reads a KB by path (a file, or the bundled one).
+pub fn run(
+    m: &Manifest,
+    x: &Experiment,
+    cfg: &TableConfig,
+    only: &[String],
+    budgets: &[usize],
+    load_kb: &dyn Fn(&str) -> Result<KnowledgeBase, String>,
+    observer: &mut dyn Observer,
+) -> Result<TableDoc, PipelineError> {
+    cfg.validate()?;
+    let jobs = m.jobs(x, only).map_err(PipelineError::Config)?;
+    let mut cfg = cfg.clone();
+    let mut runs = Vec::new();
+    for &budget in budgets {
+        cfg.demos = budget;
+        let mut reports = Vec::new();
+        for job in &jobs {
+            let kbs: Vec<KnowledgeBase> = std::iter::once(&job.train_kb)
+                .chain(job.evals.iter().map(|e| &e.kb))
+                .map(|p| load_kb(p))
+                .collect::<Result<_, _>>()
+                .map_err(PipelineError::Kb)?;
+            let proto = Protocol::of_job(job, &kbs).map_err(|message| PipelineError::Run {
+                task: job.train.clone(),
+                message,
+            })?;
+            let bar = observer.bar(progress_steps(&kbs[0], job.evals.len(), &cfg));
+            let r = crate::eval::table::run(&proto, &cfg, &bar).map_err(|message| {
+                PipelineError::Run {
+                    task: job.train.clone(),
+                    message,
+                }
+            })?;
+            bar.finish_and_clear();
+            observer.done(&r, budget);
+            reports.push(r);
+        }
+        runs.push(BudgetRun {
+            demos: budget,
+            reports,
+        });
+    }
+    // The configuration as it ran last (`demos` the last budget).
+    Ok(TableDoc { config: cfg, runs })
+}
+
+/// A value's JSON spelling (`pickup`, `basic`, `ABIL-BC`): what the CSV and the JSON share.
+fn word(v: &impl Serialize) -> String {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(s)) => s,
+        Ok(other) => other.to_string(),
+        Err(_) => String::new(),
+    }
+}
+
+impl TableDoc {
+    /// Every budget's table beside the paper's numbers (a heading per budget when there are
+    /// several).
+    pub fn to_markdown(&self) -> String {
+        let mut md = String::new();
+        for run in &self.runs {
+            if self.runs.len() > 1 {
+                md += &format!("\n### {} demos\n\n", run.demos);
+            }
+            md += &crate::eval::table::markdown(&run.reports, self.config.forced_grounding);
+        }
+        md
+    }
+
+    /// One row per budget, training task, evaluated task, variant and method.
+    pub fn to_csv(&self) -> String {
+        let mut csv = String::from(
+            "demos,train_task,task,variant,method,mean,std,grounding,seconds_per_episode\n",
+        );
+        for run in &self.runs {
+            for r in &run.reports {
+                let g = r.grounding.iter().sum::<f64>() / r.grounding.len().max(1) as f64;
+                for c in &r.cells {
+                    csv += &format!(
+                        "{},{},{},{},{},{:.4},{:.4},{g:.4},{:.6}\n",
+                        run.demos,
+                        word(&r.task),
+                        word(&c.task),
+                        word(&c.variant),
+                        word(&c.method),
+                        c.mean,
+                        c.std,
+                        c.seconds_per_episode
+                    );
+                }
+            }
+        }
+        csv
+    }
+
+    pub fn to_json(&self) -> serde_json::Result<String> {
+        serde_json::to_string_pretty(self)
+    }
+}
