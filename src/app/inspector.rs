@@ -111,7 +111,7 @@ impl Inspector {
     }
 
     pub fn load(&mut self, path: &std::path::Path) -> Result<(), String> {
-        let ds = Dataset::load(path).map_err(|e| e.to_string())?;
+        let ds = <Dataset>::load(path).map_err(|e| e.to_string())?;
         self.set_dataset(ds, path.display().to_string());
         Ok(())
     }

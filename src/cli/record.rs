@@ -121,7 +121,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
     };
     let (path, rec) = match cmd {
         RecordCommand::Demo { src, demo: i } => {
-            let ds = Dataset::load(&src.demos)?;
+            let ds = <Dataset>::load(&src.demos)?;
             let kb = dataset_kb(&src.kb, &ds)?;
             let demo = ds.demos.get(i).with_context(|| {
                 format!(
@@ -154,7 +154,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
             (path, rec)
         }
         RecordCommand::Abduction { src, count } => {
-            let ds = Dataset::load(&src.demos)?;
+            let ds = <Dataset>::load(&src.demos)?;
             let kb = dataset_kb(&src.kb, &ds)?;
             let path = out(
                 &src.output,

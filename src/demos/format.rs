@@ -3,21 +3,18 @@
 //! ```text
 //! magic "ABILDEMO" · u16 version · u32 header length · header (JSON, `DatasetHeader`) · u32 count
 //! count × demo:
-//!   u64 seed · [u8; 4] mission · u8 success
-//!   u8 width · u8 height · u8 agent x · u8 agent y · u8 agent dir · [u8; 3] carried (0,0,0 = none)
-//!   u32 max_steps (0 = none)
-//!   u16 n · n × [x, y, type, colour, state]       (non-empty cells, row-major)
-//!   u16 m · m × [x, y, type, colour, state]       (box contents)
-//!   u16 k · k × action code
+//!   u64 seed · mission (the domain's encoding; BabyAI: [u8; 4]) · u8 success
+//!   initial world (the domain's encoding: `Domain::encode_world`)
+//!   u16 k · k × action code (`Domain::action_code`)
 //!   u8 l · l × [u16 end, u16 target, u16 acted-on, u8 terminal]   (the expert's legs)
 //! u64 FNV-1a checksum of every byte before it
 //! ```
 //! Loading replays every demo and checks the stored success flag, so a file whose bytes decode but
 //! whose demos do not replay is reported too.
 
-use super::{Dataset, DatasetHeader, Demo};
-use crate::envs::babyai::level::Level;
-use crate::envs::babyai::{Action, Mission};
+use super::{Dataset, DatasetHeader, Demo, LegTruth};
+use crate::domain::Domain;
+use crate::domain::codec::{CodecError, Reader};
 use std::path::Path;
 
 pub const MAGIC: &[u8; 8] = b"ABILDEMO";
@@ -56,7 +53,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 }
 
 /// Serialises a dataset.
-pub fn encode(ds: &Dataset) -> Vec<u8> {
+pub fn encode<D: Domain>(ds: &Dataset<D>) -> Vec<u8> {
     let mut out = Vec::with_capacity(64 + ds.demos.len() * 200);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -72,33 +69,13 @@ pub fn encode(ds: &Dataset) -> Vec<u8> {
     out
 }
 
-fn encode_demo(out: &mut Vec<u8>, d: &Demo) {
-    let w = &d.initial;
+fn encode_demo<D: Domain>(out: &mut Vec<u8>, d: &Demo<D>) {
     out.extend_from_slice(&d.seed.to_le_bytes());
-    out.extend_from_slice(&d.mission.to_bytes());
+    D::encode_mission(&d.mission, out);
     out.push(d.success as u8);
-    out.extend_from_slice(&[
-        w.width as u8,
-        w.height as u8,
-        w.agent_pos.x as u8,
-        w.agent_pos.y as u8,
-        w.agent_dir.0,
-    ]);
-    out.extend_from_slice(&w.carrying.map_or([0, 0, 0], |c| c.encode()));
-    out.extend_from_slice(&w.max_steps.unwrap_or(0).to_le_bytes());
-    let cells: Vec<_> = w.grid_objects().collect();
-    out.extend_from_slice(&(cells.len() as u16).to_le_bytes());
-    for (p, o) in &cells {
-        let [t, c, s] = o.encode();
-        out.extend_from_slice(&[p.x as u8, p.y as u8, t, c, s]);
-    }
-    let level = Level::from_world(w);
-    out.extend_from_slice(&(level.box_contents.len() as u16).to_le_bytes());
-    for bc in &level.box_contents {
-        out.extend_from_slice(&bc.map(|v| v as u8));
-    }
+    D::encode_world(&d.initial, out);
     out.extend_from_slice(&(d.actions.len() as u16).to_le_bytes());
-    out.extend(d.actions.iter().map(|a| a.code()));
+    out.extend(d.actions.iter().map(|&a| D::action_code(a)));
     out.push(d.legs.len() as u8);
     for l in &d.legs {
         out.extend_from_slice(&l.end.to_le_bytes());
@@ -108,48 +85,23 @@ fn encode_demo(out: &mut Vec<u8>, d: &Demo) {
     }
 }
 
-/// A bounds-checked reader that names what it was reading when the bytes ran out.
-struct Reader<'a> {
-    bytes: &'a [u8],
-    at: usize,
-    file: &'a str,
-}
-
-impl<'a> Reader<'a> {
-    fn take(&mut self, n: usize, what: &dyn Fn() -> String) -> Result<&'a [u8], DatasetError> {
-        if self.bytes.len() - self.at < n {
-            return Err(DatasetError::Truncated {
-                file: self.file.into(),
-                at: self.bytes.len(),
-                what: what(),
-            });
-        }
-        let s = &self.bytes[self.at..self.at + n];
-        self.at += n;
-        Ok(s)
-    }
-    fn u8(&mut self, what: &dyn Fn() -> String) -> Result<u8, DatasetError> {
-        Ok(self.take(1, what)?[0])
-    }
-    fn u16(&mut self, what: &dyn Fn() -> String) -> Result<u16, DatasetError> {
-        Ok(u16::from_le_bytes(
-            self.take(2, what)?.try_into().unwrap_or_default(),
-        ))
-    }
-    fn u32(&mut self, what: &dyn Fn() -> String) -> Result<u32, DatasetError> {
-        Ok(u32::from_le_bytes(
-            self.take(4, what)?.try_into().unwrap_or_default(),
-        ))
-    }
-    fn u64(&mut self, what: &dyn Fn() -> String) -> Result<u64, DatasetError> {
-        Ok(u64::from_le_bytes(
-            self.take(8, what)?.try_into().unwrap_or_default(),
-        ))
+/// A codec error in `file`, with `prefix` (`demo 3: `) before a corrupt one's message.
+fn in_file<'a>(file: &'a str, prefix: &'a str) -> impl Fn(CodecError) -> DatasetError + 'a {
+    move |e| match e {
+        CodecError::Truncated { at, what } => DatasetError::Truncated {
+            file: file.into(),
+            at,
+            what,
+        },
+        CodecError::Corrupt(what) => DatasetError::Corrupt {
+            file: file.into(),
+            what: format!("{prefix}{what}"),
+        },
     }
 }
 
 /// Parses a dataset; `file` names the source in errors.
-pub fn decode(bytes: &[u8], file: &str) -> Result<Dataset, DatasetError> {
+pub fn decode<D: Domain>(bytes: &[u8], file: &str) -> Result<Dataset<D>, DatasetError> {
     let corrupt = |what: String| DatasetError::Corrupt {
         file: file.into(),
         what,
@@ -157,23 +109,27 @@ pub fn decode(bytes: &[u8], file: &str) -> Result<Dataset, DatasetError> {
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
         return Err(DatasetError::Foreign { file: file.into() });
     }
-    let mut r = Reader {
-        bytes,
-        at: MAGIC.len(),
-        file,
-    };
-    let version = r.u16(&|| "the format version".into())?;
+    let mut r = Reader::new(bytes, MAGIC.len());
+    let err = in_file(file, "");
+    let version = r.u16(&|| "the format version".into()).map_err(&err)?;
     if version != FORMAT_VERSION {
         return Err(DatasetError::Version {
             file: file.into(),
             found: version,
         });
     }
-    let header_len = r.u32(&|| "the header length".into())? as usize;
-    let header_bytes = r.take(header_len, &|| "the header".into())?;
-    let header: DatasetHeader =
+    let header_len = r.u32(&|| "the header length".into()).map_err(&err)? as usize;
+    let header_bytes = r.take(header_len, &|| "the header".into()).map_err(&err)?;
+    let header: DatasetHeader<D> =
         serde_json::from_slice(header_bytes).map_err(|e| corrupt(format!("header: {e}")))?;
-    let count = r.u32(&|| "the demo count".into())? as usize;
+    if header.domain != D::NAME {
+        return Err(corrupt(format!(
+            "a dataset of domain `{}`, read as domain `{}`",
+            header.domain,
+            D::NAME
+        )));
+    }
+    let count = r.u32(&|| "the demo count".into()).map_err(&err)? as usize;
     if count != header.count {
         return Err(corrupt(format!(
             "header says {} demos, body says {count}",
@@ -190,15 +146,10 @@ pub fn decode(bytes: &[u8], file: &str) -> Result<Dataset, DatasetError> {
     }
     let body_end = bytes.len() - 8;
     let stored = u64::from_le_bytes(bytes[body_end..].try_into().unwrap_or_default());
-    let body = Reader {
-        bytes: &bytes[..body_end],
-        at: r.at,
-        file,
-    };
-    let mut r = body;
+    let mut r = Reader::new(&bytes[..body_end], r.at);
     let mut demos = Vec::with_capacity(count.min(1 << 20));
     for i in 0..count {
-        demos.push(decode_demo(&mut r, i, &header).map_err(|e| {
+        demos.push(decode_demo(&mut r, i, &header, file).map_err(|e| {
             // A short body is a truncated file unless the checksum says the bytes are just wrong.
             match e {
                 DatasetError::Truncated { .. } if fnv1a(&bytes[..body_end]) != stored => corrupt(format!(
@@ -228,88 +179,56 @@ pub fn decode(bytes: &[u8], file: &str) -> Result<Dataset, DatasetError> {
     Ok(Dataset { header, demos })
 }
 
-fn decode_demo(r: &mut Reader, i: usize, header: &DatasetHeader) -> Result<Demo, DatasetError> {
-    let file = r.file;
+fn decode_demo<D: Domain>(
+    r: &mut Reader,
+    i: usize,
+    header: &DatasetHeader<D>,
+    file: &str,
+) -> Result<Demo<D>, DatasetError> {
+    let prefix = format!("demo {i}: ");
+    let err = in_file(file, &prefix);
     let corrupt = |what: String| DatasetError::Corrupt {
         file: file.into(),
         what: format!("demo {i}: {what}"),
     };
+    let label = |what: &str| format!("demo {i} ({what})");
     let w = |what: &'static str| move || format!("demo {i} ({what})");
-    let seed = r.u64(&w("seed"))?;
-    let mb: [u8; 4] = r.take(4, &w("mission"))?.try_into().unwrap_or_default();
-    let mission =
-        Mission::from_bytes(mb).ok_or_else(|| corrupt(format!("invalid mission bytes {mb:?}")))?;
-    let success = match r.u8(&w("success flag"))? {
+    let seed = r.u64(&w("seed")).map_err(&err)?;
+    let mission = D::decode_mission(r, &label).map_err(&err)?;
+    let success = match r.u8(&w("success flag")).map_err(&err)? {
         0 => false,
         1 => true,
         b => return Err(corrupt(format!("success flag {b}"))),
     };
-    let dims = r.take(5, &w("level size and agent"))?;
-    let (width, height, ax, ay, dir) = (dims[0], dims[1], dims[2], dims[3], dims[4]);
-    let carried: [u8; 3] = r
-        .take(3, &w("carried object"))?
-        .try_into()
-        .unwrap_or_default();
-    let max_steps = r.u32(&w("max steps"))?;
-    let n = r.u16(&w("cell count"))? as usize;
-    let mut grid = vec![vec![[1u8, 0, 0]; height as usize]; width as usize];
-    for k in 0..n {
-        let c = r.take(5, &w("cells"))?;
-        let (x, y) = (c[0] as usize, c[1] as usize);
-        if x >= width as usize || y >= height as usize {
-            return Err(corrupt(format!(
-                "cell {k} at ({x}, {y}) outside the {width}×{height} grid"
-            )));
-        }
-        grid[x][y] = [c[2], c[3], c[4]];
-    }
-    let m = r.u16(&w("box contents count"))? as usize;
-    let mut box_contents = Vec::with_capacity(m);
-    for _ in 0..m {
-        let c = r.take(5, &w("box contents"))?;
-        box_contents.push([c[0], c[1], c[2], c[3], c[4]].map(i32::from));
-    }
-    let k = r.u16(&w("action count"))? as usize;
-    let codes = r.take(k, &w("actions"))?;
+    let initial = D::decode_world(r, header.rules, &label).map_err(&err)?;
+    let k = r.u16(&w("action count")).map_err(&err)? as usize;
+    let codes = r.take(k, &w("actions")).map_err(&err)?;
     let actions = codes
         .iter()
-        .map(|&c| Action::from_code(c).ok_or_else(|| corrupt(format!("invalid action code {c}"))))
+        .map(|&c| {
+            D::action_from_code(c).ok_or_else(|| corrupt(format!("invalid action code {c}")))
+        })
         .collect::<Result<Vec<_>, _>>()?;
-    let n_legs = r.u8(&w("leg count"))? as usize;
+    let n_legs = r.u8(&w("leg count")).map_err(&err)? as usize;
     let mut legs = Vec::with_capacity(n_legs);
     for _ in 0..n_legs {
-        let end = r.u16(&w("legs"))?;
-        let target = r.u16(&w("legs"))?;
-        let acted_on = r.u16(&w("legs"))?;
-        let terminal = r.u8(&w("legs"))? != 0;
+        let end = r.u16(&w("legs")).map_err(&err)?;
+        let target = r.u16(&w("legs")).map_err(&err)?;
+        let acted_on = r.u16(&w("legs")).map_err(&err)?;
+        let terminal = r.u8(&w("legs")).map_err(&err)? != 0;
         if end as usize > actions.len() {
             return Err(corrupt(format!(
                 "a leg ends at step {end} of {}",
                 actions.len()
             )));
         }
-        legs.push(super::LegTruth {
+        legs.push(LegTruth {
             end,
             target,
             acted_on,
             terminal,
         });
     }
-    let level = Level {
-        width: width as i32,
-        height: height as i32,
-        grid,
-        agent_pos: [ax as i32, ay as i32],
-        agent_dir: dir,
-        carrying: (carried != [0, 0, 0]).then_some(carried),
-        max_steps: (max_steps != 0).then_some(max_steps),
-        rules: Some(header.rules),
-        box_contents,
-        mission: None,
-    };
-    let initial = level
-        .to_world(header.rules, file)
-        .map_err(|e| corrupt(format!("invalid level: {e}")))?;
     Ok(Demo {
         task: header.task,
         variant: header.variant,
@@ -322,7 +241,7 @@ fn decode_demo(r: &mut Reader, i: usize, header: &DatasetHeader) -> Result<Demo,
     })
 }
 
-impl Dataset {
+impl<D: Domain> Dataset<D> {
     /// Writes the dataset atomically (temp file + rename).
     pub fn save(&self, path: &Path) -> Result<(), DatasetError> {
         crate::fsio::write_atomic(path, &encode(self)).map_err(|error| DatasetError::Io {
@@ -331,7 +250,7 @@ impl Dataset {
         })
     }
     /// Reads and fully validates a dataset.
-    pub fn load(path: &Path) -> Result<Dataset, DatasetError> {
+    pub fn load(path: &Path) -> Result<Dataset<D>, DatasetError> {
         let file = path.display().to_string();
         let bytes = std::fs::read(path).map_err(|error| DatasetError::Io {
             file: file.clone(),
@@ -342,7 +261,7 @@ impl Dataset {
     pub fn to_bytes(&self) -> Vec<u8> {
         encode(self)
     }
-    pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Dataset, DatasetError> {
+    pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Dataset<D>, DatasetError> {
         decode(bytes, file)
     }
 }

@@ -9,24 +9,25 @@
 mod format;
 mod generate;
 
+pub use crate::domain::{GenError, LegTruth};
 pub use format::{DatasetError, FORMAT_VERSION, MAGIC};
-pub use generate::{GenConfig, GenError, demo_seed, expert_legs, generate, generate_one};
+pub use generate::{GenConfig, demo_seed, generate, generate_one};
 
-use crate::envs::babyai::state::{ObjectState, object_names};
-use crate::envs::babyai::{Action, Mission, RuleSet, Task, Variant, World};
+use crate::domain::Domain;
+use crate::envs::babyai::BabyAi;
 use serde::{Deserialize, Serialize};
 
-/// One demonstration.
+/// One demonstration of domain `D` (BabyAI unless said otherwise).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Demo {
-    pub task: Task,
-    pub variant: Variant,
+pub struct Demo<D: Domain = BabyAi> {
+    pub task: D::Task,
+    pub variant: D::Variant,
     /// The seed this demo was generated from (regenerates it alone with [`generate_one`]).
     pub seed: u64,
-    pub mission: Mission,
+    pub mission: D::Mission,
     /// The world at t = 0.
-    pub initial: World,
-    pub actions: Vec<Action>,
+    pub initial: D::World,
+    pub actions: Vec<D::Action>,
     /// Whether the mission held after the last action.
     pub success: bool,
     /// The expert's own account of what it did: its legs in order (ground truth for grading a
@@ -34,19 +35,7 @@ pub struct Demo {
     pub legs: Vec<LegTruth>,
 }
 
-/// One leg of the expert's plan: steps `start..end` (the previous leg's end to this one's), aimed at
-/// `target`; when `terminal`, the leg's last step is its primitive action (pickup, toggle, drop).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct LegTruth {
-    pub end: u16,
-    /// Object id the navigation aims at (what is faced, or next to which the drop happens).
-    pub target: u16,
-    /// Object id the terminal action is applied to (the picked, toggled or dropped object).
-    pub acted_on: u16,
-    pub terminal: bool,
-}
-
-impl Demo {
+impl<D: Domain> Demo<D> {
     /// Number of actions.
     pub fn len(&self) -> usize {
         self.actions.len()
@@ -55,18 +44,38 @@ impl Demo {
         self.actions.is_empty()
     }
     /// The worlds at t = 0..=T, by replaying the actions.
-    pub fn replay(&self) -> Vec<World> {
+    pub fn replay(&self) -> Vec<D::World> {
         let mut w = self.initial.clone();
         let mut out = Vec::with_capacity(self.actions.len() + 1);
         out.push(w.clone());
         for &a in &self.actions {
-            w.step(a);
+            D::step(&mut w, a);
             out.push(w.clone());
         }
         out
     }
+    /// Whether the mission holds at the end of a replay.
+    pub fn replayed_success(&self) -> bool {
+        let mut w = self.initial.clone();
+        for &a in &self.actions {
+            D::step(&mut w, a);
+        }
+        D::success(&self.mission, &w)
+    }
+    /// Stable object names, indexed by object id.
+    pub fn object_names(&self) -> Vec<String> {
+        D::object_names(&self.initial)
+    }
+    /// Mission parameters by name (`C` → `red`).
+    pub fn params(&self) -> Vec<(String, String)> {
+        D::mission_params(&self.mission)
+    }
+}
+
+impl Demo<BabyAi> {
     /// The object-centric states at t = 0..=T.
-    pub fn states(&self) -> Vec<ObjectState> {
+    pub fn states(&self) -> Vec<crate::envs::babyai::ObjectState> {
+        use crate::envs::babyai::ObjectState;
         let mut w = self.initial.clone();
         let mut out = Vec::with_capacity(self.actions.len() + 1);
         out.push(ObjectState::of(&w));
@@ -76,27 +85,16 @@ impl Demo {
         }
         out
     }
-    /// Whether the mission holds at the end of a replay.
-    pub fn replayed_success(&self) -> bool {
-        let mut w = self.initial.clone();
-        for &a in &self.actions {
-            w.step(a);
-        }
-        self.mission.holds(&w)
-    }
-    /// Stable object names (`wall:0`, `key:1` …), indexed by object id.
-    pub fn object_names(&self) -> Vec<String> {
-        object_names(&self.initial)
-    }
 }
 
 /// What a dataset is: written once at the head of the file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct DatasetHeader {
+#[serde(bound = "")]
+pub struct DatasetHeader<D: Domain = BabyAi> {
     pub domain: String,
-    pub task: Task,
-    pub variant: Variant,
-    pub rules: RuleSet,
+    pub task: D::Task,
+    pub variant: D::Variant,
+    pub rules: D::Rules,
     /// The base seed; demo i has seed `demo_seed(seed, i)`.
     pub seed: u64,
     /// Probability that a demo deliberately heads for a wrong object.
@@ -106,17 +104,18 @@ pub struct DatasetHeader {
 
 /// A set of demos of one task and variant.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Dataset {
-    pub header: DatasetHeader,
-    pub demos: Vec<Demo>,
+pub struct Dataset<D: Domain = BabyAi> {
+    pub header: DatasetHeader<D>,
+    pub demos: Vec<Demo<D>>,
 }
 
 /// Summary statistics, as `abil demos info` prints them.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct DatasetSummary {
-    pub task: Task,
-    pub variant: Variant,
-    pub rules: RuleSet,
+#[serde(bound = "")]
+pub struct DatasetSummary<D: Domain = BabyAi> {
+    pub task: D::Task,
+    pub variant: D::Variant,
+    pub rules: D::Rules,
     pub seed: u64,
     pub fail_prob: f64,
     pub count: usize,
@@ -124,12 +123,12 @@ pub struct DatasetSummary {
     pub mean_len: f64,
     pub min_len: usize,
     pub max_len: usize,
-    /// The paper's Table 1 average length for this task, where it gives one.
+    /// The paper's average length for this task, where it gives one.
     pub paper_mean_len: Option<f64>,
 }
 
-impl Dataset {
-    pub fn summary(&self) -> DatasetSummary {
+impl<D: Domain> Dataset<D> {
+    pub fn summary(&self) -> DatasetSummary<D> {
         let lens: Vec<usize> = self.demos.iter().map(Demo::len).collect();
         let n = lens.len();
         DatasetSummary {
@@ -147,12 +146,12 @@ impl Dataset {
             },
             min_len: lens.iter().copied().min().unwrap_or(0),
             max_len: lens.iter().copied().max().unwrap_or(0),
-            paper_mean_len: self.header.task.paper_mean_length(),
+            paper_mean_len: D::paper_mean_length(self.header.task),
         }
     }
 }
 
-impl DatasetSummary {
+impl<D: Domain> DatasetSummary<D> {
     pub fn success_rate(&self) -> f64 {
         if self.count == 0 {
             0.0

@@ -3,8 +3,11 @@
 //! is checked against, the `Trajectory` abduction reads, the neutral `Scene`, and RGBA images.
 //! Architecture invariant: nothing here names a concrete domain; `envs/<name>` implements these.
 
+pub mod codec;
+mod interface;
 mod scene;
 
+pub use interface::{Domain, GenError, Generated, LegTruth};
 pub use scene::{Scene, SceneError, SceneObject, SceneSpec};
 
 use serde::{Deserialize, Serialize};

@@ -518,7 +518,7 @@ impl ExpertPolicy {
     pub fn new(task: crate::envs::babyai::Task, ep: &crate::envs::babyai::Episode) -> ExpertPolicy {
         use rand::SeedableRng;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
-        let legs = crate::demos::expert_legs(task, ep, &mut rng);
+        let legs = crate::envs::babyai::domain::expert_legs(task, ep, &mut rng);
         let plan = crate::envs::babyai::expert::Planner::new()
             .plan(&ep.world, &legs)
             .unwrap_or_default();

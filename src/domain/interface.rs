@@ -1,0 +1,123 @@
+//! The `Domain` interface each environment implements: its tasks and variants, level generation
+//! with its expert from a seed, `step`, success, object names, rendering, and the encoding of
+//! missions, levels and actions for datasets. `demos` (generation in parallel, the file format)
+//! is written once against it.
+
+use super::codec::{CodecError, Reader};
+use super::{DomainSpec, RgbaImage};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use std::fmt::Debug;
+
+/// One leg of the expert's plan: steps up to `end` (from the previous leg's end), aimed at
+/// `target`; when `terminal`, the leg's last step is its primitive action (pickup, toggle, drop).
+/// The expert's own account of what it did: ground truth for grading a segmentation, never shown
+/// to learners.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct LegTruth {
+    pub end: u16,
+    /// Object id the navigation aims at (what is faced, or next to which the drop happens).
+    pub target: u16,
+    /// Object id the terminal action is applied to (the picked, toggled or dropped object).
+    pub acted_on: u16,
+    pub terminal: bool,
+}
+
+/// What a domain's generator and expert made from one seed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Generated<D: Domain> {
+    pub mission: D::Mission,
+    /// The world at t = 0.
+    pub initial: D::World,
+    pub actions: Vec<D::Action>,
+    /// Whether the mission held after the last action (the demo stops at the first step where it
+    /// holds).
+    pub success: bool,
+    pub legs: Vec<LegTruth>,
+}
+
+/// Why a demo could not be generated.
+#[derive(Debug, thiserror::Error)]
+pub enum GenError {
+    #[error("{task} has no {variant} variant (the paper evaluates it in: {available})")]
+    NoSuchVariant {
+        task: &'static str,
+        variant: &'static str,
+        available: String,
+    },
+    #[error("fail probability {0} is not within [0, 1]")]
+    FailProb(f64),
+    #[error("demo seed {seed}: no solvable {task} layout in {tries} tries")]
+    Unsolvable {
+        task: &'static str,
+        seed: u64,
+        tries: usize,
+    },
+    #[error("demo seed {seed}: the expert's plan for {task} did not reach the goal (a bug)")]
+    ExpertFailed { task: &'static str, seed: u64 },
+}
+
+/// A benchmark environment, as the generic pipeline sees it. Implemented by a unit type per
+/// domain (`envs::babyai::BabyAi`); every BabyAI type stays behind its associated types.
+pub trait Domain: Sized + Send + Sync + 'static {
+    /// The name a KB's `domain` line and a dataset header use.
+    const NAME: &'static str;
+    type Task: Copy + Eq + Debug + Send + Sync + Serialize + DeserializeOwned;
+    type Variant: Copy + Eq + Debug + Send + Sync + Serialize + DeserializeOwned;
+    /// Options of level generation and of the rules (BabyAI's rule set).
+    type Rules: Copy + Eq + Debug + Send + Sync + Serialize + DeserializeOwned;
+    type Mission: Clone + Debug + PartialEq + Send + Sync;
+    type World: Clone + Debug + PartialEq + Send + Sync;
+    type Action: Copy + Eq + Debug + Send + Sync;
+    /// Scratch space the expert reuses from one demo to the next (a planner's tables).
+    type Expert: Send;
+
+    /// What a KB may refer to: predicates, parameter sorts, actions.
+    fn spec() -> DomainSpec;
+    fn task_name(task: Self::Task) -> &'static str;
+    fn variant_name(variant: Self::Variant) -> &'static str;
+    /// The variants a task is trained and evaluated in.
+    fn variants(task: Self::Task) -> &'static [Self::Variant];
+    /// The average expert demo length the paper reports, where it gives one.
+    fn paper_mean_length(_task: Self::Task) -> Option<f64> {
+        None
+    }
+
+    fn step(world: &mut Self::World, action: Self::Action);
+    /// Whether the mission holds in the world.
+    fn success(mission: &Self::Mission, world: &Self::World) -> bool;
+    fn action_name(action: Self::Action) -> &'static str;
+    /// Mission parameters by name (`C` → `red`): what a KB's `?C` is filled with.
+    fn mission_params(mission: &Self::Mission) -> Vec<(String, String)>;
+    /// Stable object names for one episode, indexed by object id.
+    fn object_names(world: &Self::World) -> Vec<String>;
+    fn render(world: &Self::World) -> RgbaImage;
+
+    fn expert() -> Self::Expert;
+    /// One demonstration from `seed`: a level of `task`'s `variant`, and the expert's actions on
+    /// it; with probability `fail_prob` a decoy that heads for a wrong object.
+    fn generate(
+        task: Self::Task,
+        variant: Self::Variant,
+        rules: Self::Rules,
+        fail_prob: f64,
+        seed: u64,
+        expert: &mut Self::Expert,
+    ) -> Result<Generated<Self>, GenError>;
+
+    /// Dataset encoding: missions, initial worlds and actions, each read back exactly (`label`
+    /// names what is being read, for a truncated file's message).
+    fn encode_mission(mission: &Self::Mission, out: &mut Vec<u8>);
+    fn decode_mission(
+        r: &mut Reader,
+        label: &dyn Fn(&str) -> String,
+    ) -> Result<Self::Mission, CodecError>;
+    fn encode_world(world: &Self::World, out: &mut Vec<u8>);
+    fn decode_world(
+        r: &mut Reader,
+        rules: Self::Rules,
+        label: &dyn Fn(&str) -> String,
+    ) -> Result<Self::World, CodecError>;
+    fn action_code(action: Self::Action) -> u8;
+    fn action_from_code(code: u8) -> Option<Self::Action>;
+}
