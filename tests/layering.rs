@@ -25,7 +25,6 @@ enum Rule {
 
 /// Known violations still to remove (rule, file under `src/`). Shrinks; never grows.
 const DEBT: &[(Rule, &str)] = &[
-    (Rule::DomainInGenericCode, "abduce/run.rs"),
     (Rule::DomainInGenericCode, "demos/generate.rs"),
     (Rule::DomainInGenericCode, "demos/mod.rs"),
     (Rule::DomainInGenericCode, "eval/mod.rs"),

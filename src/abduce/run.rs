@@ -3,8 +3,8 @@
 
 use super::grade::{self, Counts};
 use super::{Abduction, Abductor, Misfit, Synthetic, SyntheticPerception};
-use crate::demos::Dataset;
-use crate::envs::babyai::trajectory::BabyAiTrajectory;
+use crate::demos::{Dataset, DemoTrajectory};
+use crate::domain::Domain;
 use crate::kb::KnowledgeBase;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -37,9 +37,14 @@ pub struct Summary {
 }
 
 /// Abduces one demo of `ds` and grades it.
-pub fn one(ab: &mut Abductor, ds: &Dataset, index: usize, perception: Synthetic) -> DemoResult {
+pub fn one<D: Domain>(
+    ab: &mut Abductor,
+    ds: &Dataset<D>,
+    index: usize,
+    perception: Synthetic,
+) -> DemoResult {
     let demo = &ds.demos[index];
-    let traj = BabyAiTrajectory::new(demo);
+    let traj = DemoTrajectory::new(demo);
     let perc = SyntheticPerception {
         kind: perception,
         traj: &traj,
@@ -63,9 +68,9 @@ pub fn one(ab: &mut Abductor, ds: &Dataset, index: usize, perception: Synthetic)
 }
 
 /// Every demo, in parallel (one abductor per thread); `progress` advances per demo.
-pub fn all(
+pub fn all<D: Domain>(
     kb: &KnowledgeBase,
-    ds: &Dataset,
+    ds: &Dataset<D>,
     perception: Synthetic,
     progress: &indicatif::ProgressBar,
 ) -> Result<Vec<DemoResult>, String> {

@@ -8,10 +8,12 @@
 
 mod format;
 mod generate;
+mod trajectory;
 
 pub use crate::domain::{GenError, LegTruth};
 pub use format::{DatasetError, FORMAT_VERSION, MAGIC};
 pub use generate::{GenConfig, demo_seed, generate, generate_one};
+pub use trajectory::DemoTrajectory;
 
 use crate::domain::Domain;
 use crate::envs::babyai::BabyAi;
@@ -70,18 +72,14 @@ impl<D: Domain> Demo<D> {
     pub fn params(&self) -> Vec<(String, String)> {
         D::mission_params(&self.mission)
     }
-}
-
-impl Demo<BabyAi> {
-    /// The object-centric states at t = 0..=T.
-    pub fn states(&self) -> Vec<crate::envs::babyai::ObjectState> {
-        use crate::envs::babyai::ObjectState;
+    /// The states the learners see at t = 0..=T.
+    pub fn states(&self) -> Vec<D::State> {
         let mut w = self.initial.clone();
         let mut out = Vec::with_capacity(self.actions.len() + 1);
-        out.push(ObjectState::of(&w));
+        out.push(D::observe(&w));
         for &a in &self.actions {
-            w.step(a);
-            out.push(ObjectState::of(&w));
+            D::step(&mut w, a);
+            out.push(D::observe(&w));
         }
         out
     }

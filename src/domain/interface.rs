@@ -58,8 +58,9 @@ pub enum GenError {
 }
 
 /// A benchmark environment, as the generic pipeline sees it. Implemented by a unit type per
-/// domain (`envs::babyai::BabyAi`); every BabyAI type stays behind its associated types.
-pub trait Domain: Sized + Send + Sync + 'static {
+/// domain (`envs::babyai::BabyAi`); every BabyAI type stays behind its associated types. (The unit
+/// type derives `Clone, Debug, PartialEq`, so demos and datasets of it do too.)
+pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
     /// The name a KB's `domain` line and a dataset header use.
     const NAME: &'static str;
     type Task: Copy + Eq + Debug + Send + Sync + Serialize + DeserializeOwned;
@@ -69,6 +70,8 @@ pub trait Domain: Sized + Send + Sync + 'static {
     type Mission: Clone + Debug + PartialEq + Send + Sync;
     type World: Clone + Debug + PartialEq + Send + Sync;
     type Action: Copy + Eq + Debug + Send + Sync;
+    /// What the learners see at one step (BabyAI's object-centric state).
+    type State: Clone + Debug + Send + Sync;
     /// Scratch space the expert reuses from one demo to the next (a planner's tables).
     type Expert: Send;
 
@@ -92,6 +95,15 @@ pub trait Domain: Sized + Send + Sync + 'static {
     /// Stable object names for one episode, indexed by object id.
     fn object_names(world: &Self::World) -> Vec<String>;
     fn render(world: &Self::World) -> RgbaImage;
+
+    /// The state the learners see in `world`.
+    fn observe(world: &Self::World) -> Self::State;
+    /// The ids of the objects in `state`, in its order (slot `k` holds object `object_ids[k]`).
+    fn object_ids(state: &Self::State) -> Vec<usize>;
+    /// The exact truth of domain predicate `pred` (an index into `spec().predicates`) with the
+    /// objects in `slots` as its arguments: given predicates are inputs to every learner, learned
+    /// ones are for grading only.
+    fn truth(state: &Self::State, pred: u16, slots: &[usize]) -> bool;
 
     fn expert() -> Self::Expert;
     /// One demonstration from `seed`: a level of `task`'s `variant`, and the expert's actions on

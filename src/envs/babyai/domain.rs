@@ -15,6 +15,12 @@ use rand_chacha::ChaCha8Rng;
 /// Layouts tried per demo before giving up (the paper's tasks need a handful at most).
 const MAX_LAYOUTS: usize = 1000;
 
+thread_local! {
+    /// The predicates by index, built once per thread.
+    static PREDICATES: Vec<super::Predicate> =
+        super::state::predicates().into_iter().map(|(p, _)| p).collect();
+}
+
 /// The BabyAI-style gridworld, as a [`Domain`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct BabyAi;
@@ -236,6 +242,7 @@ impl Domain for BabyAi {
     type Mission = Mission;
     type World = World;
     type Action = Action;
+    type State = super::ObjectState;
     type Expert = Planner;
 
     fn spec() -> DomainSpec {
@@ -270,6 +277,15 @@ impl Domain for BabyAi {
     }
     fn render(world: &World) -> RgbaImage {
         super::render::render(world, super::render::TILE)
+    }
+    fn observe(world: &World) -> super::ObjectState {
+        super::ObjectState::of(world)
+    }
+    fn object_ids(state: &super::ObjectState) -> Vec<usize> {
+        state.objects.iter().map(|o| o.id as usize).collect()
+    }
+    fn truth(state: &super::ObjectState, pred: u16, slots: &[usize]) -> bool {
+        PREDICATES.with(|p| p[pred as usize].holds(state, slots))
     }
     fn expert() -> Planner {
         Planner::new()

@@ -1,0 +1,371 @@
+//! A second domain, written as a newcomer would (ARCHITECTURE.md, "Adding a domain"): a 1-D
+//! corridor with a key and a door, two tasks, a KB each, in this file only. It goes through the
+//! generic code unchanged: parallel generation, the dataset file format, KB validation against its
+//! own spec, and abduction graded against its truth.
+
+use abil::abduce::Synthetic;
+use abil::abduce::run::{all, summarise};
+use abil::demos::{DemoTrajectory, GenConfig, generate};
+use abil::domain::codec::{CodecError, Reader};
+use abil::domain::{Domain, DomainSpec, GenError, Generated, LegTruth, PredicateSpec, RgbaImage};
+use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+const KEY: usize = 0;
+const DOOR: usize = 1;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum Task {
+    /// Walk to the door.
+    Reach,
+    /// Fetch the key, walk to the door, open it.
+    Unlock,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum Variant {
+    Short,
+    Long,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+struct NoRules;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Act {
+    Left,
+    Right,
+    Pickup,
+    Toggle,
+}
+const ACTS: [Act; 4] = [Act::Left, Act::Right, Act::Pickup, Act::Toggle];
+const ACT_NAMES: [&str; 4] = ["left", "right", "pickup", "toggle"];
+
+#[derive(Clone, Debug, PartialEq)]
+struct World {
+    len: u8,
+    agent: u8,
+    /// `None` while carried.
+    key: Option<u8>,
+    door: u8,
+    open: bool,
+}
+
+/// What the learners see: the agent's cell and whether it carries, then each object as (id, type
+/// 0 = key / 1 = door, open 0/1, cell, or 255 when carried).
+#[derive(Clone, Debug, PartialEq)]
+struct State {
+    agent: u8,
+    holding: bool,
+    objects: Vec<[u8; 4]>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct Corridor;
+
+fn act_index(a: Act) -> usize {
+    ACTS.iter().position(|&b| b == a).unwrap()
+}
+
+impl Domain for Corridor {
+    const NAME: &'static str = "corridor";
+    type Task = Task;
+    type Variant = Variant;
+    type Rules = NoRules;
+    type Mission = Task;
+    type World = World;
+    type Action = Act;
+    type State = State;
+    type Expert = ();
+
+    fn spec() -> DomainSpec {
+        DomainSpec {
+            name: "corridor",
+            predicates: vec![
+                PredicateSpec::learned("is-key", 1, vec![true, false]),
+                PredicateSpec::learned("is-door", 1, vec![true, false]),
+                PredicateSpec::learned("is-open", 1, vec![true, true]),
+                PredicateSpec::given("at", 1),
+                PredicateSpec::given("holding", 1),
+                PredicateSpec::given("hands-free", 0),
+            ],
+            sorts: vec![],
+            actions: ACT_NAMES.to_vec(),
+        }
+    }
+    fn task_name(t: Task) -> &'static str {
+        match t {
+            Task::Reach => "reach",
+            Task::Unlock => "unlock",
+        }
+    }
+    fn variant_name(v: Variant) -> &'static str {
+        match v {
+            Variant::Short => "short",
+            Variant::Long => "long",
+        }
+    }
+    fn variants(_: Task) -> &'static [Variant] {
+        &[Variant::Short, Variant::Long]
+    }
+    fn step(w: &mut World, a: Act) {
+        match a {
+            Act::Left => w.agent = w.agent.saturating_sub(1),
+            Act::Right => w.agent = (w.agent + 1).min(w.len - 1),
+            Act::Pickup if w.key == Some(w.agent) => w.key = None,
+            Act::Toggle if w.key.is_none() && w.agent == w.door => w.open = true,
+            _ => {}
+        }
+    }
+    fn success(m: &Task, w: &World) -> bool {
+        match m {
+            Task::Reach => w.agent == w.door,
+            Task::Unlock => w.open,
+        }
+    }
+    fn action_name(a: Act) -> &'static str {
+        ACT_NAMES[act_index(a)]
+    }
+    fn mission_params(_: &Task) -> Vec<(String, String)> {
+        Vec::new()
+    }
+    fn object_names(_: &World) -> Vec<String> {
+        vec!["key:0".into(), "door:0".into()]
+    }
+    fn render(w: &World) -> RgbaImage {
+        let mut img = RgbaImage::new(w.len as u32, 1, [0, 0, 0, 255]);
+        img.set(w.door as u32, 0, [200, 200, 0, 255]);
+        img.set(w.agent as u32, 0, [255, 0, 0, 255]);
+        img
+    }
+    fn observe(w: &World) -> State {
+        State {
+            agent: w.agent,
+            holding: w.key.is_none(),
+            objects: vec![
+                [KEY as u8, 0, 0, w.key.unwrap_or(255)],
+                [DOOR as u8, 1, w.open as u8, w.door],
+            ],
+        }
+    }
+    fn object_ids(s: &State) -> Vec<usize> {
+        s.objects.iter().map(|o| o[0] as usize).collect()
+    }
+    fn truth(s: &State, pred: u16, slots: &[usize]) -> bool {
+        let o = slots.first().and_then(|&i| s.objects.get(i));
+        match pred {
+            0 => o.is_some_and(|o| o[1] == 0),
+            1 => o.is_some_and(|o| o[1] == 1),
+            2 => o.is_some_and(|o| o[2] == 1),
+            3 => o.is_some_and(|o| o[3] == s.agent),
+            4 => o.is_some_and(|o| o[3] == 255),
+            5 => !s.holding,
+            _ => false,
+        }
+    }
+    fn expert() {}
+    fn generate(
+        task: Task,
+        variant: Variant,
+        _: NoRules,
+        _fail_prob: f64,
+        seed: u64,
+        _: &mut (),
+    ) -> Result<Generated<Corridor>, GenError> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let len = if variant == Variant::Short { 6 } else { 12 };
+        let agent = rng.random_range(0..len);
+        let door = (agent + rng.random_range(1..len)) % len;
+        let key = (0..len).find(|&c| c != agent && c != door).unwrap();
+        let mut w = World {
+            len,
+            agent,
+            key: Some(key),
+            door,
+            open: false,
+        };
+        let initial = w.clone();
+        let mut actions = Vec::new();
+        let mut legs = Vec::new();
+        let walk = |w: &mut World, to: u8, actions: &mut Vec<Act>| {
+            while w.agent != to {
+                let a = if to < w.agent { Act::Left } else { Act::Right };
+                Corridor::step(w, a);
+                actions.push(a);
+            }
+        };
+        if task == Task::Unlock {
+            walk(&mut w, key, &mut actions);
+            Corridor::step(&mut w, Act::Pickup);
+            actions.push(Act::Pickup);
+            legs.push(LegTruth {
+                end: actions.len() as u16,
+                target: KEY as u16,
+                acted_on: KEY as u16,
+                terminal: true,
+            });
+        }
+        walk(&mut w, door, &mut actions);
+        if task == Task::Unlock {
+            Corridor::step(&mut w, Act::Toggle);
+            actions.push(Act::Toggle);
+        }
+        legs.push(LegTruth {
+            end: actions.len() as u16,
+            target: DOOR as u16,
+            acted_on: DOOR as u16,
+            terminal: task == Task::Unlock,
+        });
+        Ok(Generated {
+            success: Corridor::success(&task, &w),
+            mission: task,
+            initial,
+            actions,
+            legs,
+        })
+    }
+    fn encode_mission(m: &Task, out: &mut Vec<u8>) {
+        out.push(*m as u8);
+    }
+    fn decode_mission(r: &mut Reader, label: &dyn Fn(&str) -> String) -> Result<Task, CodecError> {
+        match r.u8(&|| label("mission"))? {
+            0 => Ok(Task::Reach),
+            1 => Ok(Task::Unlock),
+            b => Err(CodecError::Corrupt(format!("mission {b}"))),
+        }
+    }
+    fn encode_world(w: &World, out: &mut Vec<u8>) {
+        out.extend_from_slice(&[w.len, w.agent, w.key.unwrap_or(255), w.door, w.open as u8]);
+    }
+    fn decode_world(
+        r: &mut Reader,
+        _: NoRules,
+        label: &dyn Fn(&str) -> String,
+    ) -> Result<World, CodecError> {
+        let b = r.take(5, &|| label("corridor"))?;
+        Ok(World {
+            len: b[0],
+            agent: b[1],
+            key: (b[2] != 255).then_some(b[2]),
+            door: b[3],
+            open: b[4] != 0,
+        })
+    }
+    fn action_code(a: Act) -> u8 {
+        act_index(a) as u8
+    }
+    fn action_from_code(c: u8) -> Option<Act> {
+        ACTS.get(c as usize).copied()
+    }
+}
+
+const UNLOCK_KB: &str = "kb corridor-unlock
+domain corridor
+vars k d
+predicate is-key/1 learned static
+predicate is-door/1 learned static
+predicate is-open/1 learned
+predicate at/1 given
+predicate holding/1 given
+predicate hands-free/0 given
+node start   : hands-free & forall o. !is-open(o)
+node at-key  : hands-free & at(k) & is-key(k) & forall o. !is-open(o)
+node has-key : holding(k) & is-key(k) & forall o. !is-open(o)
+node at-door : holding(k) & at(d) & is-door(d) & forall o. !is-open(o)
+node goal    : is-open(d) & is-door(d)
+edge start -> at-key    : goto(k) learned [left, right]
+edge at-key -> has-key  : pickup(k) primitive pickup
+edge has-key -> at-door : goto(d) learned [left, right]
+edge at-door -> goal    : toggle(d) primitive toggle  add is-open(d)
+start start
+goal goal
+";
+
+const REACH_KB: &str = "kb corridor-reach
+domain corridor
+vars d
+predicate is-door/1 learned static
+predicate at/1 given
+node start : true
+node goal  : at(d) & is-door(d)
+edge start -> goal : goto(d) learned [left, right]
+start start
+goal goal
+";
+
+fn dataset(task: Task, variant: Variant) -> abil::demos::Dataset<Corridor> {
+    let cfg = GenConfig::<Corridor>::with_rules(task, variant, NoRules, 40, 7);
+    generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap()
+}
+
+#[test]
+fn the_corridor_generates_saves_and_loads_through_the_generic_dataset_code() {
+    let ds = dataset(Task::Unlock, Variant::Long);
+    assert_eq!(ds.header.domain, "corridor");
+    assert!(ds.demos.iter().all(|d| d.success && d.replayed_success()));
+    // Same seed, same demos (generation is a function of its config, not of the thread count).
+    assert_eq!(ds, dataset(Task::Unlock, Variant::Long));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("unlock.abd");
+    ds.save(&path).unwrap();
+    let back = abil::demos::Dataset::<Corridor>::load(&path).unwrap();
+    assert_eq!(back, ds);
+    // A BabyAI reader refuses it by its header, naming the file.
+    let err = abil::demos::Dataset::<abil::babyai::BabyAi>::load(&path).unwrap_err();
+    assert!(err.to_string().contains("unlock.abd"), "{err}");
+    // A truncated file names what was being read.
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = abil::demos::Dataset::<Corridor>::from_bytes(&bytes[..bytes.len() - 20], "cut.abd")
+        .unwrap_err()
+        .to_string();
+    assert!(cut.starts_with("cut.abd:"), "{cut}");
+    let traj = DemoTrajectory::new(&ds.demos[0]);
+    assert_eq!(traj.states.len(), ds.demos[0].len() + 1);
+    assert_eq!(Corridor::render(&ds.demos[0].initial).width, 12);
+}
+
+#[test]
+fn the_corridor_kbs_validate_against_its_own_spec_and_not_against_babyai() {
+    let domains = [Corridor::spec()];
+    for text in [UNLOCK_KB, REACH_KB] {
+        abil::kb::KnowledgeBase::from_source(text, "corridor.kb", &domains)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    let err = abil::catalogue::parse_kb(UNLOCK_KB, "corridor.kb").unwrap_err();
+    assert!(
+        err.to_string().contains("unknown domain `corridor` (known: babyai)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn abduction_recovers_the_corridor_s_segmentation_and_labels() {
+    let domains = [Corridor::spec()];
+    for (task, text) in [(Task::Unlock, UNLOCK_KB), (Task::Reach, REACH_KB)] {
+        let kb = abil::kb::KnowledgeBase::from_source(text, "corridor.kb", &domains).unwrap();
+        for variant in [Variant::Short, Variant::Long] {
+            let ds = dataset(task, variant);
+            for perception in [Synthetic::Oracle, Synthetic::Noisy(0.2)] {
+                let results =
+                    all(&kb, &ds, perception, &indicatif::ProgressBar::hidden()).unwrap();
+                let s = summarise(&results);
+                assert_eq!(s.misfits, 0, "{task:?} {variant:?} {perception:?}");
+                assert!(s.graded(), "{task:?} {variant:?}");
+                assert_eq!(
+                    s.segmentation_accuracy, 1.0,
+                    "{task:?} {variant:?} {perception:?}"
+                );
+                if task == Task::Unlock {
+                    assert!(s.labels > 0);
+                    assert!(
+                        s.label_accuracy >= 0.99,
+                        "{task:?} {variant:?} {perception:?}: labels {}",
+                        s.label_accuracy
+                    );
+                }
+            }
+        }
+    }
+}
