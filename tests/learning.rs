@@ -211,7 +211,7 @@ fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
     assert!(abil::policy::from_checkpoint(&trained, Method::Bc, &kb).is_err());
     let mut open_halves = 0;
     for i in 0..20 {
-        let ep = abil::eval::episode(Task::Zeroshot, Variant::Basic, 1, i);
+        let ep = abil::eval::episode::<abil::babyai::BabyAi>(Task::Zeroshot, Variant::Basic, 1, i);
         let Mission::Open { colour } = ep.mission else {
             continue;
         };
@@ -253,7 +253,7 @@ fn a_dt_policy_reads_its_history_and_reset_forgets_it() {
         &device,
     );
     let mut policy = BcPolicy::new(&kb, BaselineHead::Dt(net), actions);
-    let ep = abil::eval::episode(Task::Pickup, Variant::Basic, 0, 0);
+    let ep = abil::eval::episode::<abil::babyai::BabyAi>(Task::Pickup, Variant::Basic, 0, 0);
     let mut w = ep.world.clone();
     let s0 = ObjectState::of(&w);
     let first = policy.act(&s0, &ep.mission);

@@ -34,7 +34,7 @@ fn a_type_the_demos_never_show_satisfies_no_learned_type_predicate() {
     let pred = |name: &str| domain.predicate(name).unwrap().0 as u16;
     let mut keys = 0;
     for i in 0..20 {
-        let ep = abil::eval::episode(Task::Put, Variant::Gen, 5, i);
+        let ep = abil::eval::episode::<abil::babyai::BabyAi>(Task::Put, Variant::Gen, 5, i);
         let s = ObjectState::of(&ep.world);
         for (slot, o) in s.objects.iter().enumerate() {
             let p = |name: &str| tables.prob(&s, pred(name), &[slot]);

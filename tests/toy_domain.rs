@@ -7,7 +7,10 @@ use abil::abduce::Synthetic;
 use abil::abduce::run::{all, summarise};
 use abil::demos::{DemoTrajectory, GenConfig, generate};
 use abil::domain::codec::{CodecError, Reader};
-use abil::domain::{Domain, DomainSpec, GenError, Generated, LegTruth, PredicateSpec, RgbaImage};
+use abil::domain::{
+    Domain, DomainSpec, Episode, GenError, Generated, LegTruth, PredicateSpec, RgbaImage,
+};
+use abil::policy::{Decision, Policy};
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
@@ -30,7 +33,7 @@ enum Variant {
     Long,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 struct NoRules;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -165,27 +168,41 @@ impl Domain for Corridor {
             _ => false,
         }
     }
+    fn level(
+        task: Task,
+        variant: Variant,
+        _: NoRules,
+        rng: &mut rand_chacha::ChaCha8Rng,
+    ) -> Episode<Corridor> {
+        let len = if variant == Variant::Short { 6 } else { 12 };
+        let agent = rng.random_range(0..len);
+        let door = (agent + rng.random_range(1..len)) % len;
+        let key = (0..len).find(|&c| c != agent && c != door).unwrap();
+        Episode {
+            world: World {
+                len,
+                agent,
+                key: Some(key),
+                door,
+                open: false,
+            },
+            mission: task,
+        }
+    }
     fn expert() {}
     fn generate(
         task: Task,
         variant: Variant,
-        _: NoRules,
+        rules: NoRules,
         _fail_prob: f64,
         seed: u64,
         _: &mut (),
     ) -> Result<Generated<Corridor>, GenError> {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let len = if variant == Variant::Short { 6 } else { 12 };
-        let agent = rng.random_range(0..len);
-        let door = (agent + rng.random_range(1..len)) % len;
-        let key = (0..len).find(|&c| c != agent && c != door).unwrap();
-        let mut w = World {
-            len,
-            agent,
-            key: Some(key),
-            door,
-            open: false,
-        };
+        let ep = Corridor::level(task, variant, rules, &mut rng);
+        let mut w = ep.world;
+        let key = w.key.unwrap_or(0);
+        let door = w.door;
         let initial = w.clone();
         let mut actions = Vec::new();
         let mut legs = Vec::new();
@@ -368,4 +385,59 @@ fn abduction_recovers_the_corridor_s_segmentation_and_labels() {
             }
         }
     }
+}
+
+/// Reads the corridor's state as a learner would (object slots, not the world): fetch the key if
+/// the mission needs it, then walk to the door and open it.
+struct Scripted;
+
+impl Policy<Corridor> for Scripted {
+    fn act(&mut self, s: &State, mission: &Task) -> Decision<Corridor> {
+        let key = s.objects.iter().find(|o| o[1] == 0).map(|o| o[3]);
+        let door = s.objects.iter().find(|o| o[1] == 1).map_or(0, |o| o[3]);
+        let target = match (mission, key) {
+            (Task::Unlock, Some(k)) if k != 255 => k,
+            _ => door,
+        };
+        let action = if s.agent == target {
+            if target == door { Act::Toggle } else { Act::Pickup }
+        } else if target < s.agent {
+            Act::Left
+        } else {
+            Act::Right
+        };
+        Decision {
+            action: Some(action),
+            ..Decision::default()
+        }
+    }
+}
+
+struct AlwaysLeft;
+
+impl Policy<Corridor> for AlwaysLeft {
+    fn act(&mut self, _: &State, _: &Task) -> Decision<Corridor> {
+        Decision {
+            action: Some(Act::Left),
+            ..Decision::default()
+        }
+    }
+}
+
+#[test]
+fn the_generic_evaluation_runs_corridor_policies() {
+    use abil::eval::{episode, evaluate, rollout};
+    let good = evaluate::<Corridor>(&mut Scripted, Task::Unlock, Variant::Long, 30, 1, 30);
+    assert_eq!(good.successes, 30);
+    // Too short a cap fails the long corridor; a policy that ignores the state fails often.
+    let capped = evaluate::<Corridor>(&mut Scripted, Task::Unlock, Variant::Long, 30, 1, 2);
+    assert!(capped.successes < 30);
+    let left = evaluate::<Corridor>(&mut AlwaysLeft, Task::Reach, Variant::Long, 30, 1, 30);
+    assert!(left.successes < good.successes, "{}", left.successes);
+    // The same seed and index give the same layout; a rollout keeps every world.
+    let ep = episode::<Corridor>(Task::Unlock, Variant::Short, 3, 4);
+    assert_eq!(ep.world, episode::<Corridor>(Task::Unlock, Variant::Short, 3, 4).world);
+    let r = rollout::<Corridor>(&mut Scripted, &ep, 30);
+    assert!(r.success);
+    assert_eq!(r.worlds.len(), r.decisions.len() + 1);
 }

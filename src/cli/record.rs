@@ -214,7 +214,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
             let rec = abil::record::to_file("abil-rollout", &path)?;
             let mut successes = 0;
             for i in 0..episodes {
-                let ep = abil::eval::episode(task, variant, seed, i);
+                let ep = abil::eval::episode::<abil::babyai::BabyAi>(task, variant, seed, i);
                 let mut policy: Box<dyn Policy + '_> = match (&trained, method) {
                     (Some(t), Some(m)) => {
                         abil::policy::from_checkpoint(t, m, &kb).map_err(|e| {

@@ -23,6 +23,13 @@ pub struct LegTruth {
     pub terminal: bool,
 }
 
+/// A freshly generated episode: the initial world and its mission.
+#[derive(Clone, Debug)]
+pub struct Episode<D: Domain> {
+    pub world: D::World,
+    pub mission: D::Mission,
+}
+
 /// What a domain's generator and expert made from one seed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Generated<D: Domain> {
@@ -66,7 +73,7 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
     type Task: Copy + Eq + Debug + Send + Sync + Serialize + DeserializeOwned;
     type Variant: Copy + Eq + Debug + Send + Sync + Serialize + DeserializeOwned;
     /// Options of level generation and of the rules (BabyAI's rule set).
-    type Rules: Copy + Eq + Debug + Send + Sync + Serialize + DeserializeOwned;
+    type Rules: Copy + Eq + Debug + Default + Send + Sync + Serialize + DeserializeOwned;
     type Mission: Clone + Debug + PartialEq + Send + Sync;
     type World: Clone + Debug + PartialEq + Send + Sync;
     type Action: Copy + Eq + Debug + Send + Sync;
@@ -104,6 +111,15 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
     /// objects in `slots` as its arguments: given predicates are inputs to every learner, learned
     /// ones are for grading only.
     fn truth(state: &Self::State, pred: u16, slots: &[usize]) -> bool;
+
+    /// A level of `task`'s `variant` drawn from `rng` (its mission may already hold; evaluation
+    /// draws again then).
+    fn level(
+        task: Self::Task,
+        variant: Self::Variant,
+        rules: Self::Rules,
+        rng: &mut rand_chacha::ChaCha8Rng,
+    ) -> Episode<Self>;
 
     fn expert() -> Self::Expert;
     /// One demonstration from `seed`: a level of `task`'s `variant`, and the expert's actions on

@@ -7,7 +7,7 @@ pub mod codec;
 mod interface;
 mod scene;
 
-pub use interface::{Domain, GenError, Generated, LegTruth};
+pub use interface::{Domain, Episode, GenError, Generated, LegTruth};
 pub use scene::{Scene, SceneError, SceneObject, SceneSpec};
 
 use serde::{Deserialize, Serialize};

@@ -4,9 +4,7 @@
 
 pub mod table;
 
-use crate::envs::babyai::state::ObjectState;
-use crate::envs::babyai::tasks;
-use crate::envs::babyai::{Episode, Mission, RuleSet, Task, Variant, World};
+use crate::domain::{Domain, Episode};
 use crate::policy::{Decision, Policy};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -29,10 +27,10 @@ impl EvalResult {
 
 /// Runs `episodes` episodes of `task`/`variant` from evaluation seed `seed` (episode i uses its own
 /// stream, so methods see the same layouts), each at most `cap` actions.
-pub fn evaluate(
-    policy: &mut dyn Policy,
-    task: Task,
-    variant: Variant,
+pub fn evaluate<D: Domain>(
+    policy: &mut dyn Policy<D>,
+    task: D::Task,
+    variant: D::Variant,
     episodes: usize,
     seed: u64,
     cap: usize,
@@ -40,16 +38,16 @@ pub fn evaluate(
     let t0 = Instant::now();
     let mut successes = 0;
     for i in 0..episodes {
-        let ep = episode(task, variant, seed, i);
+        let ep = episode::<D>(task, variant, seed, i);
         let mut w = ep.world;
         policy.reset();
         for _ in 0..cap {
-            let s = ObjectState::of(&w);
+            let s = D::observe(&w);
             let Some(a) = policy.act(&s, &ep.mission).action else {
                 break;
             };
-            w.step(a);
-            if ep.mission.holds(&w) {
+            D::step(&mut w, a);
+            if D::success(&ep.mission, &w) {
                 successes += 1;
                 break;
             }
@@ -64,11 +62,13 @@ pub fn evaluate(
 
 /// Evaluation episode `i` of seed `seed`: its own random stream, redrawn while the mission already
 /// holds at the start.
-pub fn episode(task: Task, variant: Variant, seed: u64, i: usize) -> Episode {
+/// The domain's default rules apply.
+pub fn episode<D: Domain>(task: D::Task, variant: D::Variant, seed: u64, i: usize) -> Episode<D> {
     let mut rng = ChaCha8Rng::seed_from_u64(crate::demos::demo_seed(seed ^ 0x5eed_e7a1, i as u64));
-    let mut ep = tasks::generate(task, variant, RuleSet::Abil, &mut rng);
-    while ep.mission.holds(&ep.world) {
-        ep = tasks::generate(task, variant, RuleSet::Abil, &mut rng);
+    let rules = D::Rules::default();
+    let mut ep = D::level(task, variant, rules, &mut rng);
+    while D::success(&ep.mission, &ep.world) {
+        ep = D::level(task, variant, rules, &mut rng);
     }
     ep
 }
@@ -76,35 +76,35 @@ pub fn episode(task: Task, variant: Variant, seed: u64, i: usize) -> Episode {
 /// One episode played to its end, step by step: what the rollout viewer and `abil record rollout`
 /// show.
 #[derive(Clone, Debug)]
-pub struct Rollout {
-    pub mission: Mission,
+pub struct Rollout<D: Domain = crate::envs::babyai::BabyAi> {
+    pub mission: D::Mission,
     /// Worlds `w_0 … w_T`.
-    pub worlds: Vec<World>,
+    pub worlds: Vec<D::World>,
     /// The decision taken in each `w_t`, `t < T`.
-    pub decisions: Vec<Decision>,
+    pub decisions: Vec<Decision<D>>,
     pub success: bool,
 }
 
 /// Plays `ep` with `policy`, at most `cap` actions.
-pub fn rollout(policy: &mut dyn Policy, ep: &Episode, cap: usize) -> Rollout {
+pub fn rollout<D: Domain>(policy: &mut dyn Policy<D>, ep: &Episode<D>, cap: usize) -> Rollout<D> {
     let mut w = ep.world.clone();
     policy.reset();
     let mut out = Rollout {
-        mission: ep.mission,
+        mission: ep.mission.clone(),
         worlds: vec![w.clone()],
         decisions: Vec::new(),
         success: false,
     };
     for _ in 0..cap {
-        let d = policy.act(&ObjectState::of(&w), &ep.mission);
+        let d = policy.act(&D::observe(&w), &ep.mission);
         let Some(a) = d.action else {
             out.decisions.push(d);
             break;
         };
-        w.step(a);
+        D::step(&mut w, a);
         out.decisions.push(d);
         out.worlds.push(w.clone());
-        if ep.mission.holds(&w) {
+        if D::success(&ep.mission, &w) {
             out.success = true;
             break;
         }

@@ -3,8 +3,9 @@
 //! advanced node that holds, run the first operator of its plan to the goal with its bound objects.
 //! Architecture invariant: no task name; a policy reads a KB, perception tables and modules.
 
+use crate::domain::Domain;
 use crate::envs::babyai::state::ObjectState;
-use crate::envs::babyai::{Action, Mission};
+use crate::envs::babyai::{Action, BabyAi, Mission};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::learn::behaviour::{BaselineHead, Module, ModuleHead, goal_tokens};
 use crate::learn::features;
@@ -86,17 +87,29 @@ pub fn from_checkpoint<'k>(
 }
 
 /// What a policy decided at one step (the GUI and Rerun show it).
-#[derive(Clone, Debug, Default, Serialize)]
-pub struct Decision {
+#[derive(Clone, Debug)]
+pub struct Decision<D: Domain = BabyAi> {
     pub node: Option<String>,
     pub operator: Option<String>,
     pub objects: Vec<usize>,
-    pub action: Option<Action>,
+    pub action: Option<D::Action>,
     /// The acting module's action distribution (empty for a primitive or the expert).
     pub probs: Vec<(String, f32)>,
 }
 
-impl Decision {
+impl<D: Domain> Default for Decision<D> {
+    fn default() -> Self {
+        Decision {
+            node: None,
+            operator: None,
+            objects: Vec::new(),
+            action: None,
+            probs: Vec::new(),
+        }
+    }
+}
+
+impl<D: Domain> Decision<D> {
     /// The bound objects by name (`ball:0, box:1`), from an episode's object names.
     pub fn objects_text(&self, names: &[String]) -> String {
         self.objects
@@ -107,8 +120,9 @@ impl Decision {
     }
 }
 
-pub trait Policy {
-    fn act(&mut self, state: &ObjectState, mission: &Mission) -> Decision;
+/// A policy of domain `D`: an action for each state of an episode.
+pub trait Policy<D: Domain = BabyAi> {
+    fn act(&mut self, state: &D::State, mission: &D::Mission) -> Decision<D>;
     /// Forget the episode so far (DT heads keep the previous step); called before each episode.
     fn reset(&mut self) {}
 }

@@ -287,6 +287,9 @@ impl Domain for BabyAi {
     fn truth(state: &super::ObjectState, pred: u16, slots: &[usize]) -> bool {
         PREDICATES.with(|p| p[pred as usize].holds(state, slots))
     }
+    fn level(task: Task, variant: Variant, rules: RuleSet, rng: &mut ChaCha8Rng) -> Episode {
+        tasks::generate(task, variant, rules, rng)
+    }
     fn expert() -> Planner {
         Planner::new()
     }

@@ -228,11 +228,7 @@ impl Mission {
 }
 
 /// A freshly generated episode: the initial world and its mission.
-#[derive(Clone, Debug)]
-pub struct Episode {
-    pub world: World,
-    pub mission: Mission,
-}
+pub type Episode = crate::domain::Episode<super::BabyAi>;
 
 fn random_colour(rng: &mut impl RngExt) -> Colour {
     Colour::SAMPLING_ORDER[rng.random_range(0..6)]
