@@ -204,7 +204,7 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
         let entry = crate::catalogue::task("babyai", task.name())?;
         let load = |p: &str| crate::catalogue::kb_file_or_bundled(p).map_err(|e| e.to_string());
         let kb = load(&entry.kb)?;
-        let trained = crate::learn::checkpoint::load(&dir, &kb)
+        let trained = crate::agent::checkpoint::load(&dir, &kb)
             .map_err(|e| format!("{}: {e}", dir.display()))?;
         for e in manifest.evaluations_of(task.name()) {
             let (Ok(etask), Some(variant)) = (e.task.parse::<Task>(), Variant::from_name(&e.variant))

@@ -4,7 +4,7 @@
 
 use crate::domain::DomainSpec;
 use crate::kb::{KbError, KnowledgeBase};
-use crate::pipeline::manifest::{Experiment, Manifest, ManifestError, TaskEntry};
+use crate::domain::manifest::{Experiment, Manifest, ManifestError, TaskEntry};
 use std::path::Path;
 
 /// Every domain a KB may name.

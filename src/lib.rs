@@ -3,6 +3,7 @@
 //! See `ARCHITECTURE.md` for the data flow and the module map.
 
 pub mod abduce;
+pub mod agent;
 pub mod app;
 pub mod bench;
 pub mod catalogue;

@@ -3,7 +3,7 @@
 
 use abil::abduce::run::{self, summarise};
 use abil::abduce::{Abductor, Synthetic, SyntheticPerception};
-use abil::babyai::trajectory::BabyAiTrajectory;
+use abil::demos::BabyAiTrajectory;
 use abil::babyai::{Task, Variant};
 use abil::demos::{Dataset, GenConfig, generate};
 use abil::kb::KnowledgeBase;

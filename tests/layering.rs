@@ -1,9 +1,11 @@
 //! The layering, as tidy tests (after rust-analyzer's): reads `src/` and fails when
 //! - a module below the GUI and the Rerun logger imports egui, eframe, egui_plot or rerun;
-//! - a generic module names a concrete domain (`envs::babyai`, `babyai::`, … for every folder under
-//!   `src/envs/`);
+//! - a generic module names a concrete domain in any spelling (`envs::babyai`, `"babyai"`,
+//!   `BabyAi`, for every folder under `src/envs/`);
 //! - a backend (`Device::flex`, `Device::wgpu`, `burn::backend`) is named outside `nn`;
-//! - a task name of a bundled manifest appears as a string in generic code.
+//! - a task name of a bundled manifest appears as a string in generic code;
+//! - the policies (`policy/`) or a trained agent's artefacts (`agent/`) import the training code
+//!   (`learn`): acting needs no trainer.
 //!
 //! Composition roots may name everything: the CLI (`main.rs`, `cli/`), the catalogue of bundled
 //! domains and tasks (`catalogue.rs`), the workbench (`app/`) and the benchmarks (`bench.rs`).
@@ -21,16 +23,21 @@ enum Rule {
     DomainInGenericCode,
     BackendOutsideNn,
     TaskNameInGenericCode,
+    TrainingCodeInActing,
 }
 
-/// Known violations still to remove (rule, file under `src/`). Shrinks; never grows.
+/// Known violations still to remove (rule, file under `src/`). Shrinks; never grows. `demos` and
+/// `eval` are generic over `Domain` and name BabyAI only as the default type parameter (and
+/// `BabyAiTrajectory`), for the learners that still read BabyAI's state; those are the rest.
 const DEBT: &[(Rule, &str)] = &[
     (Rule::DomainInGenericCode, "demos/generate.rs"),
     (Rule::DomainInGenericCode, "demos/mod.rs"),
+    (Rule::DomainInGenericCode, "demos/trajectory.rs"),
     (Rule::DomainInGenericCode, "eval/mod.rs"),
     (Rule::DomainInGenericCode, "eval/table.rs"),
     (Rule::DomainInGenericCode, "learn/behaviour.rs"),
-    (Rule::DomainInGenericCode, "learn/features.rs"),
+    (Rule::DomainInGenericCode, "agent/features.rs"),
+    (Rule::DomainInGenericCode, "agent/tables.rs"),
     (Rule::DomainInGenericCode, "learn/goal.rs"),
     (Rule::DomainInGenericCode, "learn/perception.rs"),
     (Rule::DomainInGenericCode, "policy/mod.rs"),
@@ -123,13 +130,9 @@ fn violations(src: &Path, task_names: &[String]) -> Vec<(Rule, String, usize, St
             {
                 hit(Rule::GuiBelowGui);
             }
-            if generic
-                && domains.iter().any(|d| {
-                    line.contains(&format!("envs::{d}"))
-                        || line.contains(&format!("{d}::"))
-                        || line.contains(&format!("\"{d}\""))
-                        || line.contains(&format!("kbs/{d}/"))
-                })
+            // Any spelling of the domain's name: `envs::babyai`, `"babyai"`, `BabyAiTrajectory`.
+            let lower = line.to_lowercase();
+            if generic && domains.iter().any(|d| lower.contains(d.as_str()))
             {
                 hit(Rule::DomainInGenericCode);
             }
@@ -141,6 +144,11 @@ fn violations(src: &Path, task_names: &[String]) -> Vec<(Rule, String, usize, St
                     .any(|b| line.contains(b))
             {
                 hit(Rule::BackendOutsideNn);
+            }
+            if (rel.starts_with("policy/") || rel.starts_with("agent/"))
+                && (line.contains("crate::learn") || line.contains("super::learn"))
+            {
+                hit(Rule::TrainingCodeInActing);
             }
             if generic
                 && task_names
@@ -212,6 +220,7 @@ fn a_planted_violation_of_each_rule_is_found() {
         "// envs::toy in a comment is fine\nuse crate::envs::toy::World;\nfn f() -> &'static str { \"walk\" }\n",
     );
     write("learn/mod.rs", "use eframe::App;\nfn d() { let _ = Device::flex(); }\n");
+    write("agent/mod.rs", "use crate::learn::perception::train;\n");
     write("nn/mod.rs", "fn d() { let _ = Device::flex(); }\n");
     write(
         "eval/mod.rs",
@@ -229,6 +238,90 @@ fn a_planted_violation_of_each_rule_is_found() {
             (Rule::DomainInGenericCode, "policy/mod.rs".to_string(), 2),
             (Rule::BackendOutsideNn, "learn/mod.rs".to_string(), 2),
             (Rule::TaskNameInGenericCode, "policy/mod.rs".to_string(), 3),
+            (Rule::TrainingCodeInActing, "agent/mod.rs".to_string(), 1),
         ]
     );
+}
+
+/// What each top-level module imports (`crate::m` outside tests and comments), from `src`.
+fn module_imports(src: &Path) -> std::collections::BTreeMap<String, BTreeSet<String>> {
+    let mut files = Vec::new();
+    rs_files(src, &mut files);
+    let mut out: std::collections::BTreeMap<String, BTreeSet<String>> = Default::default();
+    for f in files {
+        let rel = f
+            .strip_prefix(src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let module = rel
+            .split('/')
+            .next()
+            .unwrap()
+            .trim_end_matches(".rs")
+            .to_string();
+        if module == "main" || module == "lib" || module == "cli" {
+            continue;
+        }
+        let text = std::fs::read_to_string(&f).unwrap();
+        let entry = out.entry(module.clone()).or_default();
+        for (_, line) in code_lines(&text) {
+            let mut rest = line.as_str();
+            while let Some(i) = rest.find("crate::") {
+                rest = &rest[i + "crate::".len()..];
+                let name: String = rest
+                    .chars()
+                    .take_while(|c| c.is_ascii_lowercase() || *c == '_')
+                    .collect();
+                if !name.is_empty() && name != module {
+                    entry.insert(name);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_dependency_table_in_architecture_md_is_true() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(root.join("ARCHITECTURE.md")).unwrap();
+    let section = doc
+        .split("## Module dependencies")
+        .nth(1)
+        .expect("ARCHITECTURE.md has a `## Module dependencies` section");
+    let mut table: std::collections::BTreeMap<String, BTreeSet<String>> = Default::default();
+    for line in section.lines().skip_while(|l| !l.starts_with("| `")) {
+        let Some(row) = line.strip_prefix("| `") else {
+            break;
+        };
+        let (module, rest) = row.split_once('`').unwrap();
+        let imports = rest.trim_matches(|c| c == ' ' || c == '|');
+        table.insert(
+            module.to_string(),
+            imports
+                .split(',')
+                .map(str::trim)
+                .filter(|s| !s.is_empty() && *s != "—")
+                .map(String::from)
+                .collect(),
+        );
+    }
+    let actual = module_imports(&root.join("src"));
+    let mut wrong = Vec::new();
+    for (m, imports) in &actual {
+        match table.get(m) {
+            None => wrong.push(format!("`{m}` is not in the table")),
+            Some(t) if t != imports => {
+                let add: Vec<_> = imports.difference(t).collect();
+                let drop: Vec<_> = t.difference(imports).collect();
+                wrong.push(format!("`{m}`: imports {add:?} not listed, lists {drop:?} not imported"));
+            }
+            _ => {}
+        }
+    }
+    for m in table.keys().filter(|m| !actual.contains_key(*m)) {
+        wrong.push(format!("`{m}` is in the table but not in src/"));
+    }
+    assert!(wrong.is_empty(), "ARCHITECTURE.md's dependency table:\n{}", wrong.join("\n"));
 }

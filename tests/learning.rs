@@ -99,8 +99,8 @@ fn quick_training_on_pickup_reaches_its_stated_success_and_grounding() {
     // The folder says which KB trained it: loading it with another is an error naming both.
     let pickup = abil::catalogue::bundled("kbs/babyai/pickup.kb").unwrap();
     let put = abil::catalogue::bundled("kbs/babyai/put.kb").unwrap();
-    assert!(abil::learn::checkpoint::load(&ckpt, &pickup).is_ok());
-    let err = abil::learn::checkpoint::load(&ckpt, &put)
+    assert!(abil::agent::checkpoint::load(&ckpt, &pickup).is_ok());
+    let err = abil::agent::checkpoint::load(&ckpt, &put)
         .err()
         .expect("another KB must not load")
         .to_string();
@@ -111,10 +111,10 @@ fn quick_training_on_pickup_reaches_its_stated_success_and_grounding() {
             && err.contains(&put.fingerprint()),
         "{err}"
     );
-    let m = abil::learn::checkpoint::manifest(&ckpt).unwrap();
-    assert_eq!(m.format, abil::learn::checkpoint::FORMAT);
+    let m = abil::agent::checkpoint::manifest(&ckpt).unwrap();
+    assert_eq!(m.format, abil::agent::checkpoint::FORMAT);
     std::fs::remove_file(ckpt.join("checkpoint.json")).unwrap();
-    let err = abil::learn::checkpoint::load(&ckpt, &pickup)
+    let err = abil::agent::checkpoint::load(&ckpt, &pickup)
         .err()
         .expect("a folder without its manifest must not load")
         .to_string();
@@ -207,7 +207,7 @@ fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
     use abil::policy::Method;
     let kb = abil::catalogue::bundled("kbs/babyai/zeroshot-unlock.kb").unwrap();
     let trained =
-        abil::learn::checkpoint::load(&dir.path().join("checkpoints/zeroshot-seed0"), &kb).unwrap();
+        abil::agent::checkpoint::load(&dir.path().join("checkpoints/zeroshot-seed0"), &kb).unwrap();
     assert!(abil::policy::from_checkpoint(&trained, Method::Bc, &kb).is_err());
     let mut open_halves = 0;
     for i in 0..20 {

@@ -3,7 +3,7 @@
 
 use abil::abduce::inspect::inspect;
 use abil::abduce::{Abductor, Synthetic, SyntheticPerception};
-use abil::babyai::trajectory::BabyAiTrajectory;
+use abil::demos::BabyAiTrajectory;
 use abil::babyai::{Task, Variant};
 use abil::demos::{GenConfig, generate};
 use std::collections::{BTreeMap, BTreeSet};

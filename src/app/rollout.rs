@@ -108,7 +108,7 @@ impl RolloutViewer {
                 let r = match agent {
                     Agent::Expert => rollout(&mut ExpertPolicy::new(task, &ep), &ep, cap),
                     Agent::Learned(method) => {
-                        let trained = crate::learn::checkpoint::load(&ckpt, &kb)
+                        let trained = crate::agent::checkpoint::load(&ckpt, &kb)
                             .map_err(|e| e.to_string())?;
                         let mut policy = crate::policy::from_checkpoint(&trained, method, &kb)
                             .map_err(|e| format!("{}: {e}", ckpt.display()))?;

@@ -100,7 +100,7 @@ pub fn run(cmd: KbCommand) -> Result<()> {
 /// A manifest file: it parses, and every KB it names loads.
 fn check_manifest(f: &std::path::Path) -> Result<String> {
     let text = std::fs::read_to_string(f).with_context(|| format!("{}", f.display()))?;
-    let m = abil::pipeline::manifest::Manifest::parse(&text, &f.display().to_string())?;
+    let m = abil::domain::manifest::Manifest::parse(&text, &f.display().to_string())?;
     let mut kbs: Vec<String> = m.tasks.iter().map(|t| t.kb.clone()).collect();
     for x in &m.experiments {
         for job in m.jobs(x, &[]).map_err(anyhow::Error::msg)? {

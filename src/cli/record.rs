@@ -114,7 +114,7 @@ fn dataset_kb(kb: &Option<String>, ds: &Dataset) -> Result<abil::kb::KnowledgeBa
 
 pub fn run(cmd: RecordCommand) -> Result<()> {
     use abil::abduce::{Abductor, SyntheticPerception, inspect::inspect};
-    use abil::babyai::trajectory::BabyAiTrajectory;
+    use abil::demos::BabyAiTrajectory;
     let out = |o: &Option<PathBuf>, default: String| {
         o.clone()
             .unwrap_or_else(|| PathBuf::from("recordings").join(default))
@@ -208,7 +208,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                     let dir = checkpoint
                         .as_ref()
                         .with_context(|| format!("--checkpoint DIR is needed for {}", m.name()))?;
-                    Some(abil::learn::checkpoint::load(dir, &kb)?)
+                    Some(abil::agent::checkpoint::load(dir, &kb)?)
                 }
             };
             let rec = abil::record::to_file("abil-rollout", &path)?;

@@ -13,7 +13,7 @@ mod trajectory;
 pub use crate::domain::{GenError, LegTruth};
 pub use format::{DatasetError, FORMAT_VERSION, MAGIC};
 pub use generate::{GenConfig, demo_seed, generate, generate_one};
-pub use trajectory::DemoTrajectory;
+pub use trajectory::{BabyAiTrajectory, DemoTrajectory};
 
 use crate::domain::Domain;
 use crate::envs::babyai::BabyAi;

@@ -4,6 +4,9 @@
 use super::Demo;
 use crate::domain::{Domain, Trajectory};
 
+/// A BabyAI demo with its states rebuilt.
+pub type BabyAiTrajectory<'a> = DemoTrajectory<'a, crate::envs::babyai::BabyAi>;
+
 /// A demo with its states rebuilt.
 pub struct DemoTrajectory<'a, D: Domain> {
     pub demo: &'a Demo<D>,

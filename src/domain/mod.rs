@@ -5,6 +5,7 @@
 
 pub mod codec;
 mod interface;
+pub mod manifest;
 mod scene;
 
 pub use interface::{Domain, Episode, GenError, Generated, LegTruth};

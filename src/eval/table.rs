@@ -4,7 +4,7 @@
 use super::{EvalResult, evaluate, mean_std};
 use crate::abduce::Abductor;
 use crate::demos::{GenConfig, generate};
-use crate::envs::babyai::trajectory::BabyAiTrajectory;
+use crate::demos::BabyAiTrajectory;
 use crate::envs::babyai::{Task, Variant};
 use crate::kb::KnowledgeBase;
 use crate::learn::behaviour::{
@@ -176,7 +176,7 @@ impl<'k> Protocol<'k> {
     /// A manifest's job with its KBs loaded: `kbs[0]` the training KB, `kbs[1 + k]` the KB of
     /// evaluation `k`. A task or variant name the domain does not have is an error naming it.
     pub fn of_job(
-        job: &crate::pipeline::manifest::Job,
+        job: &crate::domain::manifest::Job,
         kbs: &'k [KnowledgeBase],
     ) -> Result<Protocol<'k>, String> {
         let task = |n: &str| n.parse::<Task>();
@@ -268,7 +268,7 @@ fn lap(t: &mut std::time::Instant) -> f64 {
     s
 }
 
-type Baseline = (crate::learn::behaviour::BaselineHead, Vec<String>);
+type Baseline = (crate::agent::modules::BaselineHead, Vec<String>);
 type Fits = (
     Option<Vec<Module>>,
     Option<Baseline>,
@@ -476,10 +476,10 @@ pub fn run(
             let dir = dir.join(format!("{}-seed{seed}", task.name()));
             use burn::module::Module as _;
             let baselines: Vec<_> = bc.iter().chain(dt.iter()).map(|(n, _)| n).collect();
-            crate::learn::checkpoint::save(
+            crate::agent::checkpoint::save(
                 &dir,
                 kb,
-                &crate::learn::checkpoint::Nets {
+                &crate::agent::checkpoint::Nets {
                     perception: &pnet.valid(),
                     modules: &modules,
                     baselines: &baselines,
@@ -497,13 +497,13 @@ pub fn run(
             }
         }
         weights.push(w);
-        let baseline = |net: Option<(crate::learn::behaviour::BaselineHead, Vec<String>)>| {
+        let baseline = |net: Option<(crate::agent::modules::BaselineHead, Vec<String>)>| {
             net.map(|(net, actions)| BcPolicy::new(kb, net, actions))
         };
         let (mut bc_policy, mut dt_policy) = (baseline(bc), baseline(dt));
         for (k, &(etask, variant, ekb, cap)) in proto.evals.iter().enumerate() {
             for (mi, m) in Method::ALL.into_iter().enumerate() {
-                let abil_policy = |mods: &Option<Vec<crate::learn::behaviour::Module>>| {
+                let abil_policy = |mods: &Option<Vec<crate::agent::modules::Module>>| {
                     mods.as_ref()
                         .map(|mods| AbilPolicy::new(ekb, act_tables.clone(), mods.clone()))
                 };

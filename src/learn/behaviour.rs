@@ -12,7 +12,10 @@
 //! windows acting sees. (The authors also train position 0 of two-step windows, which attends to
 //! the step after it; their BabyAI DT baseline keeps only each demo's last window, a bug.)
 
-use super::features;
+use crate::agent::features;
+pub use crate::agent::modules::{
+    BaselineHead, HeadKind, Module, ModuleHead, goal_tokens, goal_width, kb_actions, token_vocab,
+};
 use crate::abduce::{Abduction, UNBOUND};
 use crate::demos::Dataset;
 use crate::envs::babyai::state::ObjectState;
@@ -27,13 +30,6 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-
-/// Which head a behaviour network has.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub enum HeadKind {
-    Bc,
-    Dt,
-}
 
 #[derive(Clone, Debug, Serialize)]
 pub struct BehaviourConfig {
@@ -103,108 +99,6 @@ struct Prev {
     state: ObjectState,
     bound: Vec<usize>,
     action: usize,
-}
-
-/// A behaviour module's network.
-#[derive(Clone, Debug)]
-#[allow(clippy::large_enum_variant)] // a handful of long-lived networks, never moved in a loop
-pub enum ModuleHead {
-    Bc(ModuleNet),
-    Dt(ModuleDtNet),
-}
-
-impl ModuleHead {
-    pub fn kind(&self) -> HeadKind {
-        match self {
-            ModuleHead::Bc(_) => HeadKind::Bc,
-            ModuleHead::Dt(_) => HeadKind::Dt,
-        }
-    }
-    pub fn fingerprint(&self) -> u64 {
-        match self {
-            ModuleHead::Bc(n) => crate::nn::fingerprint(n),
-            ModuleHead::Dt(n) => crate::nn::fingerprint(n),
-        }
-    }
-}
-
-/// A trained module for one operator name.
-#[derive(Clone)]
-pub struct Module {
-    pub op: String,
-    pub actions: Vec<String>,
-    pub net: ModuleHead,
-}
-
-/// The baseline's network.
-#[derive(Clone, Debug)]
-#[allow(clippy::large_enum_variant)] // one long-lived network
-pub enum BaselineHead {
-    Bc(BcNet),
-    Dt(DtNet),
-}
-
-impl BaselineHead {
-    pub fn kind(&self) -> HeadKind {
-        match self {
-            BaselineHead::Bc(_) => HeadKind::Bc,
-            BaselineHead::Dt(_) => HeadKind::Dt,
-        }
-    }
-    pub fn fingerprint(&self) -> u64 {
-        match self {
-            BaselineHead::Bc(n) => crate::nn::fingerprint(n),
-            BaselineHead::Dt(n) => crate::nn::fingerprint(n),
-        }
-    }
-}
-
-/// The mission's goal tokens: the values of the KB's mission parameters, in declaration order, as
-/// indices into the domain's sort values (0 pads).
-pub fn goal_tokens(kb: &KnowledgeBase, params: &[(String, String)]) -> Vec<i64> {
-    let vocab = token_vocab(kb);
-    let mut out = vec![0i64; goal_width(kb)];
-    for (k, p) in kb.params.iter().enumerate() {
-        if let Some((_, v)) = params.iter().find(|(n, _)| *n == p.name) {
-            out[k] = vocab
-                .iter()
-                .position(|w| w == v)
-                .map_or(0, |i| i as i64 + 1);
-        }
-    }
-    out
-}
-
-/// Goal tokens per mission: one per mission parameter of the KB, and at least the authors' two
-/// (a KB with one parameter pads with the empty token 0).
-pub fn goal_width(kb: &KnowledgeBase) -> usize {
-    kb.params.len().max(2)
-}
-
-/// Every value of every parameter sort of the KB's domain.
-pub fn token_vocab(kb: &KnowledgeBase) -> Vec<String> {
-    kb.spec
-        .sorts
-        .iter()
-        .flat_map(|(_, vs)| vs.iter().map(|v| v.to_string()))
-        .collect()
-}
-
-/// Every action the KB's operators use, in first-seen order: the baselines' action set.
-pub fn kb_actions(kb: &KnowledgeBase) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for e in &kb.edges {
-        let acts: Vec<String> = match &e.behaviour {
-            Behaviour::Primitive { action, .. } => vec![action.clone()],
-            Behaviour::Learned { actions, .. } => actions.iter().map(|(a, _)| a.clone()).collect(),
-        };
-        for a in acts {
-            if !out.contains(&a) {
-                out.push(a);
-            }
-        }
-    }
-    out
 }
 
 /// Tensors for a batch of examples: scenes, bound objects and goal tokens (one row per state,

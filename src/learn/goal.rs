@@ -12,7 +12,7 @@
 
 use crate::abduce::Perception;
 use crate::domain::Trajectory;
-use crate::envs::babyai::trajectory::BabyAiTrajectory;
+use crate::demos::BabyAiTrajectory;
 use crate::kb::KnowledgeBase;
 use crate::learn::features::slot_of;
 use crate::learn::perception::{Heads, TablePerception, Tables};

@@ -1,9 +1,10 @@
 //! Training loops: perception from abduced pseudo-labels, behaviour modules from the abduced
-//! segmentation, and the BC baseline.
+//! segmentation, and the BC baseline. What they produce (tables, modules, checkpoints) is in
+//! `agent`, which the policies read without this module.
 //! Architecture invariant: no task name; the KB decides the heads, operators and action subsets.
 
 pub mod behaviour;
-pub mod checkpoint;
-pub mod features;
 pub mod goal;
 pub mod perception;
+
+pub use crate::agent::{checkpoint, features};

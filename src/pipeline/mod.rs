@@ -2,11 +2,9 @@
 //! study) run for each data budget, and the typed report written as Markdown, CSV and JSON from
 //! one struct. `abil table <experiment>` is a thin layer over [`run`].
 
-pub mod manifest;
-
 use crate::eval::table::{Protocol, TableConfig, TaskReport};
 use crate::kb::KnowledgeBase;
-use manifest::{Experiment, Manifest};
+use crate::domain::manifest::{Experiment, Manifest};
 use serde::Serialize;
 
 /// Why an experiment could not run.

@@ -7,9 +7,9 @@ use crate::domain::Domain;
 use crate::envs::babyai::state::ObjectState;
 use crate::envs::babyai::{Action, BabyAi, Mission};
 use crate::kb::{Behaviour, KnowledgeBase};
-use crate::learn::behaviour::{BaselineHead, Module, ModuleHead, goal_tokens};
-use crate::learn::features;
-use crate::learn::perception::Tables;
+use crate::agent::features;
+use crate::agent::modules::{BaselineHead, HeadKind, Module, ModuleHead, goal_tokens};
+use crate::agent::tables::Tables;
 use crate::logic::{AtomValues, Expr, compile, eval};
 use crate::nn::policy::{ITEM_DIM, SceneBatch, scene_batch};
 use burn::prelude::*;
@@ -43,10 +43,10 @@ impl Method {
             .into_iter()
             .find(|m| m.name().eq_ignore_ascii_case(s))
     }
-    pub fn head(self) -> crate::learn::behaviour::HeadKind {
+    pub fn head(self) -> HeadKind {
         match self {
-            Method::Bc | Method::AbilBc => crate::learn::behaviour::HeadKind::Bc,
-            Method::Dt | Method::AbilDt => crate::learn::behaviour::HeadKind::Dt,
+            Method::Bc | Method::AbilBc => HeadKind::Bc,
+            Method::Dt | Method::AbilDt => HeadKind::Dt,
         }
     }
     pub fn is_abil(self) -> bool {
@@ -57,7 +57,7 @@ impl Method {
 /// The policy of `method` from a checkpoint, for `kb`; an error if the checkpoint lacks its
 /// networks.
 pub fn from_checkpoint<'k>(
-    trained: &crate::learn::checkpoint::Trained,
+    trained: &crate::agent::checkpoint::Trained,
     method: Method,
     kb: &'k KnowledgeBase,
 ) -> Result<Box<dyn Policy + 'k>, String> {
@@ -220,7 +220,7 @@ impl Policy for BcPolicy<'_> {
         };
         let logits = crate::nn::to_vec(logits);
         let i = argmax(&logits);
-        if self.net.kind() == crate::learn::behaviour::HeadKind::Dt {
+        if self.net.kind() == HeadKind::Dt {
             self.history = Some((s.clone(), i));
         }
         Decision {
@@ -502,7 +502,7 @@ impl Policy for AbilPolicy<'_> {
                 let logits = crate::nn::to_vec(logits);
                 probs = named_probs(&m.actions, &logits);
                 let i = argmax(&logits);
-                if m.net.kind() == crate::learn::behaviour::HeadKind::Dt {
+                if m.net.kind() == HeadKind::Dt {
                     history = Some((edge, s.clone(), ids.clone(), i));
                 }
                 m.actions.get(i).and_then(|a| Action::from_name(a))

@@ -8,7 +8,6 @@ pub mod object;
 pub mod render;
 pub mod state;
 pub mod tasks;
-pub mod trajectory;
 pub mod world;
 
 pub use domain::BabyAi;

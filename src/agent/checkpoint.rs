@@ -5,10 +5,10 @@
 //! `checkpoint.json` says the folder's format version and the KB it was trained with (name and
 //! fingerprint), so loading with another KB is an error naming both.
 
-use super::behaviour::{
+use super::modules::{
     BaselineHead, HeadKind, Module, ModuleHead, goal_width, kb_actions, token_vocab,
 };
-use super::perception::{Heads, Tables};
+use super::tables::{Heads, Tables};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::nn::perception::PerceptionNet;
 use crate::nn::policy::{BcNet, DtNet, ModuleDtNet, ModuleNet};

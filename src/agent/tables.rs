@@ -1,0 +1,218 @@
+//! The perception read out as tables: which predicates the network outputs (`Heads`), its
+//! probabilities per object code and per pair of poses (`Tables`), forced imperfect grounding
+//! (`ReadingNoise`), and the tables as a `Perception` of a trajectory. What abduction and the
+//! policies consult at run time; training lives in `learn::perception`.
+
+use crate::abduce::Perception;
+use crate::demos::BabyAiTrajectory;
+use crate::kb::KnowledgeBase;
+use crate::nn::perception::{N_CODES, PerceptionNet, code_index};
+use crate::nn::{matrix, to_vec};
+use burn::prelude::*;
+use burn::tensor::activation::sigmoid;
+
+/// Poses range over −1 (carried) … `MAX_COORD`.
+const MAX_COORD: i32 = 15;
+const SIDE: usize = (MAX_COORD + 2) as usize;
+
+/// Which domain predicates the network outputs.
+#[derive(Clone, Debug)]
+pub struct Heads {
+    /// Domain index of each unary column.
+    pub unary: Vec<u16>,
+    /// Which parts of the object's `(type, colour, state)` code each unary column reads.
+    pub reads: Vec<[bool; 3]>,
+    pub nextto: Option<u16>,
+}
+
+impl Heads {
+    /// The learned predicates the KB declares.
+    pub fn of(kb: &KnowledgeBase) -> Result<Heads, String> {
+        let domain = &kb.spec;
+        let mut unary = Vec::new();
+        let mut reads = Vec::new();
+        let mut nextto: Option<(u16, &str)> = None;
+        for p in &kb.predicates {
+            if p.kind != crate::domain::PredicateKind::Learned {
+                continue;
+            }
+            let (i, spec) = domain
+                .predicate(&p.name)
+                .ok_or_else(|| format!("unknown predicate {}", p.name))?;
+            match p.arity {
+                1 => {
+                    unary.push(i as u16);
+                    reads.push([0, 1, 2].map(|k| spec.reads_part(k)));
+                }
+                2 => {
+                    if let Some((_, first)) = nextto {
+                        return Err(format!(
+                            "learned binary predicates `{first}` and `{}`: one learned binary \
+                             predicate (the pairwise head) is supported",
+                            p.name
+                        ));
+                    }
+                    nextto = Some((i as u16, p.name.as_str()));
+                }
+                a => return Err(format!("learned predicates of arity {a} are not supported")),
+            }
+        }
+        let nextto = nextto.map(|(i, _)| i);
+        Ok(Heads {
+            unary,
+            reads,
+            nextto,
+        })
+    }
+}
+
+/// The network read out as tables: what abduction and policies consult.
+#[derive(Clone, Debug)]
+pub struct Tables {
+    pub heads: Heads,
+    /// `[N_CODES × unary]` probabilities.
+    pub unary: Vec<f32>,
+    /// Probabilities over `(x1, y1, x2, y2)`, each in −1..=MAX_COORD.
+    pub nextto: Vec<f32>,
+    /// Forced imperfect grounding per reading, if any (the imperfect-grounding study).
+    pub noise: Option<ReadingNoise>,
+}
+
+/// Forced imperfect grounding per reading (the paper's Table 5): every learned atom read in a
+/// state is put on the other side of 0.5 (`p` becomes `1 − p`) with probability `flip`,
+/// independently per state and atom. The draw is a hash of the seed, the whole state and the
+/// atom, so the same state always reads the same and a run is deterministic.
+#[derive(Clone, Copy, Debug)]
+pub struct ReadingNoise {
+    pub flip: f64,
+    pub seed: u64,
+}
+
+impl ReadingNoise {
+    /// Whether the reading of `pred(objs)` in `s` is flipped.
+    fn flips(&self, s: &crate::envs::babyai::ObjectState, pred: u16, objs: &[usize]) -> bool {
+        fn mix(h: u64, v: u64) -> u64 {
+            // splitmix64's finaliser over the running hash.
+            let mut z = (h ^ v).wrapping_add(0x9e37_79b9_7f4a_7c15);
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        }
+        let mut h = mix(self.seed, 0x6e6f_6973_65);
+        for &r in &s.robot {
+            h = mix(h, r as u32 as u64);
+        }
+        h = mix(
+            h,
+            u32::from_le_bytes([s.holding[0], s.holding[1], s.holding[2], 0]) as u64,
+        );
+        for o in &s.objects {
+            let code = u32::from_le_bytes([o.code[0], o.code[1], o.code[2], 0]) as u64;
+            h = mix(h, (o.id as u64) << 32 | code);
+            h = mix(h, (o.pos[0] as u32 as u64) << 32 | o.pos[1] as u32 as u64);
+        }
+        h = mix(h, pred as u64);
+        for &o in objs {
+            h = mix(h, s.objects.get(o).map_or(u64::MAX, |f| f.id as u64));
+        }
+        ((h >> 11) as f64 / (1u64 << 53) as f64) < self.flip
+    }
+}
+
+fn pose_index(a: [i32; 2], b: [i32; 2]) -> Option<usize> {
+    let c = |v: i32| (-1..=MAX_COORD).contains(&v).then_some((v + 1) as usize);
+    Some(((c(a[0])? * SIDE + c(a[1])?) * SIDE + c(b[0])?) * SIDE + c(b[1])?)
+}
+
+impl Tables {
+    pub fn of(net: &PerceptionNet, heads: &Heads, device: &Device) -> Tables {
+        let net = &net.clone().to_device(device);
+        let codes = Tensor::<1, Int>::from_data(
+            TensorData::new((0..N_CODES as i64).collect::<Vec<_>>(), [N_CODES]),
+            device,
+        );
+        let unary = to_vec(sigmoid(net.unary_logits(codes, &heads.reads)));
+        let mut poses = Vec::with_capacity(SIDE.pow(4) * 4);
+        for x1 in -1..=MAX_COORD {
+            for y1 in -1..=MAX_COORD {
+                for x2 in -1..=MAX_COORD {
+                    for y2 in -1..=MAX_COORD {
+                        poses.extend_from_slice(&[x1 as f32, y1 as f32, x2 as f32, y2 as f32]);
+                    }
+                }
+            }
+        }
+        let n = SIDE.pow(4);
+        let mut nextto = to_vec(sigmoid(net.nextto_logits(matrix(poses, n, 4, device))));
+        // nextto(p, p) is false by definition (the authors AND it with ¬equal).
+        for x in -1..=MAX_COORD {
+            for y in -1..=MAX_COORD {
+                if let Some(i) = pose_index([x, y], [x, y]) {
+                    nextto[i] = 0.0;
+                }
+            }
+        }
+        Tables {
+            heads: heads.clone(),
+            unary,
+            nextto,
+            noise: None,
+        }
+    }
+
+    fn column(&self, pred: u16) -> Option<usize> {
+        self.heads.unary.iter().position(|&p| p == pred)
+    }
+
+    /// P(pred(objects)) in state `s`, after the forced reading noise if there is one.
+    pub fn prob(&self, s: &crate::envs::babyai::ObjectState, pred: u16, objs: &[usize]) -> f32 {
+        let p = self.clean_prob(s, pred, objs);
+        match self.noise {
+            Some(n) if self.is_learned(pred) && n.flips(s, pred, objs) => 1.0 - p,
+            _ => p,
+        }
+    }
+
+    fn is_learned(&self, pred: u16) -> bool {
+        self.column(pred).is_some() || Some(pred) == self.heads.nextto
+    }
+
+    /// P(pred(objects)) in state `s` as the network reads it.
+    fn clean_prob(&self, s: &crate::envs::babyai::ObjectState, pred: u16, objs: &[usize]) -> f32 {
+        if let Some(c) = self.column(pred) {
+            return objs
+                .first()
+                .and_then(|&o| s.objects.get(o))
+                .map_or(0.0, |o| {
+                    self.unary[code_index(o.code) * self.heads.unary.len() + c]
+                });
+        }
+        if Some(pred) == self.heads.nextto
+            && let (Some(a), Some(b)) = (
+                objs.first().and_then(|&o| s.objects.get(o)),
+                objs.get(1).and_then(|&o| s.objects.get(o)),
+            )
+        {
+            return pose_index(a.pos, b.pos).map_or(0.0, |i| self.nextto[i]);
+        }
+        0.5
+    }
+}
+
+/// The tables as a `Perception` of one trajectory (object index = id = slot in BabyAI demos).
+pub struct TablePerception<'a, 'd> {
+    pub tables: &'a Tables,
+    pub traj: &'a BabyAiTrajectory<'d>,
+}
+
+impl Perception for TablePerception<'_, '_> {
+    fn prob(&self, t: usize, pred: u16, args: &[usize]) -> f32 {
+        let s = &self.traj.states[t];
+        let slots: Vec<usize> = args
+            .iter()
+            .map(|&id| super::features::slot_of(s, id).unwrap_or(usize::MAX))
+            .collect();
+        self.tables.prob(s, pred, &slots)
+    }
+}
+
