@@ -207,15 +207,20 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
         let trained = crate::agent::checkpoint::load(&dir, &kb)
             .map_err(|e| format!("{}: {e}", dir.display()))?;
         for e in manifest.evaluations_of(task.name()) {
-            let (Ok(etask), Some(variant)) = (e.task.parse::<Task>(), Variant::from_name(&e.variant))
+            let (Ok(etask), Some(variant)) =
+                (e.task.parse::<Task>(), Variant::from_name(&e.variant))
             else {
-                return Err(format!("{}: unknown task or variant in {e:?}", manifest.file));
+                return Err(format!(
+                    "{}: unknown task or variant in {e:?}",
+                    manifest.file
+                ));
             };
             let ekb = load(&e.kb)?;
             for method in crate::policy::Method::ALL {
                 // The baselines run with the KB they were trained with, ABIL with the evaluation's.
                 let run_kb = if method.is_abil() { &ekb } else { &kb };
-                let Ok(mut policy) = crate::policy::from_checkpoint(&trained, method, run_kb) else {
+                let Ok(mut policy) = crate::policy::from_checkpoint(&trained, method, run_kb)
+                else {
                     continue;
                 };
                 let r = crate::eval::evaluate(

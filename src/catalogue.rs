@@ -3,8 +3,8 @@
 //! resolved `KnowledgeBase` it is given; only this module, the CLI and the workbench list domains.
 
 use crate::domain::DomainSpec;
-use crate::kb::{KbError, KnowledgeBase};
 use crate::domain::manifest::{Experiment, Manifest, ManifestError, TaskEntry};
+use crate::kb::{KbError, KnowledgeBase};
 use std::path::Path;
 
 /// Every domain a KB may name.
@@ -84,9 +84,12 @@ pub fn manifests() -> Result<Vec<Manifest>, ManifestError> {
 pub fn manifest(domain: &str) -> Result<Manifest, String> {
     let all = manifests().map_err(|e| e.to_string())?;
     let names: Vec<String> = all.iter().map(|m| m.domain.clone()).collect();
-    all.into_iter()
-        .find(|m| m.domain == domain)
-        .ok_or_else(|| format!("no manifest for domain `{domain}` (have: {})", names.join(", ")))
+    all.into_iter().find(|m| m.domain == domain).ok_or_else(|| {
+        format!(
+            "no manifest for domain `{domain}` (have: {})",
+            names.join(", ")
+        )
+    })
 }
 
 /// An experiment by name, with the manifest it is in; an unknown name lists every experiment.
@@ -111,11 +114,7 @@ pub fn task(domain: &str, name: &str) -> Result<TaskEntry, String> {
     let m = manifest(domain)?;
     m.task(name).cloned().ok_or_else(|| {
         let names: Vec<&str> = m.tasks.iter().map(|t| t.name.as_str()).collect();
-        format!(
-            "{}: no task `{name}` (have: {})",
-            m.file,
-            names.join(", ")
-        )
+        format!("{}: no task `{name}` (have: {})", m.file, names.join(", "))
     })
 }
 
@@ -135,7 +134,11 @@ mod tests {
                 }
             }
         }
-        assert!(super::experiment("nope").unwrap_err().contains("babyai-zeroshot"));
+        assert!(
+            super::experiment("nope")
+                .unwrap_err()
+                .contains("babyai-zeroshot")
+        );
     }
 
     #[test]

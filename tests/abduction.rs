@@ -3,8 +3,8 @@
 
 use abil::abduce::run::{self, summarise};
 use abil::abduce::{Abductor, Synthetic, SyntheticPerception};
-use abil::demos::BabyAiTrajectory;
 use abil::babyai::{Task, Variant};
+use abil::demos::BabyAiTrajectory;
 use abil::demos::{Dataset, GenConfig, generate};
 use abil::kb::KnowledgeBase;
 use std::path::Path;

@@ -372,7 +372,11 @@ fn kb_check_passes_on_the_bundled_kbs_and_locates_errors() {
     assert!(o.status.success(), "{}", stderr(&o));
     // Seven KBs and the manifest (which loads every KB it names).
     assert_eq!(stdout(&o).matches(": ok (").count(), 8);
-    assert!(stdout(&o).contains("manifest.toml: ok (7 tasks, 2 experiments)"), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains("manifest.toml: ok (7 tasks, 2 experiments)"),
+        "{}",
+        stdout(&o)
+    );
     let o = abil(&["kb", "check", "tests/kbs/broken/dangling-edge.kb"], root);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("tests/kbs/broken/dangling-edge.kb:14:17: error: edge toggle(d): target node `nowhere` does not exist"), "{}", stderr(&o));

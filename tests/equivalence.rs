@@ -41,12 +41,29 @@ fn datasets_are_byte_identical_to_the_saved_ones() {
     let dir = tempfile::tempdir().unwrap();
     for (args, file) in [
         (
-            vec!["--task", "pickup", "--variant", "basic", "--count", "40", "--seed", "3"],
+            vec![
+                "--task",
+                "pickup",
+                "--variant",
+                "basic",
+                "--count",
+                "40",
+                "--seed",
+                "3",
+            ],
             "pickup-basic-40-seed3.abd",
         ),
         (
             vec![
-                "--task", "put", "--variant", "gen", "--count", "40", "--seed", "5", "--fail-prob",
+                "--task",
+                "put",
+                "--variant",
+                "gen",
+                "--count",
+                "40",
+                "--seed",
+                "5",
+                "--fail-prob",
                 "0.4",
             ],
             "put-gen-40-seed5-fail0.4.abd",
@@ -68,8 +85,18 @@ fn datasets_are_byte_identical_to_the_saved_ones() {
 fn the_quick_table_on_pickup_and_put_matches_the_saved_run() {
     let dir = tempfile::tempdir().unwrap();
     abil(&[
-        "table", "babyai", "--quick", "--tasks", "pickup,put", "--demos", "120", "--episodes",
-        "20", "-q", "--out-dir", dir.path().to_str().unwrap(),
+        "table",
+        "babyai",
+        "--quick",
+        "--tasks",
+        "pickup,put",
+        "--demos",
+        "120",
+        "--episodes",
+        "20",
+        "-q",
+        "--out-dir",
+        dir.path().to_str().unwrap(),
     ]);
     let read = |p: &Path| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()

@@ -55,7 +55,10 @@ fn is_root(rel: &str) -> bool {
 }
 
 fn is_gui_layer(rel: &str) -> bool {
-    rel.starts_with("app/") || rel.starts_with("record/") || rel == "main.rs" || rel.starts_with("cli/")
+    rel.starts_with("app/")
+        || rel.starts_with("record/")
+        || rel == "main.rs"
+        || rel.starts_with("cli/")
 }
 
 fn rs_files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -132,8 +135,7 @@ fn violations(src: &Path, task_names: &[String]) -> Vec<(Rule, String, usize, St
             }
             // Any spelling of the domain's name: `envs::babyai`, `"babyai"`, `BabyAiTrajectory`.
             let lower = line.to_lowercase();
-            if generic && domains.iter().any(|d| lower.contains(d.as_str()))
-            {
+            if generic && domains.iter().any(|d| lower.contains(d.as_str())) {
                 hit(Rule::DomainInGenericCode);
             }
             if !rel.starts_with("nn/")
@@ -151,9 +153,9 @@ fn violations(src: &Path, task_names: &[String]) -> Vec<(Rule, String, usize, St
                 hit(Rule::TrainingCodeInActing);
             }
             if generic
-                && task_names
-                    .iter()
-                    .any(|t| line.contains(&format!("\"{t}\"")) || line.contains(&format!("\"{t}-")))
+                && task_names.iter().any(|t| {
+                    line.contains(&format!("\"{t}\"")) || line.contains(&format!("\"{t}-"))
+                })
             {
                 hit(Rule::TaskNameInGenericCode);
             }
@@ -214,12 +216,18 @@ fn a_planted_violation_of_each_rule_is_found() {
     };
     write("envs/mod.rs", "pub mod toy;\n");
     write("envs/toy/mod.rs", "pub struct World;\n");
-    write("app/mod.rs", "use egui::Ui;\nuse crate::envs::toy::World;\n");
+    write(
+        "app/mod.rs",
+        "use egui::Ui;\nuse crate::envs::toy::World;\n",
+    );
     write(
         "policy/mod.rs",
         "// envs::toy in a comment is fine\nuse crate::envs::toy::World;\nfn f() -> &'static str { \"walk\" }\n",
     );
-    write("learn/mod.rs", "use eframe::App;\nfn d() { let _ = Device::flex(); }\n");
+    write(
+        "learn/mod.rs",
+        "use eframe::App;\nfn d() { let _ = Device::flex(); }\n",
+    );
     write("agent/mod.rs", "use crate::learn::perception::train;\n");
     write("nn/mod.rs", "fn d() { let _ = Device::flex(); }\n");
     write(
@@ -315,7 +323,9 @@ fn the_dependency_table_in_architecture_md_is_true() {
             Some(t) if t != imports => {
                 let add: Vec<_> = imports.difference(t).collect();
                 let drop: Vec<_> = t.difference(imports).collect();
-                wrong.push(format!("`{m}`: imports {add:?} not listed, lists {drop:?} not imported"));
+                wrong.push(format!(
+                    "`{m}`: imports {add:?} not listed, lists {drop:?} not imported"
+                ));
             }
             _ => {}
         }
@@ -323,5 +333,9 @@ fn the_dependency_table_in_architecture_md_is_true() {
     for m in table.keys().filter(|m| !actual.contains_key(*m)) {
         wrong.push(format!("`{m}` is in the table but not in src/"));
     }
-    assert!(wrong.is_empty(), "ARCHITECTURE.md's dependency table:\n{}", wrong.join("\n"));
+    assert!(
+        wrong.is_empty(),
+        "ARCHITECTURE.md's dependency table:\n{}",
+        wrong.join("\n")
+    );
 }

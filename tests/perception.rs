@@ -9,8 +9,9 @@ use std::path::Path;
 
 #[test]
 fn a_type_the_demos_never_show_satisfies_no_learned_type_predicate() {
-    let kb = abil::catalogue::load_kb(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/put.kb"))
-        .unwrap();
+    let kb =
+        abil::catalogue::load_kb(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/put.kb"))
+            .unwrap();
     // Put's training scenes hold a ball and a box, never a key; its generalisation scenes add one.
     let ds = generate(
         &GenConfig::new(Task::Put, Variant::Basic, 150, 3),
@@ -63,9 +64,10 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
     use abil::demos::BabyAiTrajectory;
     use abil::domain::Trajectory;
     use abil::learn::goal;
-    let kb =
-        abil::catalogue::load_kb(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"))
-            .unwrap();
+    let kb = abil::catalogue::load_kb(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"),
+    )
+    .unwrap();
     let ds = generate(
         &GenConfig::new(Task::Pickup, Variant::Basic, 80, 4),
         &indicatif::ProgressBar::hidden(),
@@ -79,7 +81,7 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
     )
     .unwrap();
     let trajs: Vec<BabyAiTrajectory> = ds.demos.iter().map(BabyAiTrajectory::new).collect();
-    let goals = goal::prepare(&kb, &trajs, &tables).unwrap();
+    let goals = goal::prepare(&kb, &trajs, &tables);
     assert_eq!(goals.len(), trajs.len(), "every pickup goal compiles");
     // At the last step the goal's best binding is the object the expert holds.
     let domain = abil::babyai::state::domain_spec();
@@ -120,9 +122,10 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
 fn a_forced_grounding_accuracy_is_the_accuracy_measured_on_held_out_states() {
     use abil::eval::table::corrupt;
     use abil::learn::perception::{ReadingNoise, grounding};
-    let kb =
-        abil::catalogue::load_kb(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"))
-            .unwrap();
+    let kb = abil::catalogue::load_kb(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/babyai/pickup.kb"),
+    )
+    .unwrap();
     let hidden = indicatif::ProgressBar::hidden();
     let ds = generate(
         &GenConfig::new(Task::Pickup, Variant::Basic, 80, 5),

@@ -3,8 +3,8 @@
 
 use abil::abduce::inspect::inspect;
 use abil::abduce::{Abductor, Synthetic, SyntheticPerception};
-use abil::demos::BabyAiTrajectory;
 use abil::babyai::{Task, Variant};
+use abil::demos::BabyAiTrajectory;
 use abil::demos::{GenConfig, generate};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;

@@ -352,7 +352,8 @@ fn the_corridor_kbs_validate_against_its_own_spec_and_not_against_babyai() {
     }
     let err = abil::catalogue::parse_kb(UNLOCK_KB, "corridor.kb").unwrap_err();
     assert!(
-        err.to_string().contains("unknown domain `corridor` (known: babyai)"),
+        err.to_string()
+            .contains("unknown domain `corridor` (known: babyai)"),
         "{err}"
     );
 }
@@ -365,8 +366,7 @@ fn abduction_recovers_the_corridor_s_segmentation_and_labels() {
         for variant in [Variant::Short, Variant::Long] {
             let ds = dataset(task, variant);
             for perception in [Synthetic::Oracle, Synthetic::Noisy(0.2)] {
-                let results =
-                    all(&kb, &ds, perception, &indicatif::ProgressBar::hidden()).unwrap();
+                let results = all(&kb, &ds, perception, &indicatif::ProgressBar::hidden()).unwrap();
                 let s = summarise(&results);
                 assert_eq!(s.misfits, 0, "{task:?} {variant:?} {perception:?}");
                 assert!(s.graded(), "{task:?} {variant:?}");
@@ -400,7 +400,11 @@ impl Policy<Corridor> for Scripted {
             _ => door,
         };
         let action = if s.agent == target {
-            if target == door { Act::Toggle } else { Act::Pickup }
+            if target == door {
+                Act::Toggle
+            } else {
+                Act::Pickup
+            }
         } else if target < s.agent {
             Act::Left
         } else {
@@ -436,7 +440,10 @@ fn the_generic_evaluation_runs_corridor_policies() {
     assert!(left.successes < good.successes, "{}", left.successes);
     // The same seed and index give the same layout; a rollout keeps every world.
     let ep = episode::<Corridor>(Task::Unlock, Variant::Short, 3, 4);
-    assert_eq!(ep.world, episode::<Corridor>(Task::Unlock, Variant::Short, 3, 4).world);
+    assert_eq!(
+        ep.world,
+        episode::<Corridor>(Task::Unlock, Variant::Short, 3, 4).world
+    );
     let r = rollout::<Corridor>(&mut Scripted, &ep, 30);
     assert!(r.success);
     assert_eq!(r.worlds.len(), r.decisions.len() + 1);

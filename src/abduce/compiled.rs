@@ -115,14 +115,19 @@ impl CompiledKb {
         kb: &KnowledgeBase,
         domain: &DomainSpec,
         params: &[(String, String)],
-    ) -> Result<CompiledKb, String> {
+    ) -> Result<CompiledKb, super::AbduceError> {
+        use super::AbduceError;
         let vars = kb.var_names();
         let resolve = resolver(domain);
         let n_vars = vars.len();
         let mut nodes = Vec::new();
         for n in &kb.nodes {
-            let e = compile(&n.condition, &vars, params, &resolve)
-                .map_err(|e| format!("node `{}` at {}: {}", n.name, e.loc, e.message))?;
+            let e =
+                compile(&n.condition, &vars, params, &resolve).map_err(|e| AbduceError::Node {
+                    node: n.name.clone(),
+                    at: e.loc.to_string(),
+                    message: e.message,
+                })?;
             nodes.push(e);
         }
         let slot = |v: &str| {
@@ -140,15 +145,20 @@ impl CompiledKb {
                 }
             };
             let mut effects = Vec::new();
+            let effect = |message: String| AbduceError::Effect {
+                edge: e.label(),
+                message,
+            };
             for (atoms, value) in [(&e.add, true), (&e.del, false)] {
                 for a in atoms {
-                    let name = instantiate(&a.name, params)?;
-                    let pred = resolve(&name, a.args.len())?;
+                    let name = instantiate(&a.name, params).map_err(effect)?;
+                    let pred = resolve(&name, a.args.len()).map_err(effect)?;
                     let args = a
                         .args
                         .iter()
                         .map(|(v, _)| slot(v))
-                        .collect::<Result<Vec<_>, _>>()?;
+                        .collect::<Result<Vec<_>, _>>()
+                        .map_err(effect)?;
                     effects.push((pred, args, value));
                 }
             }
@@ -176,10 +186,11 @@ impl CompiledKb {
                     c.preds
                         .iter()
                         .map(|(p, _)| resolve(p, 1))
-                        .collect::<Result<Vec<_>, String>>()?,
+                        .collect::<Result<Vec<_>, String>>()
+                        .map_err(AbduceError::Constraint)?,
                 ))
             })
-            .collect::<Result<Vec<_>, String>>()?;
+            .collect::<Result<Vec<_>, AbduceError>>()?;
         // Integrity constraints take part in the cost, not only in the labels: asserting `is-red(x)`
         // also asserts `!is-green(x)` …, so all of a group's perception counts as evidence.
         let nodes: Vec<Expr> = nodes

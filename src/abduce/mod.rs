@@ -69,7 +69,29 @@ pub enum Misfit {
     #[error("no path through the KB explains the demo: {detail}")]
     NoPath { detail: String },
     #[error("the KB cannot be compiled for this mission: {0}")]
-    Compile(String),
+    Compile(AbduceError),
+}
+
+/// Why a KB cannot be abduced with.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, thiserror::Error)]
+pub enum AbduceError {
+    #[error(
+        "KB `{kb}` was not resolved against its domain `{domain}` (load it with \
+         `KnowledgeBase::from_source`)"
+    )]
+    Unresolved { kb: String, domain: String },
+    /// A node's condition does not compile for the mission (`at` is its place in the KB file).
+    #[error("node `{node}` at {at}: {message}")]
+    Node {
+        node: String,
+        at: String,
+        message: String,
+    },
+    /// An edge's effect names an unknown parameter, predicate or variable.
+    #[error("edge {edge}: {message}")]
+    Effect { edge: String, message: String },
+    #[error("constraint: {0}")]
+    Constraint(String),
 }
 
 /// Abduction for one KB, compiled once per distinct mission.
@@ -91,12 +113,12 @@ struct St {
 }
 
 impl<'k> Abductor<'k> {
-    pub fn new(kb: &'k KnowledgeBase) -> Result<Abductor<'k>, String> {
+    pub fn new(kb: &'k KnowledgeBase) -> Result<Abductor<'k>, AbduceError> {
         if kb.spec.name != kb.domain {
-            return Err(format!(
-                "KB `{}` was not resolved against its domain `{}` (load it with `KnowledgeBase::from_source`)",
-                kb.name, kb.domain
-            ));
+            return Err(AbduceError::Unresolved {
+                kb: kb.name.clone(),
+                domain: kb.domain.clone(),
+            });
         }
         let domain = kb.spec.clone();
         Ok(Abductor {

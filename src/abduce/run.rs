@@ -73,7 +73,7 @@ pub fn all<D: Domain>(
     ds: &Dataset<D>,
     perception: Synthetic,
     progress: &indicatif::ProgressBar,
-) -> Result<Vec<DemoResult>, String> {
+) -> Result<Vec<DemoResult>, super::AbduceError> {
     Abductor::new(kb)?;
     Ok((0..ds.demos.len())
         .into_par_iter()

@@ -47,8 +47,8 @@ pub struct Manifest {
 pub enum CheckpointError {
     #[error("{}: {message}", path.display())]
     File { path: PathBuf, message: String },
-    #[error("{0}")]
-    Kb(String),
+    #[error(transparent)]
+    Kb(#[from] super::tables::HeadsError),
     #[error(
         "{}: trained with KB `{trained}` (fingerprint {trained_fingerprint}), not with the KB \
          given, `{given}` (fingerprint {given_fingerprint}); load it with the KB it was trained with",
@@ -184,7 +184,7 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
         });
     }
     let device = crate::nn::inference_device();
-    let heads = Heads::of(kb).map_err(CheckpointError::Kb)?;
+    let heads = Heads::of(kb)?;
     let p = dir.join("perception.bpk");
     let pnet = PerceptionNet::new(heads.unary.len(), &device)
         .try_load_file(&p)

@@ -115,4 +115,3 @@ pub fn kb_actions(kb: &KnowledgeBase) -> Vec<String> {
     }
     out
 }
-

@@ -25,9 +25,23 @@ pub struct Heads {
     pub nextto: Option<u16>,
 }
 
+/// Why a KB's learned predicates do not make a perception network.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum HeadsError {
+    #[error("the KB's domain has no predicate `{0}`")]
+    UnknownPredicate(String),
+    #[error(
+        "learned binary predicates `{0}` and `{1}`: one learned binary predicate (the pairwise \
+         head) is supported"
+    )]
+    TwoBinary(String, String),
+    #[error("learned predicates of arity {0} are not supported (`{1}`)")]
+    Arity(usize, String),
+}
+
 impl Heads {
     /// The learned predicates the KB declares.
-    pub fn of(kb: &KnowledgeBase) -> Result<Heads, String> {
+    pub fn of(kb: &KnowledgeBase) -> Result<Heads, HeadsError> {
         let domain = &kb.spec;
         let mut unary = Vec::new();
         let mut reads = Vec::new();
@@ -38,7 +52,7 @@ impl Heads {
             }
             let (i, spec) = domain
                 .predicate(&p.name)
-                .ok_or_else(|| format!("unknown predicate {}", p.name))?;
+                .ok_or_else(|| HeadsError::UnknownPredicate(p.name.clone()))?;
             match p.arity {
                 1 => {
                     unary.push(i as u16);
@@ -46,15 +60,11 @@ impl Heads {
                 }
                 2 => {
                     if let Some((_, first)) = nextto {
-                        return Err(format!(
-                            "learned binary predicates `{first}` and `{}`: one learned binary \
-                             predicate (the pairwise head) is supported",
-                            p.name
-                        ));
+                        return Err(HeadsError::TwoBinary(first.to_string(), p.name.clone()));
                     }
                     nextto = Some((i as u16, p.name.as_str()));
                 }
-                a => return Err(format!("learned predicates of arity {a} are not supported")),
+                a => return Err(HeadsError::Arity(a, p.name.clone())),
             }
         }
         let nextto = nextto.map(|(i, _)| i);
@@ -215,4 +225,3 @@ impl Perception for TablePerception<'_, '_> {
         self.tables.prob(s, pred, &slots)
     }
 }
-

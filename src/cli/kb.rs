@@ -55,7 +55,10 @@ pub fn run(cmd: KbCommand) -> Result<()> {
                 }
             }
             if failed > 0 {
-                bail!("{failed} of {} KB and manifest files have errors", files.len());
+                bail!(
+                    "{failed} of {} KB and manifest files have errors",
+                    files.len()
+                );
             }
             Ok(())
         }

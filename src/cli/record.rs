@@ -198,8 +198,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                     variant.name()
                 ),
             );
-            let entry =
-                abil::catalogue::task("babyai", task.name()).map_err(anyhow::Error::msg)?;
+            let entry = abil::catalogue::task("babyai", task.name()).map_err(anyhow::Error::msg)?;
             let kb = load_kb(&entry.kb)?;
             let method = agent.method();
             let trained = match method {

@@ -205,9 +205,7 @@ fn decode_demo<D: Domain>(
     let codes = r.take(k, &w("actions")).map_err(&err)?;
     let actions = codes
         .iter()
-        .map(|&c| {
-            D::action_from_code(c).ok_or_else(|| corrupt(format!("invalid action code {c}")))
-        })
+        .map(|&c| D::action_from_code(c).ok_or_else(|| corrupt(format!("invalid action code {c}"))))
         .collect::<Result<Vec<_>, _>>()?;
     let n_legs = r.u8(&w("leg count")).map_err(&err)? as usize;
     let mut legs = Vec::with_capacity(n_legs);

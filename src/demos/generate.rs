@@ -27,7 +27,13 @@ impl GenConfig<BabyAi> {
         count: usize,
         seed: u64,
     ) -> GenConfig<BabyAi> {
-        GenConfig::with_rules(task, variant, crate::envs::babyai::RuleSet::Abil, count, seed)
+        GenConfig::with_rules(
+            task,
+            variant,
+            crate::envs::babyai::RuleSet::Abil,
+            count,
+            seed,
+        )
     }
 }
 
@@ -87,7 +93,14 @@ pub fn generate_one<D: Domain>(
     expert: &mut D::Expert,
 ) -> Result<Demo<D>, GenError> {
     check(cfg)?;
-    let g = D::generate(cfg.task, cfg.variant, cfg.rules, cfg.fail_prob, seed, expert)?;
+    let g = D::generate(
+        cfg.task,
+        cfg.variant,
+        cfg.rules,
+        cfg.fail_prob,
+        seed,
+        expert,
+    )?;
     Ok(Demo {
         task: cfg.task,
         variant: cfg.variant,

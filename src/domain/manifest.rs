@@ -132,12 +132,8 @@ impl Manifest {
                 message,
             }
         };
-        let raw: RawManifest = toml::from_str(text).map_err(|e| {
-            err(
-                e.span().unwrap_or(0..0),
-                e.message().trim_end().to_string(),
-            )
-        })?;
+        let raw: RawManifest = toml::from_str(text)
+            .map_err(|e| err(e.span().unwrap_or(0..0), e.message().trim_end().to_string()))?;
         let dir = std::path::Path::new(file)
             .parent()
             .map(|p| p.to_string_lossy().replace('\\', "/"))
@@ -380,10 +376,17 @@ eval = [{ task = "fetch", variant = "basic", kb = "other.kb" }]
 
     #[test]
     fn errors_name_the_file_and_the_place() {
-        let bad = OK.replace(r#"tasks = ["walk", "fetch"]"#, r#"tasks = ["walk", "swim"]"#);
+        let bad = OK.replace(
+            r#"tasks = ["walk", "fetch"]"#,
+            r#"tasks = ["walk", "swim"]"#,
+        );
         let e = Manifest::parse(&bad, "m.toml").unwrap_err();
         assert_eq!((e.line, e.column), (15, 18), "{e}");
-        assert!(e.to_string().starts_with("m.toml:15:18: unknown task `swim`"), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("m.toml:15:18: unknown task `swim`"),
+            "{e}"
+        );
         let bad = OK.replace(r#"variant = "basic", kb"#, r#"variant = "gen", kb"#);
         let e = Manifest::parse(&bad, "m.toml").unwrap_err();
         assert!(e.message.contains("no variant `gen`"), "{e}");
@@ -400,6 +403,11 @@ eval = [{ task = "fetch", variant = "basic", kb = "other.kb" }]
                 .contains("needs either")
         );
         let bad = OK.replace("kb = \"walk.kb\"", "kb = \"walk.kb\"\ncolour = 3");
-        assert!(Manifest::parse(&bad, "m.toml").unwrap_err().message.contains("colour"));
+        assert!(
+            Manifest::parse(&bad, "m.toml")
+                .unwrap_err()
+                .message
+                .contains("colour")
+        );
     }
 }

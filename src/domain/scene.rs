@@ -150,6 +150,12 @@ mod tests {
         ));
         let mut bad = ok;
         bad.objects[0].pose.clear();
-        assert!(spec().validate(&bad).unwrap_err().to_string().contains("object 4"));
+        assert!(
+            spec()
+                .validate(&bad)
+                .unwrap_err()
+                .to_string()
+                .contains("object 4")
+        );
     }
 }

@@ -3,8 +3,8 @@
 
 use super::{EvalResult, evaluate, mean_std};
 use crate::abduce::Abductor;
-use crate::demos::{GenConfig, generate};
 use crate::demos::BabyAiTrajectory;
+use crate::demos::{GenConfig, generate};
 use crate::envs::babyai::{Task, Variant};
 use crate::kb::KnowledgeBase;
 use crate::learn::behaviour::{
@@ -195,6 +195,19 @@ impl<'k> Protocol<'k> {
     }
 }
 
+/// Why a training run of a table failed.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    #[error(transparent)]
+    Gen(#[from] crate::domain::GenError),
+    #[error(transparent)]
+    Learn(#[from] crate::learn::LearnError),
+    #[error(transparent)]
+    Abduce(#[from] crate::abduce::AbduceError),
+    #[error(transparent)]
+    Checkpoint(#[from] crate::agent::checkpoint::CheckpointError),
+}
+
 /// How `--grounding-acc A` makes the perception wrong (the paper does not say how it injected
 /// its errors).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -366,7 +379,7 @@ pub fn run(
     proto: &Protocol,
     cfg: &TableConfig,
     progress: &indicatif::ProgressBar,
-) -> Result<TaskReport, String> {
+) -> Result<TaskReport, TableError> {
     let t0 = std::time::Instant::now();
     let kb = proto.train_kb;
     let task = proto.train_task;
@@ -384,13 +397,11 @@ pub fn run(
         let ds = generate(
             &GenConfig::new(task, Variant::Basic, cfg.demos, seed),
             &hidden,
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         let held_out = generate(
             &GenConfig::new(task, Variant::Basic, 100, seed + 1000),
             &hidden,
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         phases.demos += lap(&mut lap_t);
         let pcfg = PerceptionConfig {
             seed,
@@ -436,7 +447,7 @@ pub fn run(
         // so with dropout the DT fits run in order on one thread and the BC fits on the other
         // (the draws keep their order and the weights are the same run to run); without it,
         // `fit_queued` shares every fit out over both.
-        let jobs_for = |head| -> Result<_, String> {
+        let jobs_for = |head| -> Result<_, TableError> {
             Ok(match (has(Method::AbilBc), has(Method::AbilDt), head) {
                 (true, _, HeadKind::Bc) | (_, true, HeadKind::Dt) => {
                     Some(prepare_modules(kb, &ds, &abductions, &bcfg, head)?)
@@ -484,8 +495,7 @@ pub fn run(
                     modules: &modules,
                     baselines: &baselines,
                 },
-            )
-            .map_err(|e| e.to_string())?;
+            )?;
         }
         let mut w = vec![crate::nn::fingerprint(&pnet)];
         for m in &cfg.methods {

@@ -7,13 +7,20 @@ use std::collections::HashSet;
 
 /// The spec among `domains` that the KB's `domain` line names, or a diagnostic at that line
 /// listing the known ones.
-pub fn resolve<'d>(kb: &KnowledgeBase, domains: &'d [DomainSpec]) -> Result<&'d DomainSpec, Diagnostic> {
+pub fn resolve<'d>(
+    kb: &KnowledgeBase,
+    domains: &'d [DomainSpec],
+) -> Result<&'d DomainSpec, Diagnostic> {
     domains.iter().find(|d| d.name == kb.domain).ok_or_else(|| {
         let known: Vec<&str> = domains.iter().map(|d| d.name).collect();
         Diagnostic::new(
             kb.domain_loc,
             K::UnknownDomain,
-            format!("unknown domain `{}` (known: {})", kb.domain, known.join(", ")),
+            format!(
+                "unknown domain `{}` (known: {})",
+                kb.domain,
+                known.join(", ")
+            ),
         )
     })
 }

@@ -12,17 +12,15 @@
 //! windows acting sees. (The authors also train position 0 of two-step windows, which attends to
 //! the step after it; their BabyAI DT baseline keeps only each demo's last window, a bug.)
 
+use crate::abduce::{Abduction, UNBOUND};
 use crate::agent::features;
 pub use crate::agent::modules::{
     BaselineHead, HeadKind, Module, ModuleHead, goal_tokens, goal_width, kb_actions, token_vocab,
 };
-use crate::abduce::{Abduction, UNBOUND};
 use crate::demos::Dataset;
 use crate::envs::babyai::state::ObjectState;
 use crate::kb::{Behaviour, KnowledgeBase};
-use crate::nn::policy::{
-    BcNet, DtNet, ITEM_DIM, ModuleDtNet, ModuleNet, SceneBatch, scene_batch,
-};
+use crate::nn::policy::{BcNet, DtNet, ITEM_DIM, ModuleDtNet, ModuleNet, SceneBatch, scene_batch};
 use burn::nn::loss::CrossEntropyLossConfig;
 use burn::optim::{AdamWConfig, GradientsParams};
 use burn::prelude::*;
@@ -164,17 +162,14 @@ fn module_examples(
     kb: &KnowledgeBase,
     ds: &Dataset,
     abductions: &[Option<Abduction>],
-) -> Result<Vec<OperatorExamples>, String> {
+) -> Result<Vec<OperatorExamples>, super::LearnError> {
     let mut ops: Vec<OperatorExamples> = Vec::new();
     for e in &kb.edges {
         if let Behaviour::Learned { actions, .. } = &e.behaviour {
             let acts: Vec<String> = actions.iter().map(|(a, _)| a.clone()).collect();
             match ops.iter().find(|(op, _, _)| *op == e.op) {
                 Some((_, a, _)) if *a != acts => {
-                    return Err(format!(
-                        "operator `{}` has two different action subsets",
-                        e.op
-                    ));
+                    return Err(super::LearnError::ActionSubsets(e.op.clone()));
                 }
                 Some(_) => {}
                 None => ops.push((e.op.clone(), acts, Vec::new())),
@@ -257,7 +252,7 @@ pub fn prepare_modules(
     abductions: &[Option<Abduction>],
     cfg: &BehaviourConfig,
     head: HeadKind,
-) -> Result<Vec<ModuleJob>, String> {
+) -> Result<Vec<ModuleJob>, super::LearnError> {
     let device = crate::nn::device();
     Ok(module_examples(kb, ds, abductions)?
         .into_iter()

@@ -11,8 +11,8 @@
 //! the tape. Quantifiers inside the condition are evaluated in full.
 
 use crate::abduce::Perception;
-use crate::domain::Trajectory;
 use crate::demos::BabyAiTrajectory;
+use crate::domain::Trajectory;
 use crate::kb::KnowledgeBase;
 use crate::learn::features::slot_of;
 use crate::learn::perception::{Heads, TablePerception, Tables};
@@ -89,11 +89,7 @@ impl AtomValues<Series> for TableAtoms<'_, '_> {
 }
 
 /// The goal terms of every demo whose goal compiles, with the best bindings under `tables`.
-pub fn prepare(
-    kb: &KnowledgeBase,
-    trajs: &[BabyAiTrajectory],
-    tables: &Tables,
-) -> Result<Vec<GoalDemo>, String> {
+pub fn prepare(kb: &KnowledgeBase, trajs: &[BabyAiTrajectory], tables: &Tables) -> Vec<GoalDemo> {
     let domain = &kb.spec;
     let resolve = crate::abduce::resolver(domain);
     let learned = domain.learned_mask();
@@ -151,7 +147,7 @@ pub fn prepare(
             target,
         });
     }
-    Ok(out)
+    out
 }
 
 /// Atom values at some steps of a trajectory from the network (learned) and the truth (given).

@@ -8,3 +8,14 @@ pub mod goal;
 pub mod perception;
 
 pub use crate::agent::{checkpoint, features};
+
+/// Why training could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum LearnError {
+    #[error(transparent)]
+    Abduce(#[from] crate::abduce::AbduceError),
+    #[error(transparent)]
+    Heads(#[from] crate::agent::tables::HeadsError),
+    #[error("operator `{0}` has two different action subsets")]
+    ActionSubsets(String),
+}

@@ -5,9 +5,9 @@
 
 use crate::abduce::Abductor;
 pub use crate::agent::tables::{Heads, ReadingNoise, TablePerception, Tables};
+use crate::demos::BabyAiTrajectory;
 use crate::demos::Dataset;
 use crate::domain::Trajectory;
-use crate::demos::BabyAiTrajectory;
 use crate::kb::KnowledgeBase;
 use crate::nn::perception::{PerceptionNet, SeenParts, UNKNOWN_PART, code_index};
 use crate::nn::{matrix, to_vec};
@@ -94,7 +94,7 @@ pub fn train(
     ds: &Dataset,
     cfg: &PerceptionConfig,
     progress: &indicatif::ProgressBar,
-) -> Result<(PerceptionNet, Tables, Vec<RoundReport>), String> {
+) -> Result<(PerceptionNet, Tables, Vec<RoundReport>), super::LearnError> {
     let heads = Heads::of(kb)?;
     let device = crate::nn::device();
     crate::nn::seed(&device, cfg.seed);
@@ -161,7 +161,7 @@ pub fn train(
             counts.unary.entry((unknown_code(), c)).or_default();
         }
         let goals = if cfg.goal_weight > 0.0 {
-            crate::learn::goal::prepare(kb, &trajs, &tables)?
+            crate::learn::goal::prepare(kb, &trajs, &tables)
         } else {
             Vec::new()
         };

@@ -52,10 +52,7 @@ impl BcNet {
     /// `goal: [B, goal_tokens]` token ids → `[B, n_actions]` logits.
     pub fn forward(&self, scene: SceneBatch, goal: Tensor<2, Int>) -> Tensor<2> {
         let b = scene.robot.dims()[0];
-        let g = self
-            .tokens
-            .forward(goal)
-            .reshape([b as i64, -1]);
+        let g = self.tokens.forward(goal).reshape([b as i64, -1]);
         let nullary = Tensor::cat(vec![scene.robot, g], 1);
         self.head.forward(self.nlm.forward(nullary, scene.items))
     }
@@ -187,10 +184,7 @@ impl DtNet {
     ) -> Tensor<2> {
         let bt = scene.robot.dims()[0];
         let [b, t] = prev.dims();
-        let g = self
-            .tokens
-            .forward(goal)
-            .reshape([bt as i64, -1]);
+        let g = self.tokens.forward(goal).reshape([bt as i64, -1]);
         let nullary = Tensor::cat(vec![scene.robot, g], 1);
         let states =
             self.nlm

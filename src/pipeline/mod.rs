@@ -2,9 +2,9 @@
 //! study) run for each data budget, and the typed report written as Markdown, CSV and JSON from
 //! one struct. `abil table <experiment>` is a thin layer over [`run`].
 
+use crate::domain::manifest::{Experiment, Manifest};
 use crate::eval::table::{Protocol, TableConfig, TaskReport};
 use crate::kb::KnowledgeBase;
-use crate::domain::manifest::{Experiment, Manifest};
 use serde::Serialize;
 
 /// Why an experiment could not run.
@@ -14,8 +14,15 @@ pub enum PipelineError {
     Config(String),
     #[error("{0}")]
     Kb(String),
+    /// The manifest names a task or variant the domain does not have.
     #[error("{task}: {message}")]
-    Run { task: String, message: String },
+    Protocol { task: String, message: String },
+    #[error("{task}: {error}")]
+    Run {
+        task: String,
+        #[source]
+        error: crate::eval::table::TableError,
+    },
 }
 
 /// One data budget's reports.
@@ -113,15 +120,15 @@ pub fn run(
                 .map(|p| load_kb(p))
                 .collect::<Result<_, _>>()
                 .map_err(PipelineError::Kb)?;
-            let proto = Protocol::of_job(job, &kbs).map_err(|message| PipelineError::Run {
+            let proto = Protocol::of_job(job, &kbs).map_err(|message| PipelineError::Protocol {
                 task: job.train.clone(),
                 message,
             })?;
             let bar = observer.bar(progress_steps(&kbs[0], job.evals.len(), &cfg));
-            let r = crate::eval::table::run(&proto, &cfg, &bar).map_err(|message| {
+            let r = crate::eval::table::run(&proto, &cfg, &bar).map_err(|error| {
                 PipelineError::Run {
                     task: job.train.clone(),
-                    message,
+                    error,
                 }
             })?;
             bar.finish_and_clear();

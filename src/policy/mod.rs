@@ -3,13 +3,13 @@
 //! advanced node that holds, run the first operator of its plan to the goal with its bound objects.
 //! Architecture invariant: no task name; a policy reads a KB, perception tables and modules.
 
+use crate::agent::features;
+use crate::agent::modules::{BaselineHead, HeadKind, Module, ModuleHead, goal_tokens};
+use crate::agent::tables::Tables;
 use crate::domain::Domain;
 use crate::envs::babyai::state::ObjectState;
 use crate::envs::babyai::{Action, BabyAi, Mission};
 use crate::kb::{Behaviour, KnowledgeBase};
-use crate::agent::features;
-use crate::agent::modules::{BaselineHead, HeadKind, Module, ModuleHead, goal_tokens};
-use crate::agent::tables::Tables;
 use crate::logic::{AtomValues, Expr, compile, eval};
 use crate::nn::policy::{ITEM_DIM, SceneBatch, scene_batch};
 use burn::prelude::*;
@@ -210,10 +210,7 @@ impl Policy for BcPolicy<'_> {
         let (scene, _) = window_tensors(&states, &vec![vec![]; t], &self.device);
         let goal = goal_tokens(self.kb, &mission.owned_params());
         let width = goal.len();
-        let goal = Tensor::from_data(
-            TensorData::new(goal.repeat(t), [t, width]),
-            &self.device,
-        );
+        let goal = Tensor::from_data(TensorData::new(goal.repeat(t), [t, width]), &self.device);
         let logits = match &self.net {
             BaselineHead::Bc(net) => net.forward(scene, goal),
             BaselineHead::Dt(net) => net.forward(scene, goal, window_prev(prev, &self.device)),

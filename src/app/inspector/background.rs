@@ -5,12 +5,12 @@
 use super::{Abduced, Inspector, PerceptionChoice};
 use crate::abduce::inspect::inspect;
 use crate::abduce::{Abductor, Synthetic, SyntheticPerception};
+use crate::agent::tables::TablePerception;
 use crate::app::jobs::{Job, Progress};
 use crate::demos::BabyAiTrajectory;
 use crate::demos::{Dataset, GenConfig};
 use crate::envs::babyai::{Task, Variant};
 use crate::kb::KnowledgeBase;
-use crate::agent::tables::TablePerception;
 use std::path::PathBuf;
 
 impl Inspector {
@@ -131,7 +131,7 @@ fn abduce_all(
     };
     let mut out = Vec::with_capacity(ds.demos.len());
     {
-        let mut ab = Abductor::new(&kb)?;
+        let mut ab = Abductor::new(&kb).map_err(|e| e.to_string())?;
         for d in &ds.demos {
             if p.cancelled() {
                 return Err("cancelled".into());

@@ -48,9 +48,7 @@ pub fn expert_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
 /// object when none is wrong). Put picks an object up and puts it straight back.
 fn decoy_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
     let w = &ep.world;
-    let pick = |rng: &mut ChaCha8Rng,
-                ok: &dyn Fn(&Obj) -> bool,
-                wrong: &dyn Fn(&Obj) -> bool| {
+    let pick = |rng: &mut ChaCha8Rng, ok: &dyn Fn(&Obj) -> bool, wrong: &dyn Fn(&Obj) -> bool| {
         let all: Vec<_> = w
             .grid_objects()
             .filter(|(_, o)| ok(o))
@@ -121,12 +119,7 @@ fn decoy_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
 }
 
 /// What a leg aimed at, read off the world at its last pose (`w` before its terminal action).
-fn leg_truth(
-    leg: &Leg,
-    w: &World,
-    end: usize,
-    terminal: bool,
-) -> LegTruth {
+fn leg_truth(leg: &Leg, w: &World, end: usize, terminal: bool) -> LegTruth {
     let front = w.front_pos();
     let faced = w.get(front).map(|o| o.id);
     let held = w.carrying.map(|o| o.id);

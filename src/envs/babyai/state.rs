@@ -132,12 +132,20 @@ const LEARNED_TYPES: [ObjType; 5] = [
 pub fn predicates() -> Vec<(Predicate, PredicateSpec)> {
     let mut out = Vec::new();
     let learned = |p: Predicate, name: String, arity| {
-        let reads = if arity == 1 { p.reads().to_vec() } else { Vec::new() };
+        let reads = if arity == 1 {
+            p.reads().to_vec()
+        } else {
+            Vec::new()
+        };
         (p, PredicateSpec::learned(name, arity, reads))
     };
     let given = |p: Predicate, name: &str, arity| (p, PredicateSpec::given(name, arity));
     for c in Colour::ALL {
-        out.push(learned(Predicate::IsColour(c), format!("is-{}", c.name()), 1));
+        out.push(learned(
+            Predicate::IsColour(c),
+            format!("is-{}", c.name()),
+            1,
+        ));
     }
     for t in LEARNED_TYPES {
         out.push(learned(Predicate::IsType(t), format!("is-{}", t.name()), 1));
