@@ -41,7 +41,6 @@ const DEBT: &[(Rule, &str)] = &[
     (Rule::DomainInGenericCode, "learn/goal.rs"),
     (Rule::DomainInGenericCode, "learn/perception.rs"),
     (Rule::DomainInGenericCode, "policy/mod.rs"),
-    (Rule::DomainInGenericCode, "record/mod.rs"),
 ];
 
 /// Files (relative to `src/`, `/`-separated) of the composition roots.

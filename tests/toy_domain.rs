@@ -137,6 +137,12 @@ impl Domain for Corridor {
     fn object_names(_: &World) -> Vec<String> {
         vec!["key:0".into(), "door:0".into()]
     }
+    fn overlay(w: &World) -> abil::domain::Overlay {
+        abil::domain::Overlay {
+            objects: vec![(DOOR, [w.door as f32, 0.0, 1.0, 1.0])],
+            agent: Some(([w.agent as f32 + 0.5, 0.5], 0.3)),
+        }
+    }
     fn render(w: &World) -> RgbaImage {
         let mut img = RgbaImage::new(w.len as u32, 1, [0, 0, 0, 255]);
         img.set(w.door as u32, 0, [200, 200, 0, 255]);
@@ -447,4 +453,34 @@ fn the_generic_evaluation_runs_corridor_policies() {
     let r = rollout::<Corridor>(&mut Scripted, &ep, 30);
     assert!(r.success);
     assert_eq!(r.worlds.len(), r.decisions.len() + 1);
+
+    // The Rerun logger takes the corridor's pictures, overlay, names and actions as they are.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("corridor.rrd");
+    let rec = abil::record::to_file("abil-test", &path).unwrap();
+    abil::record::rollout(&rec, &r).unwrap();
+    let ds = dataset(Task::Unlock, Variant::Short);
+    abil::record::demo(&rec, &ds.demos[0], None, None).unwrap();
+    rec.flush_blocking().unwrap();
+    drop(rec);
+    let mut f = std::fs::File::open(&path).unwrap();
+    let stores =
+        rerun::ChunkStore::from_rrd_reader(&rerun::ChunkStoreConfig::DEFAULT, &mut f).unwrap();
+    let entities: std::collections::BTreeSet<String> = stores
+        .values()
+        .flat_map(|s| {
+            s.iter_physical_chunks()
+                .map(|c| c.entity_path().to_string())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    for e in [
+        "/world/grid",
+        "/world/objects",
+        "/world/robot",
+        "/actions",
+        "/summary",
+    ] {
+        assert!(entities.contains(e), "{e} in {entities:?}");
+    }
 }

@@ -30,6 +30,15 @@ pub struct Episode<D: Domain> {
     pub mission: D::Mission,
 }
 
+/// Where things are in a domain's rendering, in its pixels: for drawing boxes and labels over it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Overlay {
+    /// `(object id, [x, y, width, height])` of each object worth a label.
+    pub objects: Vec<(usize, [f32; 4])>,
+    /// The agent's centre and radius, when it has one on the picture.
+    pub agent: Option<([f32; 2], f32)>,
+}
+
 /// What a domain's generator and expert made from one seed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Generated<D: Domain> {
@@ -102,6 +111,14 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
     /// Stable object names for one episode, indexed by object id.
     fn object_names(world: &Self::World) -> Vec<String>;
     fn render(world: &Self::World) -> RgbaImage;
+    /// Object boxes and the agent over [`Domain::render`]'s picture (none by default).
+    fn overlay(_world: &Self::World) -> Overlay {
+        Overlay::default()
+    }
+    /// The mission in words.
+    fn mission_text(mission: &Self::Mission) -> String {
+        format!("{mission:?}")
+    }
 
     /// The state the learners see in `world`.
     fn observe(world: &Self::World) -> Self::State;

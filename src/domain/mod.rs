@@ -8,7 +8,7 @@ mod interface;
 pub mod manifest;
 mod scene;
 
-pub use interface::{Domain, Episode, GenError, Generated, LegTruth};
+pub use interface::{Domain, Episode, GenError, Generated, LegTruth, Overlay};
 pub use scene::{Scene, SceneError, SceneObject, SceneSpec};
 
 use serde::{Deserialize, Serialize};

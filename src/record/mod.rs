@@ -17,8 +17,7 @@
 
 use crate::abduce::inspect::{Inspection, NO_LABEL};
 use crate::demos::Demo;
-use crate::envs::babyai::World;
-use crate::envs::babyai::render::render;
+use crate::domain::Domain;
 use crate::eval::Rollout;
 use crate::kb::KnowledgeBase;
 use rerun::blueprint::{
@@ -26,9 +25,6 @@ use rerun::blueprint::{
 };
 use rerun::{RecordingStream, RecordingStreamResult};
 use std::path::Path;
-
-/// Pixels per grid cell in recorded images.
-pub const TILE: u32 = 24;
 
 /// The layout sent with every recording: the grid on the left; label lanes, atom series and the
 /// action log on the right.
@@ -86,41 +82,41 @@ fn atom_path(name: &str) -> String {
     }
 }
 
-fn log_world(rec: &RecordingStream, w: &World, names: &[String]) -> RecordingStreamResult<()> {
-    let img = render(w, TILE);
+fn log_world<D: Domain>(
+    rec: &RecordingStream,
+    w: &D::World,
+    names: &[String],
+) -> RecordingStreamResult<()> {
+    let img = D::render(w);
     rec.log(
         "world/grid",
         &rerun::Image::from_rgba32(img.pixels, [img.width, img.height]),
     )?;
-    let t = TILE as f32;
-    let (mut mins, mut labels) = (Vec::new(), Vec::new());
-    for (p, o) in w.grid_objects() {
-        if o.kind == crate::envs::babyai::ObjType::Wall {
-            continue;
-        }
-        mins.push((p.x as f32 * t, p.y as f32 * t));
-        labels.push(names.get(o.id as usize).cloned().unwrap_or_default());
+    let overlay = D::overlay(w);
+    let (mut mins, mut sizes, mut labels) = (Vec::new(), Vec::new(), Vec::new());
+    for (id, [x, y, width, height]) in overlay.objects {
+        mins.push((x, y));
+        sizes.push((width, height));
+        labels.push(names.get(id).cloned().unwrap_or_default());
     }
-    let sizes = vec![(t, t); mins.len()];
     rec.log(
         "world/objects",
         &rerun::Boxes2D::from_mins_and_sizes(mins, sizes).with_labels(labels),
     )?;
-    rec.log(
-        "world/robot",
-        &rerun::Points2D::new([(
-            (w.agent_pos.x as f32 + 0.5) * t,
-            (w.agent_pos.y as f32 + 0.5) * t,
-        )])
-        .with_radii([t * 0.3]),
-    )
+    match overlay.agent {
+        Some(([x, y], r)) => rec.log(
+            "world/robot",
+            &rerun::Points2D::new([(x, y)]).with_radii([r]),
+        ),
+        None => Ok(()),
+    }
 }
 
 /// Logs one demo on the current `episode` (if any): grid, actions and, with an inspection, the KB
 /// path and every atom's perceived / abduced / true values.
-pub fn demo(
+pub fn demo<D: Domain>(
     rec: &RecordingStream,
-    demo: &Demo,
+    demo: &Demo<D>,
     kb: Option<&KnowledgeBase>,
     inspection: Option<&Inspection>,
 ) -> RecordingStreamResult<()> {
@@ -128,9 +124,9 @@ pub fn demo(
     let names = demo.object_names();
     for (t, w) in worlds.iter().enumerate() {
         rec.set_time_sequence("step", t as i64);
-        log_world(rec, w, &names)?;
-        if let Some(a) = demo.actions.get(t) {
-            rec.log("actions", &rerun::TextLog::new(a.name()))?;
+        log_world::<D>(rec, w, &names)?;
+        if let Some(&a) = demo.actions.get(t) {
+            rec.log("actions", &rerun::TextLog::new(D::action_name(a)))?;
         }
         let (Some(kb), Some(ins)) = (kb, inspection) else {
             continue;
@@ -186,11 +182,11 @@ pub fn demo(
 
 /// Logs one rollout on the current `episode`: grid, decisions (node, operator, bound objects,
 /// action and its probabilities) and the outcome.
-pub fn rollout(rec: &RecordingStream, r: &Rollout) -> RecordingStreamResult<()> {
-    let names = crate::envs::babyai::state::object_names(&r.worlds[0]);
+pub fn rollout<D: Domain>(rec: &RecordingStream, r: &Rollout<D>) -> RecordingStreamResult<()> {
+    let names = r.worlds.first().map(D::object_names).unwrap_or_default();
     for (t, w) in r.worlds.iter().enumerate() {
         rec.set_time_sequence("step", t as i64);
-        log_world(rec, w, &names)?;
+        log_world::<D>(rec, w, &names)?;
         let Some(d) = r.decisions.get(t) else {
             continue;
         };
@@ -204,7 +200,7 @@ pub fn rollout(rec: &RecordingStream, r: &Rollout) -> RecordingStreamResult<()> 
             rec.log("kb/objects", &rerun::TextLog::new(d.objects_text(&names)))?;
         }
         if let Some(a) = d.action {
-            rec.log("actions", &rerun::TextLog::new(a.name()))?;
+            rec.log("actions", &rerun::TextLog::new(D::action_name(a)))?;
         }
         for (a, p) in &d.probs {
             rec.log(format!("policy/p/{a}"), &rerun::Scalars::single(*p as f64))?;
@@ -212,7 +208,7 @@ pub fn rollout(rec: &RecordingStream, r: &Rollout) -> RecordingStreamResult<()> 
     }
     let text = format!(
         "{}: {} after {} actions",
-        r.mission.text(),
+        D::mission_text(&r.mission),
         if r.success { "success" } else { "failure" },
         r.decisions.len()
     );

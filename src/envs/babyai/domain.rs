@@ -8,7 +8,7 @@ use super::state::object_names;
 use super::tasks::{self, Episode};
 use super::{Action, Dir, Mission, Obj, ObjType, RuleSet, Task, Variant, World};
 use crate::domain::codec::{CodecError, Reader};
-use crate::domain::{Domain, DomainSpec, GenError, Generated, LegTruth, RgbaImage};
+use crate::domain::{Domain, DomainSpec, GenError, Generated, LegTruth, Overlay, RgbaImage};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -270,6 +270,27 @@ impl Domain for BabyAi {
     }
     fn render(world: &World) -> RgbaImage {
         super::render::render(world, super::render::TILE)
+    }
+    /// Every object but the walls, one tile each; the agent at its tile's centre.
+    fn overlay(w: &World) -> Overlay {
+        let t = super::render::TILE as f32;
+        Overlay {
+            objects: w
+                .grid_objects()
+                .filter(|(_, o)| o.kind != ObjType::Wall)
+                .map(|(p, o)| (o.id as usize, [p.x as f32 * t, p.y as f32 * t, t, t]))
+                .collect(),
+            agent: Some((
+                [
+                    (w.agent_pos.x as f32 + 0.5) * t,
+                    (w.agent_pos.y as f32 + 0.5) * t,
+                ],
+                t * 0.3,
+            )),
+        }
+    }
+    fn mission_text(mission: &Mission) -> String {
+        mission.text()
     }
     fn observe(world: &World) -> super::ObjectState {
         super::ObjectState::of(world)
