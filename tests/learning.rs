@@ -238,20 +238,14 @@ fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
 /// another one gets other action probabilities than at an episode's start.
 #[test]
 fn a_dt_policy_reads_its_history_and_reset_forgets_it() {
+    use abil::agent::modules::{BaselineHead, baseline_config, kb_actions};
     use abil::envs::babyai::state::ObjectState;
     use abil::envs::babyai::{Task, Variant};
-    use abil::learn::behaviour::{BaselineHead, goal_width, kb_actions, token_vocab};
     use abil::policy::{BcPolicy, Policy};
     let kb = abil::catalogue::bundled("kbs/babyai/pickup.kb").unwrap();
     let device = abil::nn::inference_device();
     let actions = kb_actions(&kb);
-    let net = abil::nn::policy::DtNet::new(
-        token_vocab(&kb).len(),
-        goal_width(&kb),
-        actions.len(),
-        0.0,
-        &device,
-    );
+    let net = baseline_config(&kb, actions.len()).init_dt(&device);
     let mut policy = BcPolicy::new(&kb, BaselineHead::Dt(net), actions);
     let ep = abil::eval::episode::<abil::babyai::BabyAi>(Task::Pickup, Variant::Basic, 0, 0);
     let mut w = ep.world.clone();

@@ -96,6 +96,13 @@ impl Domain for Corridor {
             ],
             sorts: vec![],
             actions: ACT_NAMES.to_vec(),
+            // The agent's cell and whether it carries; objects' (type, open) and cell.
+            scene: abil::domain::SceneSpec {
+                agent_dim: 2,
+                part_values: vec![2, 2],
+                pose_dim: 1,
+                crop: None,
+            },
         }
     }
     fn task_name(t: Task) -> &'static str {

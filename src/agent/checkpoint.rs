@@ -6,12 +6,11 @@
 //! fingerprint), so loading with another KB is an error naming both.
 
 use super::modules::{
-    BaselineHead, HeadKind, Module, ModuleHead, goal_width, kb_actions, token_vocab,
+    BaselineHead, HeadKind, Module, ModuleHead, baseline_config, kb_actions, net_config,
 };
 use super::tables::{Heads, Tables};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::nn::perception::PerceptionNet;
-use crate::nn::policy::{BcNet, DtNet, ModuleDtNet, ModuleNet};
 use burn::module::Module as _;
 use std::path::{Path, PathBuf};
 
@@ -191,11 +190,11 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
         .map_err(|e| file_err(&p, e))?;
     let tables = Tables::of(&pnet, &heads, &device);
     let bc_actions = kb_actions(kb);
-    let n_tokens = token_vocab(kb).len();
     let p = dir.join("bc.bpk");
     let bc = if p.exists() {
         Some(BaselineHead::Bc(
-            BcNet::new(n_tokens, goal_width(kb), bc_actions.len(), &device)
+            baseline_config(kb, bc_actions.len())
+                .init_bc(&device)
                 .try_load_file(&p)
                 .map_err(|e| file_err(&p, e))?,
         ))
@@ -205,7 +204,8 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
     let p = dir.join("dt.bpk");
     let dt = if p.exists() {
         Some(BaselineHead::Dt(
-            DtNet::new(n_tokens, goal_width(kb), bc_actions.len(), 0.0, &device)
+            baseline_config(kb, bc_actions.len())
+                .init_dt(&device)
                 .try_load_file(&p)
                 .map_err(|e| file_err(&p, e))?,
         ))
@@ -234,12 +234,14 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
                 }
                 let net = match kind {
                     HeadKind::Bc => ModuleHead::Bc(
-                        ModuleNet::new(actions.len(), &device)
+                        net_config(kb, actions.len())
+                            .init_module(&device)
                             .try_load_file(p)
                             .map_err(|e| file_err(p, e))?,
                     ),
                     HeadKind::Dt => ModuleHead::Dt(
-                        ModuleDtNet::new(actions.len(), 0.0, &device)
+                        net_config(kb, actions.len())
+                            .init_module_dt(&device)
                             .try_load_file(p)
                             .map_err(|e| file_err(p, e))?,
                     ),

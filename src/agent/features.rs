@@ -2,7 +2,10 @@
 //! integer codes as floats (the authors do not normalise).
 
 use crate::envs::babyai::state::ObjectState;
-use crate::nn::policy::{ITEM_DIM, ROBOT_DIM};
+/// Robot features: x, y, dir and the carried object's code (the BabyAI scene's `agent_dim`).
+pub const ROBOT_DIM: usize = 6;
+/// Object features: type, colour, state, x, y (its `item_dim`).
+pub const ITEM_DIM: usize = 5;
 
 pub fn robot(s: &ObjectState) -> [f32; ROBOT_DIM] {
     [
@@ -54,5 +57,15 @@ pub fn scene_objects(s: &ObjectState) -> Vec<usize> {
         (0..s.objects.len()).collect()
     } else {
         v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_rows_have_the_widths_the_domain_s_scene_spec_gives_the_networks() {
+        let scene = crate::envs::babyai::state::domain_spec().scene;
+        assert_eq!(super::ROBOT_DIM, scene.agent_dim);
+        assert_eq!(super::ITEM_DIM, scene.item_dim());
     }
 }

@@ -90,6 +90,23 @@ pub fn goal_width(kb: &KnowledgeBase) -> usize {
     kb.params.len().max(2)
 }
 
+/// A behaviour network's shape for `kb` (its domain's scene widths) over `n_actions` actions; the
+/// baselines add the goal tokens (`with_n_tokens`, `with_goal_tokens`).
+pub fn net_config(kb: &KnowledgeBase, n_actions: usize) -> crate::nn::policy::BehaviourNetConfig {
+    let scene = &kb.spec.scene;
+    crate::nn::policy::BehaviourNetConfig::new(scene.agent_dim, scene.item_dim(), n_actions)
+}
+
+/// The baselines' network shape for `kb`: the scene, the action set and the goal tokens.
+pub fn baseline_config(
+    kb: &KnowledgeBase,
+    n_actions: usize,
+) -> crate::nn::policy::BehaviourNetConfig {
+    net_config(kb, n_actions)
+        .with_n_tokens(token_vocab(kb).len())
+        .with_goal_tokens(goal_width(kb))
+}
+
 /// Every value of every parameter sort of the KB's domain.
 pub fn token_vocab(kb: &KnowledgeBase) -> Vec<String> {
     kb.spec

@@ -66,6 +66,8 @@ pub struct DomainSpec {
     /// Mission parameter sorts and their values (`colour` → red, green, …).
     pub sorts: Vec<(&'static str, Vec<&'static str>)>,
     pub actions: Vec<&'static str>,
+    /// The shape of the domain's scenes: what network input sizes follow from.
+    pub scene: SceneSpec,
 }
 
 impl DomainSpec {

@@ -6,7 +6,7 @@ use super::RgbaImage;
 use serde::{Deserialize, Serialize};
 
 /// The shape of a domain's scenes.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SceneSpec {
     /// Length of `Scene::agent`.
     pub agent_dim: usize,
@@ -56,6 +56,10 @@ pub enum SceneError {
 }
 
 impl SceneSpec {
+    /// Width of one object's feature row: its discrete parts, then its pose.
+    pub fn item_dim(&self) -> usize {
+        self.part_values.len() + self.pose_dim
+    }
     /// Checks that `scene` has this spec's shape.
     pub fn validate(&self, scene: &Scene) -> Result<(), SceneError> {
         if scene.agent.len() != self.agent_dim {

@@ -14,13 +14,14 @@
 
 use crate::abduce::{Abduction, UNBOUND};
 use crate::agent::features;
+use crate::agent::features::ITEM_DIM;
 pub use crate::agent::modules::{
     BaselineHead, HeadKind, Module, ModuleHead, goal_tokens, goal_width, kb_actions, token_vocab,
 };
 use crate::demos::Dataset;
 use crate::envs::babyai::state::ObjectState;
 use crate::kb::{Behaviour, KnowledgeBase};
-use crate::nn::policy::{BcNet, DtNet, ITEM_DIM, ModuleDtNet, ModuleNet, SceneBatch, scene_batch};
+use crate::nn::policy::{SceneBatch, scene_batch};
 use burn::nn::loss::CrossEntropyLossConfig;
 use burn::optim::{AdamWConfig, GradientsParams};
 use burn::prelude::*;
@@ -258,13 +259,12 @@ pub fn prepare_modules(
         .into_iter()
         .map(|(op, actions, examples)| {
             crate::nn::seed(&device, cfg.seed);
+            let c = crate::agent::modules::net_config(kb, actions.len());
             let net = match head {
-                HeadKind::Bc => ModuleHead::Bc(ModuleNet::new(actions.len(), &device)),
-                HeadKind::Dt => ModuleHead::Dt(ModuleDtNet::new(
-                    actions.len(),
-                    cfg.dropout_of(true),
-                    &device,
-                )),
+                HeadKind::Bc => ModuleHead::Bc(c.init_module(&device)),
+                HeadKind::Dt => {
+                    ModuleHead::Dt(c.with_dropout(cfg.dropout_of(true)).init_module_dt(&device))
+                }
             };
             net.fingerprint(); // draw the initial weights now, in order
             ModuleJob {
@@ -447,17 +447,10 @@ pub fn prepare_bc(
     }
     let device = crate::nn::device();
     crate::nn::seed(&device, cfg.seed);
-    let n_tokens = token_vocab(kb).len();
-    let width = goal_width(kb);
+    let c = crate::agent::modules::baseline_config(kb, actions.len());
     let net = match head {
-        HeadKind::Bc => BaselineHead::Bc(BcNet::new(n_tokens, width, actions.len(), &device)),
-        HeadKind::Dt => BaselineHead::Dt(DtNet::new(
-            n_tokens,
-            width,
-            actions.len(),
-            cfg.dropout_of(false),
-            &device,
-        )),
+        HeadKind::Bc => BaselineHead::Bc(c.init_bc(&device)),
+        HeadKind::Dt => BaselineHead::Dt(c.with_dropout(cfg.dropout_of(false)).init_dt(&device)),
     };
     net.fingerprint(); // draw the initial weights now, in order
     BcJob {

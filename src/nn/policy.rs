@@ -4,6 +4,7 @@
 //! `ModuleDtNet` put the same state encoders under a small Decision Transformer ([`DtHead`]).
 
 use super::{Nlm, matrix};
+use burn::config::Config;
 use burn::nn::attention::generate_autoregressive_mask;
 use burn::nn::transformer::{
     TransformerDecoder, TransformerDecoderConfig, TransformerDecoderInput, TransformerEncoder,
@@ -12,16 +13,46 @@ use burn::nn::transformer::{
 use burn::nn::{Embedding, EmbeddingConfig, Linear, LinearConfig};
 use burn::prelude::*;
 
-/// Robot features: x, y, dir and the carried object's code.
-pub const ROBOT_DIM: usize = 6;
-/// Object features: type, colour, state, x, y.
-pub const ITEM_DIM: usize = 5;
+/// The shape of a behaviour network: the widths of its scene (from the domain's scene spec), its
+/// action set and, for the baselines, the mission's goal tokens.
+#[derive(Config, Debug)]
+pub struct BehaviourNetConfig {
+    /// Width of the agent vector.
+    pub agent_dim: usize,
+    /// Width of one object row (discrete parts, then pose).
+    pub item_dim: usize,
+    pub n_actions: usize,
+    /// Goal-token vocabulary of the baselines (token 0 is "none").
+    #[config(default = 0)]
+    pub n_tokens: usize,
+    /// Goal tokens per mission (the baselines').
+    #[config(default = 2)]
+    pub goal_tokens: usize,
+    /// Dropout of the DT heads.
+    #[config(default = 0.0)]
+    pub dropout: f64,
+}
+
+impl BehaviourNetConfig {
+    pub fn init_bc(&self, device: &Device) -> BcNet {
+        BcNet::new(self, device)
+    }
+    pub fn init_dt(&self, device: &Device) -> DtNet {
+        DtNet::new(self, device)
+    }
+    pub fn init_module(&self, device: &Device) -> ModuleNet {
+        ModuleNet::new(self, device)
+    }
+    pub fn init_module_dt(&self, device: &Device) -> ModuleDtNet {
+        ModuleDtNet::new(self, device)
+    }
+}
 /// Width of one goal token's embedding. A mission has `goal_tokens` of them (one per mission
 /// parameter of the KB, at least the authors' two), so the nets take that count.
 const TOKEN_DIM: usize = 32;
 
-/// A batch of scenes: robot `[B, 6]`, objects `[B, N, 5]` (padded by repeating an object, which
-/// leaves max and min unchanged).
+/// A batch of scenes: robot `[B, agent_dim]`, objects `[B, N, item_dim]` (padded by repeating an
+/// object, which leaves max and min unchanged).
 pub struct SceneBatch {
     pub robot: Tensor<2>,
     pub items: Tensor<3>,
@@ -35,18 +66,18 @@ pub struct BcNet {
 }
 
 impl BcNet {
-    pub fn new(n_tokens: usize, goal_tokens: usize, n_actions: usize, device: &Device) -> BcNet {
+    fn new(c: &BehaviourNetConfig, device: &Device) -> BcNet {
         BcNet {
-            tokens: EmbeddingConfig::new(n_tokens + 1, TOKEN_DIM).init(device),
+            tokens: EmbeddingConfig::new(c.n_tokens + 1, TOKEN_DIM).init(device),
             nlm: Nlm::new(
-                ROBOT_DIM + goal_tokens * TOKEN_DIM,
-                ITEM_DIM,
+                c.agent_dim + c.goal_tokens * TOKEN_DIM,
+                c.item_dim,
                 128,
                 64,
                 256,
                 device,
             ),
-            head: LinearConfig::new(128, n_actions).init(device),
+            head: LinearConfig::new(128, c.n_actions).init(device),
         }
     }
     /// `goal: [B, goal_tokens]` token ids → `[B, n_actions]` logits.
@@ -66,14 +97,14 @@ pub struct ModuleNet {
 }
 
 impl ModuleNet {
-    pub fn new(n_actions: usize, device: &Device) -> ModuleNet {
+    fn new(c: &BehaviourNetConfig, device: &Device) -> ModuleNet {
         ModuleNet {
-            scene: Nlm::new(ROBOT_DIM, ITEM_DIM, 96, 64, 256, device),
-            objects: Nlm::new(ROBOT_DIM, ITEM_DIM, 32, 32, 128, device),
-            head: LinearConfig::new(96 + 32, n_actions).init(device),
+            scene: Nlm::new(c.agent_dim, c.item_dim, 96, 64, 256, device),
+            objects: Nlm::new(c.agent_dim, c.item_dim, 32, 32, 128, device),
+            head: LinearConfig::new(96 + 32, c.n_actions).init(device),
         }
     }
-    /// `bound: [B, K, 5]`, the operator's argument objects → `[B, n_actions]` logits.
+    /// `bound: [B, K, item_dim]`, the operator's argument objects → `[B, n_actions]` logits.
     pub fn forward(&self, scene: SceneBatch, bound: Tensor<3>) -> Tensor<2> {
         let s = self.scene.forward(scene.robot.clone(), scene.items);
         let o = self.objects.forward(scene.robot, bound);
@@ -81,7 +112,8 @@ impl ModuleNet {
     }
 }
 
-/// A scene batch from flat feature rows.
+/// A scene batch from flat feature rows: `b` robot rows and `b × n` object rows, their widths
+/// read off the lengths.
 pub fn scene_batch(
     robot: Vec<f32>,
     items: Vec<f32>,
@@ -89,9 +121,11 @@ pub fn scene_batch(
     n: usize,
     device: &Device,
 ) -> SceneBatch {
+    let agent_dim = robot.len() / b.max(1);
+    let item_dim = items.len() / (b * n).max(1);
     SceneBatch {
-        robot: matrix(robot, b, ROBOT_DIM, device),
-        items: super::cube(items, b, n, ITEM_DIM, device),
+        robot: matrix(robot, b, agent_dim, device),
+        items: super::cube(items, b, n, item_dim, device),
     }
 }
 
@@ -155,24 +189,18 @@ pub struct DtNet {
 }
 
 impl DtNet {
-    pub fn new(
-        n_tokens: usize,
-        goal_tokens: usize,
-        n_actions: usize,
-        dropout: f64,
-        device: &Device,
-    ) -> DtNet {
+    fn new(c: &BehaviourNetConfig, device: &Device) -> DtNet {
         DtNet {
-            tokens: EmbeddingConfig::new(n_tokens + 1, TOKEN_DIM).init(device),
+            tokens: EmbeddingConfig::new(c.n_tokens + 1, TOKEN_DIM).init(device),
             nlm: Nlm::new(
-                ROBOT_DIM + goal_tokens * TOKEN_DIM,
-                ITEM_DIM,
+                c.agent_dim + c.goal_tokens * TOKEN_DIM,
+                c.item_dim,
                 DT_MODEL,
                 64,
                 256,
                 device,
             ),
-            dt: DtHead::new(n_actions, dropout, device),
+            dt: DtHead::new(c.n_actions, c.dropout, device),
         }
     }
     /// `scene`: `B·T` scenes, window-major; `goal: [B·T, goal_tokens]`; `prev: [B, T]` → `[B, n_actions]`.
@@ -203,14 +231,14 @@ pub struct ModuleDtNet {
 }
 
 impl ModuleDtNet {
-    pub fn new(n_actions: usize, dropout: f64, device: &Device) -> ModuleDtNet {
+    fn new(c: &BehaviourNetConfig, device: &Device) -> ModuleDtNet {
         ModuleDtNet {
-            scene: Nlm::new(ROBOT_DIM, ITEM_DIM, 96, 64, 256, device),
-            objects: Nlm::new(ROBOT_DIM, ITEM_DIM, 32, 32, 128, device),
-            dt: DtHead::new(n_actions, dropout, device),
+            scene: Nlm::new(c.agent_dim, c.item_dim, 96, 64, 256, device),
+            objects: Nlm::new(c.agent_dim, c.item_dim, 32, 32, 128, device),
+            dt: DtHead::new(c.n_actions, c.dropout, device),
         }
     }
-    /// `scene`, `bound: [B·T, K, 5]` window-major; `prev: [B, T]` → `[B, n_actions]`.
+    /// `scene`, `bound: [B·T, K, item_dim]` window-major; `prev: [B, T]` → `[B, n_actions]`.
     pub fn forward(&self, scene: SceneBatch, bound: Tensor<3>, prev: Tensor<2, Int>) -> Tensor<2> {
         let [b, t] = prev.dims();
         let s = self.scene.forward(scene.robot.clone(), scene.items);

@@ -4,6 +4,7 @@
 //! Architecture invariant: no task name; a policy reads a KB, perception tables and modules.
 
 use crate::agent::features;
+use crate::agent::features::ITEM_DIM;
 use crate::agent::modules::{BaselineHead, HeadKind, Module, ModuleHead, goal_tokens};
 use crate::agent::tables::Tables;
 use crate::domain::Domain;
@@ -11,7 +12,7 @@ use crate::envs::babyai::state::ObjectState;
 use crate::envs::babyai::{Action, BabyAi, Mission};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::logic::{AtomValues, Expr, compile, eval};
-use crate::nn::policy::{ITEM_DIM, SceneBatch, scene_batch};
+use crate::nn::policy::{SceneBatch, scene_batch};
 use burn::prelude::*;
 use serde::Serialize;
 

@@ -230,6 +230,14 @@ pub fn domain_spec() -> crate::domain::DomainSpec {
             ("type", vec!["key", "ball", "box", "door"]),
         ],
         actions: Action::ALL.iter().map(|a| a.name()).collect(),
+        // Robot (x, y, dir) and the carried object's code; objects' (type, colour, state) codes
+        // and (x, y).
+        scene: crate::domain::SceneSpec {
+            agent_dim: 6,
+            part_values: vec![11, 6, 3],
+            pose_dim: 2,
+            crop: None,
+        },
     }
 }
 
