@@ -166,6 +166,21 @@ impl Domain for Corridor {
             ],
         }
     }
+    fn scene(s: &State) -> abil::domain::Scene {
+        abil::domain::Scene {
+            agent: vec![s.agent as f32, s.holding as u8 as f32],
+            objects: s
+                .objects
+                .iter()
+                .map(|o| abil::domain::SceneObject {
+                    id: o[0] as u32,
+                    parts: vec![o[1] as u16, o[2] as u16],
+                    pose: vec![if o[3] == 255 { -1.0 } else { o[3] as f32 }],
+                    crop: None,
+                })
+                .collect(),
+        }
+    }
     fn object_ids(s: &State) -> Vec<usize> {
         s.objects.iter().map(|o| o[0] as usize).collect()
     }
@@ -353,6 +368,13 @@ fn the_corridor_generates_saves_and_loads_through_the_generic_dataset_code() {
     assert!(cut.starts_with("cut.abd:"), "{cut}");
     let traj = DemoTrajectory::new(&ds.demos[0]);
     assert_eq!(traj.states.len(), ds.demos[0].len() + 1);
+    // Every state's scene has the shape the spec gives the networks.
+    for s in &traj.states {
+        Corridor::spec()
+            .scene
+            .validate(&Corridor::scene(s))
+            .unwrap();
+    }
     assert_eq!(Corridor::render(&ds.demos[0].initial).width, 12);
 }
 

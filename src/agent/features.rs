@@ -68,4 +68,29 @@ mod tests {
         assert_eq!(super::ROBOT_DIM, scene.agent_dim);
         assert_eq!(super::ITEM_DIM, scene.item_dim());
     }
+
+    #[test]
+    fn the_rows_are_the_babyai_scene_s_numbers() {
+        use crate::domain::Domain;
+        use crate::envs::babyai::{BabyAi, Task, Variant};
+        let cfg = crate::demos::GenConfig::new(Task::Put, Variant::Gen, 5, 3);
+        let ds = crate::demos::generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap();
+        let spec = BabyAi::spec().scene;
+        for d in &ds.demos {
+            for s in d.states() {
+                let scene = BabyAi::scene(&s);
+                spec.validate(&scene).unwrap();
+                assert_eq!(super::robot(&s).to_vec(), scene.agent);
+                for (i, o) in scene.objects.iter().enumerate() {
+                    let row: Vec<f32> = o
+                        .parts
+                        .iter()
+                        .map(|&p| p as f32)
+                        .chain(o.pose.clone())
+                        .collect();
+                    assert_eq!(super::item(&s, i).to_vec(), row);
+                }
+            }
+        }
+    }
 }

@@ -122,6 +122,8 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
 
     /// The state the learners see in `world`.
     fn observe(world: &Self::World) -> Self::State;
+    /// The state as the neutral scene (its shape is `spec().scene`).
+    fn scene(state: &Self::State) -> super::Scene;
     /// The ids of the objects in `state`, in its order (slot `k` holds object `object_ids[k]`).
     fn object_ids(state: &Self::State) -> Vec<usize>;
     /// The exact truth of domain predicate `pred` (an index into `spec().predicates`) with the

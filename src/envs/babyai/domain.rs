@@ -295,6 +295,32 @@ impl Domain for BabyAi {
     fn observe(world: &World) -> super::ObjectState {
         super::ObjectState::of(world)
     }
+    /// Agent `(x, y, dir, carried code)`; each object its `(type, colour, state)` code and `(x, y)`
+    /// (a carried one at (−1, −1)).
+    fn scene(s: &super::ObjectState) -> crate::domain::Scene {
+        crate::domain::Scene {
+            agent: [
+                s.robot[0],
+                s.robot[1],
+                s.robot[2],
+                s.holding[0] as i32,
+                s.holding[1] as i32,
+                s.holding[2] as i32,
+            ]
+            .map(|v| v as f32)
+            .to_vec(),
+            objects: s
+                .objects
+                .iter()
+                .map(|o| crate::domain::SceneObject {
+                    id: o.id as u32,
+                    parts: o.code.iter().map(|&c| c as u16).collect(),
+                    pose: o.pos.iter().map(|&p| p as f32).collect(),
+                    crop: None,
+                })
+                .collect(),
+        }
+    }
     fn object_ids(state: &super::ObjectState) -> Vec<usize> {
         state.objects.iter().map(|o| o.id as usize).collect()
     }
