@@ -60,6 +60,23 @@ fn is_gui_layer(rel: &str) -> bool {
         || rel.starts_with("cli/")
 }
 
+/// Every `.rs` file under `src`, with its path relative to `src` (`/`-separated).
+fn rs_files_rel(src: &Path) -> Vec<(String, PathBuf)> {
+    let mut files = Vec::new();
+    rs_files(src, &mut files);
+    files
+        .into_iter()
+        .map(|f| {
+            let rel = f
+                .strip_prefix(src)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            (rel, f)
+        })
+        .collect()
+}
+
 fn rs_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<_> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
@@ -109,15 +126,8 @@ fn violations(src: &Path, task_names: &[String]) -> Vec<(Rule, String, usize, St
         }
     }
     domains.sort();
-    let mut files = Vec::new();
-    rs_files(src, &mut files);
     let mut out = Vec::new();
-    for f in files {
-        let rel = f
-            .strip_prefix(src)
-            .unwrap()
-            .to_string_lossy()
-            .replace('\\', "/");
+    for (rel, f) in rs_files_rel(src) {
         let text = std::fs::read_to_string(&f).unwrap();
         let in_domain = domains
             .iter()
@@ -252,15 +262,8 @@ fn a_planted_violation_of_each_rule_is_found() {
 
 /// What each top-level module imports (`crate::m` outside tests and comments), from `src`.
 fn module_imports(src: &Path) -> std::collections::BTreeMap<String, BTreeSet<String>> {
-    let mut files = Vec::new();
-    rs_files(src, &mut files);
     let mut out: std::collections::BTreeMap<String, BTreeSet<String>> = Default::default();
-    for f in files {
-        let rel = f
-            .strip_prefix(src)
-            .unwrap()
-            .to_string_lossy()
-            .replace('\\', "/");
+    for (rel, f) in rs_files_rel(src) {
         let module = rel
             .split('/')
             .next()

@@ -144,89 +144,6 @@ fn leg_truth(leg: &Leg, w: &World, end: usize, terminal: bool) -> LegTruth {
     }
 }
 
-/// Generates the demo with seed `seed`. Success is the mission predicate after each step; the demo
-/// stops at the first step where it holds.
-fn generate(
-    task: Task,
-    variant: Variant,
-    rules: RuleSet,
-    fail_prob: f64,
-    seed: u64,
-    planner: &mut Planner,
-) -> Result<Generated<BabyAi>, GenError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let fail = fail_prob > 0.0 && rng.random_bool(fail_prob);
-    for _ in 0..MAX_LAYOUTS {
-        let ep = tasks::generate(task, variant, rules, &mut rng);
-        if ep.mission.holds(&ep.world) {
-            continue;
-        }
-        let legs = if fail {
-            decoy_legs(task, &ep, &mut rng)
-        } else {
-            expert_legs(task, &ep, &mut rng)
-        };
-        if legs.is_empty() {
-            continue;
-        }
-        let Some(plan) = planner.plan(&ep.world, &legs) else {
-            continue;
-        };
-        let legs_plan = legs;
-        let mut w = ep.world.clone();
-        let mut actions = Vec::with_capacity(plan.len());
-        let mut success = false;
-        let mut legs = Vec::with_capacity(legs_plan.len());
-        let mut leg_i = 0;
-        for a in plan {
-            let before = w.clone();
-            w.step(a);
-            actions.push(a);
-            // A leg ends with its terminal action, or (no terminal) where the plan ends.
-            if let Some(leg) = legs_plan.get(leg_i) {
-                let ends = match leg.then {
-                    Some(t) => a == t,
-                    None => false,
-                };
-                if ends {
-                    legs.push(leg_truth(leg, &before, actions.len(), true));
-                    leg_i += 1;
-                }
-            }
-            if ep.mission.holds(&w) {
-                success = true;
-                break;
-            }
-        }
-        if let Some(leg) = legs_plan.get(leg_i)
-            && leg.then.is_none()
-        {
-            legs.push(leg_truth(leg, &w, actions.len(), false));
-        }
-        if !fail && !success {
-            return Err(GenError::ExpertFailed {
-                task: task.name(),
-                seed,
-            });
-        }
-        if actions.is_empty() {
-            continue;
-        }
-        return Ok(Generated {
-            mission: ep.mission,
-            initial: ep.world,
-            actions,
-            success,
-            legs,
-        });
-    }
-    Err(GenError::Unsolvable {
-        task: task.name(),
-        seed,
-        tries: MAX_LAYOUTS,
-    })
-}
-
 impl Domain for BabyAi {
     const NAME: &'static str = "babyai";
     type Task = Task;
@@ -333,6 +250,8 @@ impl Domain for BabyAi {
     fn expert() -> Planner {
         Planner::new()
     }
+    /// Success is the mission predicate after each step; the demo stops at the first step where it
+    /// holds.
     fn generate(
         task: Task,
         variant: Variant,
@@ -341,7 +260,77 @@ impl Domain for BabyAi {
         seed: u64,
         planner: &mut Planner,
     ) -> Result<Generated<BabyAi>, GenError> {
-        generate(task, variant, rules, fail_prob, seed, planner)
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let fail = fail_prob > 0.0 && rng.random_bool(fail_prob);
+        for _ in 0..MAX_LAYOUTS {
+            let ep = tasks::generate(task, variant, rules, &mut rng);
+            if ep.mission.holds(&ep.world) {
+                continue;
+            }
+            let legs = if fail {
+                decoy_legs(task, &ep, &mut rng)
+            } else {
+                expert_legs(task, &ep, &mut rng)
+            };
+            if legs.is_empty() {
+                continue;
+            }
+            let Some(plan) = planner.plan(&ep.world, &legs) else {
+                continue;
+            };
+            let legs_plan = legs;
+            let mut w = ep.world.clone();
+            let mut actions = Vec::with_capacity(plan.len());
+            let mut success = false;
+            let mut legs = Vec::with_capacity(legs_plan.len());
+            let mut leg_i = 0;
+            for a in plan {
+                let before = w.clone();
+                w.step(a);
+                actions.push(a);
+                // A leg ends with its terminal action, or (no terminal) where the plan ends.
+                if let Some(leg) = legs_plan.get(leg_i) {
+                    let ends = match leg.then {
+                        Some(t) => a == t,
+                        None => false,
+                    };
+                    if ends {
+                        legs.push(leg_truth(leg, &before, actions.len(), true));
+                        leg_i += 1;
+                    }
+                }
+                if ep.mission.holds(&w) {
+                    success = true;
+                    break;
+                }
+            }
+            if let Some(leg) = legs_plan.get(leg_i)
+                && leg.then.is_none()
+            {
+                legs.push(leg_truth(leg, &w, actions.len(), false));
+            }
+            if !fail && !success {
+                return Err(GenError::ExpertFailed {
+                    task: task.name(),
+                    seed,
+                });
+            }
+            if actions.is_empty() {
+                continue;
+            }
+            return Ok(Generated {
+                mission: ep.mission,
+                initial: ep.world,
+                actions,
+                success,
+                legs,
+            });
+        }
+        Err(GenError::Unsolvable {
+            task: task.name(),
+            seed,
+            tries: MAX_LAYOUTS,
+        })
     }
 
     fn encode_mission(mission: &Mission, out: &mut Vec<u8>) {
