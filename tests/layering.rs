@@ -35,7 +35,6 @@ const DEBT: &[(Rule, &str)] = &[
     (Rule::DomainInGenericCode, "demos/trajectory.rs"),
     (Rule::DomainInGenericCode, "eval/mod.rs"),
     (Rule::DomainInGenericCode, "eval/table.rs"),
-    (Rule::DomainInGenericCode, "learn/behaviour.rs"),
     (Rule::DomainInGenericCode, "agent/features.rs"),
     (Rule::DomainInGenericCode, "agent/tables.rs"),
     (Rule::DomainInGenericCode, "learn/goal.rs"),

@@ -246,7 +246,8 @@ fn a_dt_policy_reads_its_history_and_reset_forgets_it() {
     let device = abil::nn::inference_device();
     let actions = kb_actions(&kb);
     let net = baseline_config(&kb, actions.len()).init_dt(&device);
-    let mut policy = BcPolicy::new(&kb, BaselineHead::Dt(net), actions);
+    let mut bc = BcPolicy::new(&kb, BaselineHead::Dt(net), actions);
+    let policy: &mut dyn Policy = &mut bc;
     let ep = abil::eval::episode::<abil::babyai::BabyAi>(Task::Pickup, Variant::Basic, 0, 0);
     let mut w = ep.world.clone();
     let s0 = ObjectState::of(&w);

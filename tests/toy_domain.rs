@@ -177,6 +177,7 @@ impl Domain for Corridor {
                     parts: vec![o[1] as u16, o[2] as u16],
                     pose: vec![if o[3] == 255 { -1.0 } else { o[3] as f32 }],
                     crop: None,
+                    scenery: false,
                 })
                 .collect(),
         }
@@ -512,4 +513,54 @@ fn the_generic_evaluation_runs_corridor_policies() {
     ] {
         assert!(entities.contains(e), "{e} in {entities:?}");
     }
+}
+
+#[test]
+fn the_bc_baseline_trains_on_corridor_demos_and_acts_in_the_corridor() {
+    use abil::learn::behaviour::{BehaviourConfig, HeadKind, fit_bc, prepare_bc};
+    use abil::policy::BcPolicy;
+    let kb = abil::kb::KnowledgeBase::from_source(UNLOCK_KB, "corridor.kb", &[Corridor::spec()])
+        .unwrap();
+    let cfg = GenConfig::<Corridor>::with_rules(Task::Unlock, Variant::Short, NoRules, 100, 11);
+    let ds = generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap();
+    let bcfg = BehaviourConfig {
+        epochs: 40,
+        lr: 2e-3,
+        ..BehaviourConfig::default()
+    };
+    let hidden = indicatif::ProgressBar::hidden();
+    // Untrained (zero epochs) against trained, on the same 60 evaluation episodes.
+    let untrained = {
+        let (net, actions) = fit_bc(
+            prepare_bc(
+                &kb,
+                &ds,
+                &BehaviourConfig {
+                    epochs: 0,
+                    ..bcfg.clone()
+                },
+                HeadKind::Bc,
+            ),
+            &BehaviourConfig {
+                epochs: 0,
+                ..bcfg.clone()
+            },
+            &hidden,
+        );
+        let mut p = BcPolicy::new(&kb, net, actions);
+        abil::eval::evaluate::<Corridor>(&mut p, Task::Unlock, Variant::Short, 60, 1, 30)
+    };
+    let (net, actions) = fit_bc(prepare_bc(&kb, &ds, &bcfg, HeadKind::Bc), &bcfg, &hidden);
+    let mut p = BcPolicy::new(&kb, net, actions);
+    let trained = abil::eval::evaluate::<Corridor>(&mut p, Task::Unlock, Variant::Short, 60, 1, 30);
+    eprintln!(
+        "BC on the corridor: {}/60 trained, {}/60 untrained",
+        trained.successes, untrained.successes
+    );
+    assert!(
+        trained.successes >= 45 && trained.successes > untrained.successes,
+        "BC on the corridor: {}/60 trained, {}/60 untrained",
+        trained.successes,
+        untrained.successes
+    );
 }

@@ -1,6 +1,8 @@
-//! Network inputs from BabyAI object-centric states: the robot vector and one row per object, raw
-//! integer codes as floats (the authors do not normalise).
+//! Network inputs: from a domain's `Scene` (the agent vector, one row per object: its discrete
+//! parts as floats, then its pose; the authors do not normalise), and the same rows read straight
+//! off BabyAI's object-centric states for the perception and the ABIL policy.
 
+use crate::domain::Scene;
 use crate::envs::babyai::state::ObjectState;
 /// Robot features: x, y, dir and the carried object's code (the BabyAI scene's `agent_dim`).
 pub const ROBOT_DIM: usize = 6;
@@ -38,6 +40,47 @@ pub fn push_items(s: &ObjectState, objs: &[usize], n: usize, out: &mut Vec<f32>)
         } else {
             out.extend_from_slice(&[0.0; ITEM_DIM]);
         }
+    }
+}
+
+/// Appends the rows of `s`'s objects `objs` (discrete parts, then pose; padded to `n` by
+/// repeating the first; zeros of width `item_dim` where there is none) to `out`.
+pub fn push_scene_items(s: &Scene, objs: &[usize], n: usize, item_dim: usize, out: &mut Vec<f32>) {
+    for k in 0..n {
+        let i = objs.get(k).or(objs.first()).copied().unwrap_or(0);
+        match s.objects.get(i) {
+            Some(o) => {
+                out.extend(o.parts.iter().map(|&p| p as f32));
+                out.extend_from_slice(&o.pose);
+            }
+            None => out.extend(std::iter::repeat_n(0.0, item_dim)),
+        }
+    }
+}
+
+/// Width of an object row in `scenes` (0 when no scene has an object).
+pub fn item_dim(scenes: &[&Scene]) -> usize {
+    scenes
+        .iter()
+        .find_map(|s| s.objects.first())
+        .map_or(0, |o| o.parts.len() + o.pose.len())
+}
+
+/// The slot of object id `id` in a scene.
+pub fn scene_slot_of(s: &Scene, id: usize) -> Option<usize> {
+    s.objects.iter().position(|o| o.id as usize == id)
+}
+
+/// The objects the behaviour networks see: every object but the scenery (all of them when
+/// everything is scenery).
+pub fn behaviour_objects(s: &Scene) -> Vec<usize> {
+    let v: Vec<usize> = (0..s.objects.len())
+        .filter(|&i| !s.objects[i].scenery)
+        .collect();
+    if v.is_empty() {
+        (0..s.objects.len()).collect()
+    } else {
+        v
     }
 }
 
@@ -81,6 +124,12 @@ mod tests {
                 let scene = BabyAi::scene(&s);
                 spec.validate(&scene).unwrap();
                 assert_eq!(super::robot(&s).to_vec(), scene.agent);
+                let all: Vec<usize> = (0..s.objects.len()).collect();
+                assert_eq!(super::scene_objects(&s), super::behaviour_objects(&scene));
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                super::push_items(&s, &all, all.len() + 2, &mut a);
+                super::push_scene_items(&scene, &all, all.len() + 2, 5, &mut b);
+                assert_eq!(a, b);
                 for (i, o) in scene.objects.iter().enumerate() {
                     let row: Vec<f32> = o
                         .parts

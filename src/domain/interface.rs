@@ -167,4 +167,10 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
     ) -> Result<Self::World, CodecError>;
     fn action_code(action: Self::Action) -> u8;
     fn action_from_code(code: u8) -> Option<Self::Action>;
+    /// The action of that name (`Domain::action_name`'s inverse).
+    fn action_from_name(name: &str) -> Option<Self::Action> {
+        (0..=u8::MAX)
+            .filter_map(Self::action_from_code)
+            .find(|&a| Self::action_name(a) == name)
+    }
 }

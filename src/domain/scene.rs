@@ -28,6 +28,10 @@ pub struct SceneObject {
     pub pose: Vec<f32>,
     #[serde(skip)]
     pub crop: Option<RgbaImage>,
+    /// Constant scenery the behaviour networks leave out (BabyAI's walls: absolute positions
+    /// already encode them).
+    #[serde(default)]
+    pub scenery: bool,
 }
 
 /// What the learners see at one step.
@@ -124,6 +128,7 @@ mod tests {
             parts,
             pose,
             crop: None,
+            scenery: false,
         }
     }
 

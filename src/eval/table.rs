@@ -5,7 +5,7 @@ use super::{EvalResult, evaluate, mean_std};
 use crate::abduce::Abductor;
 use crate::demos::BabyAiTrajectory;
 use crate::demos::{GenConfig, generate};
-use crate::envs::babyai::{Task, Variant};
+use crate::envs::babyai::{BabyAi, Task, Variant};
 use crate::kb::KnowledgeBase;
 use crate::learn::behaviour::{
     BcJob, BehaviourConfig, HeadKind, Module, ModuleJob, fit_bc, fit_module, fit_modules,
@@ -518,16 +518,18 @@ pub fn run(
                         .map(|mods| AbilPolicy::new(ekb, act_tables.clone(), mods.clone()))
                 };
                 let r = match m {
-                    Method::Bc => bc_policy
-                        .as_mut()
-                        .map(|p| evaluate(p, etask, variant, cfg.episodes, seed + 1, cap)),
-                    Method::Dt => dt_policy
-                        .as_mut()
-                        .map(|p| evaluate(p, etask, variant, cfg.episodes, seed + 1, cap)),
-                    Method::AbilBc => abil_policy(&abil_bc)
-                        .map(|mut p| evaluate(&mut p, etask, variant, cfg.episodes, seed + 1, cap)),
-                    Method::AbilDt => abil_policy(&abil_dt)
-                        .map(|mut p| evaluate(&mut p, etask, variant, cfg.episodes, seed + 1, cap)),
+                    Method::Bc => bc_policy.as_mut().map(|p| {
+                        evaluate::<BabyAi>(p, etask, variant, cfg.episodes, seed + 1, cap)
+                    }),
+                    Method::Dt => dt_policy.as_mut().map(|p| {
+                        evaluate::<BabyAi>(p, etask, variant, cfg.episodes, seed + 1, cap)
+                    }),
+                    Method::AbilBc => abil_policy(&abil_bc).map(|mut p| {
+                        evaluate::<BabyAi>(&mut p, etask, variant, cfg.episodes, seed + 1, cap)
+                    }),
+                    Method::AbilDt => abil_policy(&abil_dt).map(|mut p| {
+                        evaluate::<BabyAi>(&mut p, etask, variant, cfg.episodes, seed + 1, cap)
+                    }),
                 };
                 if let Some(r) = r {
                     results[k][mi].push(r);

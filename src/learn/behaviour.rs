@@ -14,12 +14,11 @@
 
 use crate::abduce::{Abduction, UNBOUND};
 use crate::agent::features;
-use crate::agent::features::ITEM_DIM;
 pub use crate::agent::modules::{
     BaselineHead, HeadKind, Module, ModuleHead, goal_tokens, goal_width, kb_actions, token_vocab,
 };
 use crate::demos::Dataset;
-use crate::envs::babyai::state::ObjectState;
+use crate::domain::{Domain, Scene};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::nn::policy::{SceneBatch, scene_batch};
 use burn::nn::loss::CrossEntropyLossConfig;
@@ -84,7 +83,7 @@ impl BehaviourConfig {
 /// step before it in the same window (DT heads read it; BC heads do not).
 #[derive(Clone)]
 struct Example {
-    state: ObjectState,
+    state: Scene,
     /// Slots of the bound objects in `state.objects`.
     bound: Vec<usize>,
     goal: Vec<i64>,
@@ -95,7 +94,7 @@ struct Example {
 /// The step before an example's: its state, the bound objects' slots there, its action.
 #[derive(Clone)]
 struct Prev {
-    state: ObjectState,
+    state: Scene,
     bound: Vec<usize>,
     action: usize,
 }
@@ -115,7 +114,7 @@ struct BatchTensors {
 fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensors {
     let with_prev = windows && ex.first().is_some_and(|e| e.prev.is_some());
     // (state, bound slots, goal) per row.
-    let mut rows: Vec<(&ObjectState, &[usize], &[i64])> = Vec::new();
+    let mut rows: Vec<(&Scene, &[usize], &[i64])> = Vec::new();
     let mut prev = Vec::new();
     for e in ex {
         if with_prev {
@@ -131,25 +130,29 @@ fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensor
         rows.push((&e.state, &e.bound, e.goal.as_slice()));
     }
     let b = rows.len();
-    let scenes: Vec<Vec<usize>> = rows.iter().map(|r| features::scene_objects(r.0)).collect();
+    let scenes: Vec<Vec<usize>> = rows
+        .iter()
+        .map(|r| features::behaviour_objects(r.0))
+        .collect();
     let n = scenes.iter().map(Vec::len).max().unwrap_or(1).max(1);
     let k = rows.iter().map(|r| r.1.len()).max().unwrap_or(1).max(1);
-    let mut robot = Vec::with_capacity(b * 6);
-    let mut items = Vec::with_capacity(b * n * ITEM_DIM);
-    let mut bound = Vec::with_capacity(b * k * ITEM_DIM);
+    let dim = features::item_dim(&rows.iter().map(|r| r.0).collect::<Vec<_>>());
+    let mut robot = Vec::with_capacity(b * rows.first().map_or(0, |r| r.0.agent.len()));
+    let mut items = Vec::with_capacity(b * n * dim);
+    let mut bound = Vec::with_capacity(b * k * dim);
     let width = rows.first().map_or(0, |r| r.2.len());
     let mut goal = Vec::with_capacity(b * width);
     for ((state, slots, g), all) in rows.iter().zip(&scenes) {
-        robot.extend_from_slice(&features::robot(state));
-        features::push_items(state, all, n, &mut items);
+        robot.extend_from_slice(&state.agent);
+        features::push_scene_items(state, all, n, dim, &mut items);
         let objs = if slots.is_empty() { all } else { *slots };
-        features::push_items(state, objs, k, &mut bound);
+        features::push_scene_items(state, objs, k, dim, &mut bound);
         goal.extend_from_slice(*g);
     }
     let t = if with_prev { 2 } else { 1 };
     BatchTensors {
         scene: scene_batch(robot, items, b, n, device),
-        bound: crate::nn::cube(bound, b, k, ITEM_DIM, device),
+        bound: crate::nn::cube(bound, b, k, dim, device),
         goal: Tensor::from_data(TensorData::new(goal, [b, width]), device),
         prev: Tensor::from_data(TensorData::new(prev, [ex.len(), t]), device),
     }
@@ -159,9 +162,9 @@ fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensor
 type OperatorExamples = (String, Vec<String>, Vec<Example>);
 
 /// The examples for each learned operator name, from the abduced segmentations.
-fn module_examples(
+fn module_examples<D: Domain>(
     kb: &KnowledgeBase,
-    ds: &Dataset,
+    ds: &Dataset<D>,
     abductions: &[Option<Abduction>],
 ) -> Result<Vec<OperatorExamples>, super::LearnError> {
     let mut ops: Vec<OperatorExamples> = Vec::new();
@@ -181,8 +184,8 @@ fn module_examples(
         let Some(a) = a.as_ref().filter(|a| a.segmented && d.success) else {
             continue;
         };
-        let states = d.states();
-        let goal = goal_tokens(kb, &d.mission.owned_params());
+        let states: Vec<Scene> = d.states().iter().map(D::scene).collect();
+        let goal = goal_tokens(kb, &d.params());
         // The previous step of the same segment (same edge), kept for DT windows.
         let mut last: Option<(usize, Prev)> = None; // (edge, step)
         for (t, &e) in a.ops.iter().enumerate() {
@@ -191,7 +194,11 @@ fn module_examples(
                 last = None;
                 continue;
             };
-            let Some(action) = entry.1.iter().position(|x| x == d.actions[t].name()) else {
+            let Some(action) = entry
+                .1
+                .iter()
+                .position(|x| x == D::action_name(d.actions[t]))
+            else {
                 last = None;
                 continue;
             };
@@ -201,9 +208,9 @@ fn module_examples(
                 .filter_map(|(v, _)| kb.vars.iter().position(|(w, _)| w == v))
                 .filter_map(|i| a.binding.get(i).copied().filter(|&o| o != UNBOUND))
                 .collect();
-            let slots = |s: &ObjectState| -> Vec<usize> {
+            let slots = |s: &Scene| -> Vec<usize> {
                 ids.iter()
-                    .filter_map(|&id| features::slot_of(s, id))
+                    .filter_map(|&id| features::scene_slot_of(s, id))
                     .collect()
             };
             let prev = last.take().filter(|(le, _)| *le == e).map(|(_, mut p)| {
@@ -247,9 +254,9 @@ pub struct ModuleJob {
     net: ModuleHead,
 }
 
-pub fn prepare_modules(
+pub fn prepare_modules<D: Domain>(
     kb: &KnowledgeBase,
-    ds: &Dataset,
+    ds: &Dataset<D>,
     abductions: &[Option<Abduction>],
     cfg: &BehaviourConfig,
     head: HeadKind,
@@ -412,19 +419,22 @@ impl BcJob {
 
 /// The BC (or DT) baseline, ready to fit: every step of every successful demo, over the KB's whole
 /// action set.
-pub fn prepare_bc(
+pub fn prepare_bc<D: Domain>(
     kb: &KnowledgeBase,
-    ds: &Dataset,
+    ds: &Dataset<D>,
     cfg: &BehaviourConfig,
     head: HeadKind,
 ) -> BcJob {
     let actions = kb_actions(kb);
     let mut examples = Vec::new();
     for d in ds.demos.iter().filter(|d| d.success) {
-        let goal = goal_tokens(kb, &d.mission.owned_params());
+        let goal = goal_tokens(kb, &d.params());
         let mut last: Option<Prev> = None;
-        for (t, s) in d.states().into_iter().enumerate().take(d.len()) {
-            let Some(action) = actions.iter().position(|a| a == d.actions[t].name()) else {
+        for (t, s) in d.states().iter().map(D::scene).enumerate().take(d.len()) {
+            let Some(action) = actions
+                .iter()
+                .position(|a| a == D::action_name(d.actions[t]))
+            else {
                 last = None;
                 continue;
             };

@@ -4,10 +4,9 @@
 //! Architecture invariant: no task name; a policy reads a KB, perception tables and modules.
 
 use crate::agent::features;
-use crate::agent::features::ITEM_DIM;
 use crate::agent::modules::{BaselineHead, HeadKind, Module, ModuleHead, goal_tokens};
 use crate::agent::tables::Tables;
-use crate::domain::Domain;
+use crate::domain::{Domain, Scene};
 use crate::envs::babyai::state::ObjectState;
 use crate::envs::babyai::{Action, BabyAi, Mission};
 use crate::kb::{Behaviour, KnowledgeBase};
@@ -131,23 +130,28 @@ pub trait Policy<D: Domain = BabyAi> {
 /// Scene (and bound-object) tensors for the states of one window, oldest first; `bound[i]` are
 /// the bound objects' slots in `states[i]` (empty: every scene object).
 fn window_tensors(
-    states: &[&ObjectState],
+    states: &[&Scene],
     bound: &[Vec<usize>],
     device: &Device,
 ) -> (SceneBatch, Tensor<3>) {
-    let scenes: Vec<Vec<usize>> = states.iter().map(|s| features::scene_objects(s)).collect();
+    let scenes: Vec<Vec<usize>> = states
+        .iter()
+        .map(|s| features::behaviour_objects(s))
+        .collect();
     let n = scenes.iter().map(Vec::len).max().unwrap_or(1).max(1);
     let k = bound.iter().map(Vec::len).max().unwrap_or(1).max(1);
+    let dim = features::item_dim(states);
     let (mut robot, mut items, mut objs) = (Vec::new(), Vec::new(), Vec::new());
     for ((s, all), b) in states.iter().zip(&scenes).zip(bound) {
-        robot.extend_from_slice(&features::robot(s));
-        features::push_items(s, all, n, &mut items);
-        features::push_items(s, if b.is_empty() { all } else { b }, k, &mut objs);
+        robot.extend_from_slice(&s.agent);
+        features::push_scene_items(s, all, n, dim, &mut items);
+        let these = if b.is_empty() { all } else { b };
+        features::push_scene_items(s, these, k, dim, &mut objs);
     }
     let t = states.len();
     (
         scene_batch(robot, items, t, n, device),
-        crate::nn::cube(objs, t, k, ITEM_DIM, device),
+        crate::nn::cube(objs, t, k, dim, device),
     )
 }
 
@@ -181,8 +185,8 @@ pub struct BcPolicy<'k> {
     pub net: BaselineHead,
     pub actions: Vec<String>,
     pub device: Device,
-    /// The previous step of the episode and its action (DT).
-    history: Option<(ObjectState, usize)>,
+    /// The previous step of the episode (its scene) and its action (DT).
+    history: Option<(Scene, usize)>,
 }
 
 impl<'k> BcPolicy<'k> {
@@ -197,19 +201,22 @@ impl<'k> BcPolicy<'k> {
     }
 }
 
-impl Policy for BcPolicy<'_> {
+/// The baselines read only the domain's scene and the mission's parameters: they act in any
+/// domain.
+impl<D: Domain> Policy<D> for BcPolicy<'_> {
     fn reset(&mut self) {
         self.history = None;
     }
-    fn act(&mut self, s: &ObjectState, mission: &Mission) -> Decision {
+    fn act(&mut self, s: &D::State, mission: &D::Mission) -> Decision<D> {
+        let now = D::scene(s);
         // The window: this step, after the previous one for a DT head.
         let (states, prev) = match &self.history {
-            Some((p, a)) => (vec![p, s], Some(*a)),
-            None => (vec![s], None),
+            Some((p, a)) => (vec![p, &now], Some(*a)),
+            None => (vec![&now], None),
         };
         let t = states.len();
         let (scene, _) = window_tensors(&states, &vec![vec![]; t], &self.device);
-        let goal = goal_tokens(self.kb, &mission.owned_params());
+        let goal = goal_tokens(self.kb, &D::mission_params(mission));
         let width = goal.len();
         let goal = Tensor::from_data(TensorData::new(goal.repeat(t), [t, width]), &self.device);
         let logits = match &self.net {
@@ -219,10 +226,10 @@ impl Policy for BcPolicy<'_> {
         let logits = crate::nn::to_vec(logits);
         let i = argmax(&logits);
         if self.net.kind() == HeadKind::Dt {
-            self.history = Some((s.clone(), i));
+            self.history = Some((now, i));
         }
         Decision {
-            action: self.actions.get(i).and_then(|a| Action::from_name(a)),
+            action: self.actions.get(i).and_then(|a| D::action_from_name(a)),
             probs: named_probs(&self.actions, &logits),
             ..Decision::default()
         }
@@ -476,8 +483,9 @@ impl Policy for AbilPolicy<'_> {
             Behaviour::Learned { .. } => self.modules.iter().find(|m| m.op == e.op).and_then(|m| {
                 let logits = match &m.net {
                     ModuleHead::Bc(net) => {
+                        let now = BabyAi::scene(s);
                         let (scene, bound) =
-                            window_tensors(&[s], std::slice::from_ref(&objects), &self.device);
+                            window_tensors(&[&now], std::slice::from_ref(&objects), &self.device);
                         net.forward(scene, bound)
                     }
                     ModuleHead::Dt(net) => {
@@ -493,7 +501,10 @@ impl Policy for AbilPolicy<'_> {
                             None => (vec![s], None),
                         };
                         let bound: Vec<Vec<usize>> = states.iter().map(|st| slots(st)).collect();
-                        let (scene, bound) = window_tensors(&states, &bound, &self.device);
+                        let scenes: Vec<Scene> =
+                            states.iter().map(|st| BabyAi::scene(st)).collect();
+                        let scenes: Vec<&Scene> = scenes.iter().collect();
+                        let (scene, bound) = window_tensors(&scenes, &bound, &self.device);
                         net.forward(scene, bound, window_prev(pa, &self.device))
                     }
                 };

@@ -234,6 +234,7 @@ impl Domain for BabyAi {
                     parts: o.code.iter().map(|&c| c as u16).collect(),
                     pose: o.pos.iter().map(|&p| p as f32).collect(),
                     crop: None,
+                    scenery: o.kind() == Some(ObjType::Wall),
                 })
                 .collect(),
         }
