@@ -200,8 +200,8 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
         };
         // What the manifest evaluates a model trained on this task on (a zero-shot study's
         // tasks for its training mix), each with its KB and cap.
-        let manifest = crate::catalogue::manifest("babyai")?;
-        let entry = crate::catalogue::task("babyai", task.name())?;
+        let manifest = crate::catalogue::manifest("babyai").map_err(|e| e.to_string())?;
+        let entry = crate::catalogue::task("babyai", task.name()).map_err(|e| e.to_string())?;
         let load = |p: &str| crate::catalogue::kb_file_or_bundled(p).map_err(|e| e.to_string());
         let kb = load(&entry.kb)?;
         let trained = crate::agent::checkpoint::load(&dir, &kb)

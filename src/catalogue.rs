@@ -80,41 +80,61 @@ pub fn manifests() -> Result<Vec<Manifest>, ManifestError> {
         .collect()
 }
 
+/// What the catalogue does not have.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CatalogueError {
+    #[error(transparent)]
+    Manifest(#[from] ManifestError),
+    #[error("no manifest for domain `{domain}` (have: {})", .have.join(", "))]
+    NoDomain { domain: String, have: Vec<String> },
+    #[error("unknown experiment `{name}` (available: {})", .available.join(", "))]
+    NoExperiment {
+        name: String,
+        available: Vec<String>,
+    },
+    #[error("{file}: no task `{name}` (have: {})", .have.join(", "))]
+    NoTask {
+        file: String,
+        name: String,
+        have: Vec<String>,
+    },
+}
+
 /// A domain's manifest.
-pub fn manifest(domain: &str) -> Result<Manifest, String> {
-    let all = manifests().map_err(|e| e.to_string())?;
-    let names: Vec<String> = all.iter().map(|m| m.domain.clone()).collect();
-    all.into_iter().find(|m| m.domain == domain).ok_or_else(|| {
-        format!(
-            "no manifest for domain `{domain}` (have: {})",
-            names.join(", ")
-        )
-    })
+pub fn manifest(domain: &str) -> Result<Manifest, CatalogueError> {
+    let all = manifests()?;
+    let have: Vec<String> = all.iter().map(|m| m.domain.clone()).collect();
+    all.into_iter()
+        .find(|m| m.domain == domain)
+        .ok_or_else(|| CatalogueError::NoDomain {
+            domain: domain.to_string(),
+            have,
+        })
 }
 
 /// An experiment by name, with the manifest it is in; an unknown name lists every experiment.
-pub fn experiment(name: &str) -> Result<(Manifest, Experiment), String> {
-    let all = manifests().map_err(|e| e.to_string())?;
-    let mut names = Vec::new();
-    for m in all {
+pub fn experiment(name: &str) -> Result<(Manifest, Experiment), CatalogueError> {
+    let mut available = Vec::new();
+    for m in manifests()? {
         if let Some(x) = m.experiment(name) {
             let x = x.clone();
             return Ok((m, x));
         }
-        names.extend(m.experiments.iter().map(|x| x.name.clone()));
+        available.extend(m.experiments.iter().map(|x| x.name.clone()));
     }
-    Err(format!(
-        "unknown experiment `{name}` (available: {})",
-        names.join(", ")
-    ))
+    Err(CatalogueError::NoExperiment {
+        name: name.to_string(),
+        available,
+    })
 }
 
 /// A task of a domain, from its manifest.
-pub fn task(domain: &str, name: &str) -> Result<TaskEntry, String> {
+pub fn task(domain: &str, name: &str) -> Result<TaskEntry, CatalogueError> {
     let m = manifest(domain)?;
-    m.task(name).cloned().ok_or_else(|| {
-        let names: Vec<&str> = m.tasks.iter().map(|t| t.name.as_str()).collect();
-        format!("{}: no task `{name}` (have: {})", m.file, names.join(", "))
+    m.task(name).cloned().ok_or_else(|| CatalogueError::NoTask {
+        file: m.file.clone(),
+        name: name.to_string(),
+        have: m.tasks.iter().map(|t| t.name.clone()).collect(),
     })
 }
 
@@ -134,10 +154,10 @@ mod tests {
                 }
             }
         }
+        let e = super::experiment("nope").unwrap_err().to_string();
         assert!(
-            super::experiment("nope")
-                .unwrap_err()
-                .contains("babyai-zeroshot")
+            e.contains("unknown experiment `nope`") && e.contains("babyai-zeroshot"),
+            "{e}"
         );
     }
 

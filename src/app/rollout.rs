@@ -58,7 +58,7 @@ pub struct RolloutViewer {
 
 /// A task's KB (from its manifest, the file or the bundled copy) and its evaluation cap.
 fn task_kb(task: Task) -> Result<(KnowledgeBase, usize), String> {
-    let entry = crate::catalogue::task("babyai", task.name())?;
+    let entry = crate::catalogue::task("babyai", task.name()).map_err(|e| e.to_string())?;
     let kb = crate::catalogue::kb_file_or_bundled(&entry.kb).map_err(|e| e.to_string())?;
     Ok((kb, entry.eval_cap))
 }

@@ -103,11 +103,7 @@ impl Agent {
 fn dataset_kb(kb: &Option<String>, ds: &Dataset) -> Result<abil::kb::KnowledgeBase> {
     let path = match kb {
         Some(p) => p.clone(),
-        None => {
-            abil::catalogue::task("babyai", ds.header.task.name())
-                .map_err(anyhow::Error::msg)?
-                .kb
-        }
+        None => abil::catalogue::task("babyai", ds.header.task.name())?.kb,
     };
     load_kb(&path)
 }
@@ -198,7 +194,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                     variant.name()
                 ),
             );
-            let entry = abil::catalogue::task("babyai", task.name()).map_err(anyhow::Error::msg)?;
+            let entry = abil::catalogue::task("babyai", task.name())?;
             let kb = load_kb(&entry.kb)?;
             let method = agent.method();
             let trained = match method {

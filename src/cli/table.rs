@@ -162,8 +162,7 @@ impl abil::pipeline::Observer for Console {
 
 pub fn run(a: &TableArgs) -> Result<()> {
     use abil::eval::table::TableConfig;
-    let (manifest, experiment) =
-        abil::catalogue::experiment(&a.which).map_err(anyhow::Error::msg)?;
+    let (manifest, experiment) = abil::catalogue::experiment(&a.which)?;
     let mut cfg = if a.quick {
         TableConfig::quick()
     } else {

@@ -60,8 +60,8 @@ pub fn from_checkpoint<'k>(
     trained: &crate::agent::checkpoint::Trained,
     method: Method,
     kb: &'k KnowledgeBase,
-) -> Result<Box<dyn Policy + 'k>, String> {
-    let missing = || format!("the checkpoint has no {} networks", method.name());
+) -> Result<Box<dyn Policy + 'k>, MissingNetworks> {
+    let missing = || MissingNetworks(method);
     Ok(match method {
         Method::Bc => Box::new(BcPolicy::new(
             kb,
@@ -85,6 +85,11 @@ pub fn from_checkpoint<'k>(
         )),
     })
 }
+
+/// A checkpoint without the networks a method needs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the checkpoint has no {} networks", .0.name())]
+pub struct MissingNetworks(pub Method);
 
 /// What a policy decided at one step (the GUI and Rerun show it).
 #[derive(Clone, Debug)]
