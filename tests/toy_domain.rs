@@ -563,4 +563,20 @@ fn the_bc_baseline_trains_on_corridor_demos_and_acts_in_the_corridor() {
         trained.successes,
         untrained.successes
     );
+    // The DT baseline too: its window carries the previous step's scene and action.
+    // (At BC's 2e-3 the transformer does not learn here: 0/60 in a trial run.)
+    let dcfg = BehaviourConfig {
+        dt_epochs: 40,
+        lr: 1e-3,
+        ..bcfg.clone()
+    };
+    let (net, actions) = fit_bc(prepare_bc(&kb, &ds, &dcfg, HeadKind::Dt), &dcfg, &hidden);
+    let mut p = BcPolicy::new(&kb, net, actions);
+    let dt = abil::eval::evaluate::<Corridor>(&mut p, Task::Unlock, Variant::Short, 60, 1, 30);
+    eprintln!("DT on the corridor: {}/60", dt.successes);
+    assert!(
+        dt.successes >= 45,
+        "DT on the corridor: {}/60",
+        dt.successes
+    );
 }
