@@ -128,7 +128,7 @@ pub fn check(kb: &KnowledgeBase, domain: &DomainSpec) -> Vec<Diagnostic> {
     let vars: Vec<&str> = kb.vars.iter().map(|(v, _)| v.as_str()).collect();
     let checker = AtomChecker {
         kb,
-        domain: &domain,
+        domain,
         vars: &vars,
     };
     for n in &kb.nodes {

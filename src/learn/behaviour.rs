@@ -147,7 +147,7 @@ fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensor
         features::push_scene_items(state, all, n, dim, &mut items);
         let objs = if slots.is_empty() { all } else { *slots };
         features::push_scene_items(state, objs, k, dim, &mut bound);
-        goal.extend_from_slice(*g);
+        goal.extend_from_slice(g);
     }
     let t = if with_prev { 2 } else { 1 };
     BatchTensors {

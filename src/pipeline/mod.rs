@@ -21,7 +21,7 @@ pub enum PipelineError {
     Run {
         task: String,
         #[source]
-        error: crate::eval::table::TableError,
+        error: Box<crate::eval::table::TableError>,
     },
 }
 
@@ -128,7 +128,7 @@ pub fn run(
             let r = crate::eval::table::run(&proto, &cfg, &bar).map_err(|error| {
                 PipelineError::Run {
                     task: job.train.clone(),
-                    error,
+                    error: Box::new(error),
                 }
             })?;
             bar.finish_and_clear();
