@@ -108,6 +108,7 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
     let trained = value(&net);
     let fresh = value(&abil::nn::perception::PerceptionNet::new(
         heads.unary.len(),
+        &heads.layout,
         &device,
     ));
     eprintln!("goal loss: trained {trained}, fresh {fresh}");

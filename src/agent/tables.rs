@@ -6,7 +6,7 @@
 use crate::abduce::Perception;
 use crate::demos::BabyAiTrajectory;
 use crate::kb::KnowledgeBase;
-use crate::nn::perception::{N_CODES, PerceptionNet, code_index};
+use crate::nn::perception::{CodeLayout, PerceptionNet};
 use crate::nn::{matrix, to_vec};
 use burn::prelude::*;
 use burn::tensor::activation::sigmoid;
@@ -20,8 +20,10 @@ const SIDE: usize = (MAX_COORD + 2) as usize;
 pub struct Heads {
     /// Domain index of each unary column.
     pub unary: Vec<u16>,
-    /// Which parts of the object's `(type, colour, state)` code each unary column reads.
-    pub reads: Vec<[bool; 3]>,
+    /// Which parts of the object's code each unary column reads.
+    pub reads: Vec<Vec<bool>>,
+    /// How object parts make codes (from the domain's scene spec).
+    pub layout: CodeLayout,
     pub nextto: Option<u16>,
 }
 
@@ -45,6 +47,7 @@ impl Heads {
         let domain = &kb.spec;
         let mut unary = Vec::new();
         let mut reads = Vec::new();
+        let n_parts = domain.scene.part_values.len();
         let mut nextto: Option<(u16, &str)> = None;
         for p in &kb.predicates {
             if p.kind != crate::domain::PredicateKind::Learned {
@@ -56,7 +59,7 @@ impl Heads {
             match p.arity {
                 1 => {
                     unary.push(i as u16);
-                    reads.push([0, 1, 2].map(|k| spec.reads_part(k)));
+                    reads.push((0..n_parts).map(|k| spec.reads_part(k)).collect());
                 }
                 2 => {
                     if let Some((_, first)) = nextto {
@@ -71,6 +74,7 @@ impl Heads {
         Ok(Heads {
             unary,
             reads,
+            layout: CodeLayout::of(&domain.scene.part_values),
             nextto,
         })
     }
@@ -80,7 +84,7 @@ impl Heads {
 #[derive(Clone, Debug)]
 pub struct Tables {
     pub heads: Heads,
-    /// `[N_CODES × unary]` probabilities.
+    /// `[codes × unary]` probabilities (`heads.layout` numbers the codes).
     pub unary: Vec<f32>,
     /// Probabilities over `(x1, y1, x2, y2)`, each in −1..=MAX_COORD.
     pub nextto: Vec<f32>,
@@ -138,10 +142,17 @@ impl Tables {
     pub fn of(net: &PerceptionNet, heads: &Heads, device: &Device) -> Tables {
         let net = &net.clone().to_device(device);
         let codes = Tensor::<1, Int>::from_data(
-            TensorData::new((0..N_CODES as i64).collect::<Vec<_>>(), [N_CODES]),
+            TensorData::new(
+                (0..heads.layout.n_codes() as i64).collect::<Vec<_>>(),
+                [heads.layout.n_codes()],
+            ),
             device,
         );
-        let unary = to_vec(sigmoid(net.unary_logits(codes, &heads.reads)));
+        let unary = to_vec(sigmoid(net.unary_logits(
+            codes,
+            &heads.reads,
+            &heads.layout,
+        )));
         let mut poses = Vec::with_capacity(SIDE.pow(4) * 4);
         for x1 in -1..=MAX_COORD {
             for y1 in -1..=MAX_COORD {
@@ -194,7 +205,8 @@ impl Tables {
                 .first()
                 .and_then(|&o| s.objects.get(o))
                 .map_or(0.0, |o| {
-                    self.unary[code_index(o.code) * self.heads.unary.len() + c]
+                    let code = self.heads.layout.index(o.code.map(usize::from));
+                    self.unary[code * self.heads.unary.len() + c]
                 });
         }
         if Some(pred) == self.heads.nextto

@@ -17,7 +17,7 @@ use crate::kb::KnowledgeBase;
 use crate::learn::features::slot_of;
 use crate::learn::perception::{Heads, TablePerception, Tables};
 use crate::logic::{AtomValues, Expr, Series, Truth, compile, eval};
-use crate::nn::perception::{N_CODES, PerceptionNet, code_index};
+use crate::nn::perception::PerceptionNet;
 use burn::prelude::*;
 use burn::tensor::activation::sigmoid;
 
@@ -154,7 +154,7 @@ pub fn prepare(kb: &KnowledgeBase, trajs: &[BabyAiTrajectory], tables: &Tables) 
 struct NetAtoms<'a, 'd> {
     traj: &'a BabyAiTrajectory<'d>,
     steps: &'a [usize],
-    /// Every code's unary probabilities, flattened `[N_CODES · unary]`.
+    /// Every code's unary probabilities, flattened `[codes · unary]`.
     probs: &'a Tensor<1>,
     heads: &'a Heads,
     net: &'a PerceptionNet,
@@ -191,11 +191,9 @@ impl AtomValues<Fuzzy> for NetAtoms<'_, '_> {
                 .steps
                 .iter()
                 .map(|&t| {
-                    objs(t)
-                        .first()
-                        .copied()
-                        .flatten()
-                        .map_or(0, |o| (code_index(o.code) * n + c) as i64)
+                    objs(t).first().copied().flatten().map_or(0, |o| {
+                        (self.heads.layout.index(o.code.map(usize::from)) * n + c) as i64
+                    })
                 })
                 .collect();
             let len = idx.len();
@@ -255,10 +253,13 @@ pub fn loss(
         return None;
     }
     let codes = Tensor::<1, Int>::from_data(
-        TensorData::new((0..N_CODES as i64).collect::<Vec<_>>(), [N_CODES]),
+        TensorData::new(
+            (0..heads.layout.n_codes() as i64).collect::<Vec<_>>(),
+            [heads.layout.n_codes()],
+        ),
         device,
     );
-    let probs = sigmoid(net.unary_logits(codes, &heads.reads)).reshape([-1]);
+    let probs = sigmoid(net.unary_logits(codes, &heads.reads, &heads.layout)).reshape([-1]);
     let mut total: Option<Tensor<1>> = None;
     for &d in picked {
         let g = &demos[d];

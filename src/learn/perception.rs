@@ -9,7 +9,7 @@ use crate::demos::BabyAiTrajectory;
 use crate::demos::Dataset;
 use crate::domain::Trajectory;
 use crate::kb::KnowledgeBase;
-use crate::nn::perception::{PerceptionNet, SeenParts, UNKNOWN_PART, code_index};
+use crate::nn::perception::{CodeLayout, PerceptionNet, SeenParts};
 use crate::nn::{matrix, to_vec};
 use burn::module::Module as _;
 use burn::optim::{AdamWConfig, GradientsParams};
@@ -64,17 +64,16 @@ pub struct RoundReport {
 /// together weigh 0.5, the positives 0.5).
 const UNKNOWN_WEIGHT: f32 = 0.25;
 
-fn unknown_code() -> usize {
-    code_index([UNKNOWN_PART; 3])
-}
-
 /// The part values of every object code in the demos.
-fn seen_parts(trajs: &[BabyAiTrajectory]) -> SeenParts {
-    let mut seen = [[false; 16]; 3];
+fn seen_parts(trajs: &[BabyAiTrajectory], layout: &CodeLayout) -> SeenParts {
+    let mut seen: SeenParts = layout.rows.iter().map(|&r| vec![false; r]).collect();
     for s in trajs.iter().flat_map(|t| &t.states) {
         for o in &s.objects {
             for (k, &v) in o.code.iter().enumerate() {
-                seen[k][(v as usize).min(15)] = true;
+                if let Some(part) = seen.get_mut(k) {
+                    let last = part.len() - 1;
+                    part[(v as usize).min(last)] = true;
+                }
             }
         }
     }
@@ -98,7 +97,7 @@ pub fn train(
     let heads = Heads::of(kb)?;
     let device = crate::nn::device();
     crate::nn::seed(&device, cfg.seed);
-    let mut net = PerceptionNet::new(heads.unary.len(), &device);
+    let mut net = PerceptionNet::new(heads.unary.len(), &heads.layout, &device);
     crate::nn::fingerprint(&net); // draw the initial weights now, in order
     let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
     let trajs: Vec<BabyAiTrajectory> = ds.demos.iter().map(BabyAiTrajectory::new).collect();
@@ -133,7 +132,7 @@ pub fn train(
                     };
                     counts
                         .unary
-                        .entry((code_index(s.objects[*o].code), c))
+                        .entry((heads.layout.index(s.objects[*o].code.map(usize::from)), c))
                         .or_default()
                 } else if Some(l.pred) == heads.nextto {
                     let (Some(Some(a)), Some(Some(b))) = (slots.first(), slots.get(1)) else {
@@ -158,7 +157,7 @@ pub fn train(
         // An object part the demos never show satisfies no learned predicate (the open-world
         // prior that lets a perception trained without keys see a key as none of ball, box …).
         for c in 0..heads.unary.len() {
-            counts.unary.entry((unknown_code(), c)).or_default();
+            counts.unary.entry((heads.layout.unknown(), c)).or_default();
         }
         let goals = if cfg.goal_weight > 0.0 {
             crate::learn::goal::prepare(kb, &trajs, &tables)
@@ -169,7 +168,7 @@ pub fn train(
         // Update.
         let mut last = 0.0;
         for step in 0..cfg.steps_per_round {
-            let mut loss = balanced_loss(&net, &counts, &heads.reads, &device);
+            let mut loss = balanced_loss(&net, &counts, &heads, &device);
             if !goals.is_empty() {
                 let picked: Vec<usize> = (0..cfg.goal_batch.min(goals.len()))
                     .map(|_| rng.random_range(0..goals.len()))
@@ -195,7 +194,7 @@ pub fn train(
         });
         progress.inc(1);
     }
-    let net = net.forget_unseen(&seen_parts(&trajs));
+    let net = net.forget_unseen(&seen_parts(&trajs, &heads.layout));
     let tables = Tables::of(&net.valid(), &heads, &crate::nn::inference_device());
     Ok((net, tables, reports))
 }
@@ -205,10 +204,10 @@ pub fn train(
 fn balanced_loss(
     net: &PerceptionNet,
     counts: &Counts,
-    reads: &[[bool; 3]],
+    heads: &Heads,
     device: &Device,
 ) -> Tensor<1> {
-    let n_unary = reads.len();
+    let n_unary = heads.reads.len();
     let mut terms: Vec<Tensor<1>> = Vec::new();
     let mut n_preds = 0usize;
     if !counts.unary.is_empty() {
@@ -233,7 +232,7 @@ fn balanced_loss(
             if neg[c] > 0.0 {
                 w0[i] = f / (2.0 * neg[c]);
             }
-            if code == unknown_code() && pos[c] + neg[c] > 0.0 {
+            if code == heads.layout.unknown() && pos[c] + neg[c] > 0.0 {
                 w0[i] = UNKNOWN_WEIGHT;
             }
         }
@@ -245,7 +244,7 @@ fn balanced_loss(
             ),
             device,
         );
-        let z = net.unary_logits(idx, reads);
+        let z = net.unary_logits(idx, &heads.reads, &heads.layout);
         let w1 = matrix(w1, codes.len(), n_unary, device);
         let w0 = matrix(w0, codes.len(), n_unary, device);
         let l = (w1 * log_sigmoid(z.clone()) + w0 * log_sigmoid(z.neg()))

@@ -14,92 +14,129 @@ use super::Mlp;
 use burn::nn::{Embedding, EmbeddingConfig, Linear, LinearConfig};
 use burn::prelude::*;
 
-/// Codes are `(type, colour, state)` with each part below 16.
-pub const N_CODES: usize = 16 * 16 * 16;
+/// How an object's discrete parts (BabyAI's `(type, colour, state)`) index the embeddings and the
+/// perception tables: part `k` has `rows[k]` embedding rows, at least 16 and one more than the
+/// values the domain gives it; the last row of each is "unknown". A code is the parts in mixed
+/// radix, part 0 most significant (BabyAI: `(type · 16 + colour) · 16 + state`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CodeLayout {
+    pub rows: Vec<usize>,
+}
 
-/// The embedding index of a code.
-pub fn code_index(code: [u8; 3]) -> usize {
-    let c = code.map(|x| x.min(15) as usize);
-    (c[0] * 16 + c[1]) * 16 + c[2]
+impl CodeLayout {
+    /// The layout for parts with these numbers of values.
+    pub fn of(part_values: &[usize]) -> CodeLayout {
+        CodeLayout {
+            rows: part_values.iter().map(|&v| (v + 1).max(16)).collect(),
+        }
+    }
+    /// How many codes there are.
+    pub fn n_codes(&self) -> usize {
+        self.rows.iter().product()
+    }
+    /// The code of these part values (a value past its part's range reads as unknown).
+    pub fn index(&self, parts: impl IntoIterator<Item = usize>) -> usize {
+        let mut parts = parts.into_iter();
+        self.rows.iter().fold(0, |code, &rows| {
+            code * rows + parts.next().unwrap_or(rows - 1).min(rows - 1)
+        })
+    }
+    /// The code whose every part is unknown.
+    pub fn unknown(&self) -> usize {
+        self.index(self.rows.iter().map(|&r| r - 1))
+    }
+    /// Every part's "unknown" row: training teaches it that no learned predicate holds
+    /// ([`crate::learn::perception`]); afterwards every part value the demos never showed is
+    /// given its embedding ([`PerceptionNet::forget_unseen`]), so an unseen type reads as unknown
+    /// instead of as whatever its random initial embedding says.
+    pub fn unknown_row(&self, part: usize) -> usize {
+        self.rows[part] - 1
+    }
+    /// Stride of part `k` in a code.
+    fn stride(&self, k: usize) -> usize {
+        self.rows[k + 1..].iter().product()
+    }
 }
 
 /// Embedding width of each code part.
 const PART_DIM: usize = 16;
 
-/// The part value that stands for "never seen in training" (real parts are below 11). Training
-/// teaches it that no learned predicate holds ([`crate::learn::perception`]); afterwards every
-/// part value the demos never showed is given its embedding ([`PerceptionNet::forget_unseen`]), so
-/// an unseen type reads as unknown instead of as whatever its random initial embedding says.
-pub const UNKNOWN_PART: u8 = 15;
-
-/// Which values of each code part (type, colour, state) the training data showed.
-pub type SeenParts = [[bool; 16]; 3];
+/// Which values of each code part the training data showed (`seen[k][value]`).
+pub type SeenParts = Vec<Vec<bool>>;
 
 #[derive(Module, Debug)]
 pub struct PerceptionNet {
-    embed_type: Embedding,
-    embed_colour: Embedding,
-    embed_state: Embedding,
-    unary_type: Linear,
-    unary_colour: Linear,
-    unary_state: Linear,
+    /// One embedding per code part.
+    embeds: Vec<Embedding>,
+    /// One linear head per code part, each with a logit per unary predicate.
+    unary: Vec<Linear>,
     nextto: Mlp,
 }
 
 impl PerceptionNet {
-    /// `n_unary` learned unary predicates share the embedding; each has one logit.
-    pub fn new(n_unary: usize, device: &Device) -> PerceptionNet {
+    /// `n_unary` learned unary predicates share the embeddings; each has one logit.
+    pub fn new(n_unary: usize, layout: &CodeLayout, device: &Device) -> PerceptionNet {
+        let embeds = layout
+            .rows
+            .iter()
+            .map(|&rows| EmbeddingConfig::new(rows, PART_DIM).init(device))
+            .collect();
+        let unary = layout
+            .rows
+            .iter()
+            .map(|_| LinearConfig::new(PART_DIM, n_unary.max(1)).init(device))
+            .collect();
         PerceptionNet {
-            embed_type: EmbeddingConfig::new(16, PART_DIM).init(device),
-            embed_colour: EmbeddingConfig::new(16, PART_DIM).init(device),
-            embed_state: EmbeddingConfig::new(16, PART_DIM).init(device),
-            unary_type: LinearConfig::new(PART_DIM, n_unary.max(1)).init(device),
-            unary_colour: LinearConfig::new(PART_DIM, n_unary.max(1)).init(device),
-            unary_state: LinearConfig::new(PART_DIM, n_unary.max(1)).init(device),
+            embeds,
+            unary,
             nextto: Mlp::new(4, 16, 1, device),
         }
     }
-    /// `codes: [M]` embedding indices → `[M, n_unary]` logits; column `j` reads the code parts
-    /// `reads[j]` (type, colour, state).
-    pub fn unary_logits(&self, codes: Tensor<1, Int>, reads: &[[bool; 3]]) -> Tensor<2> {
+    /// `codes: [M]` (of `layout`) → `[M, n_unary]` logits; column `j` reads the code parts
+    /// `reads[j]` says (all of them where it says nothing).
+    pub fn unary_logits(
+        &self,
+        codes: Tensor<1, Int>,
+        reads: &[Vec<bool>],
+        layout: &CodeLayout,
+    ) -> Tensor<2> {
         let m = codes.dims()[0] as i64;
         let device = codes.device();
         let n = reads.len().max(1);
-        let part = |e: &Embedding, head: &Linear, idx: Tensor<1, Int>, k: usize| {
+        let part = |k: usize| {
             let mask: Vec<f32> = (0..n)
-                .map(|j| reads.get(j).map_or(1.0, |r| r[k] as u8 as f32))
+                .map(|j| {
+                    reads
+                        .get(j)
+                        .map_or(true, |r| r.get(k).copied().unwrap_or(true))
+                        as u8 as f32
+                })
                 .collect();
             let mask = Tensor::<2>::from_data(TensorData::new(mask, [1, n]), &device);
-            head.forward(e.forward(idx.reshape([m, 1])).reshape([m, PART_DIM as i64])) * mask
+            let idx = codes
+                .clone()
+                .div_scalar(layout.stride(k) as i64)
+                .remainder_scalar(layout.rows[k] as i64);
+            self.unary[k].forward(
+                self.embeds[k]
+                    .forward(idx.reshape([m, 1]))
+                    .reshape([m, PART_DIM as i64]),
+            ) * mask
         };
-        let t = part(
-            &self.embed_type,
-            &self.unary_type,
-            codes.clone().div_scalar(256),
-            0,
-        );
-        let c = part(
-            &self.embed_colour,
-            &self.unary_colour,
-            codes.clone().div_scalar(16).remainder_scalar(16),
-            1,
-        );
-        let s = part(
-            &self.embed_state,
-            &self.unary_state,
-            codes.remainder_scalar(16),
-            2,
-        );
-        t + c + s
+        let mut out = part(0);
+        for k in 1..self.embeds.len() {
+            out = out + part(k);
+        }
+        out
     }
-    /// Gives every part value `seen` marks false the embedding of [`UNKNOWN_PART`].
+    /// Gives every part value `seen` marks false the embedding of its part's unknown row.
     pub fn forget_unseen(self, seen: &SeenParts) -> PerceptionNet {
-        let forget = |e: Embedding, seen: &[bool; 16]| {
+        let forget = |e: Embedding, seen: &[bool]| {
             let weight = e.weight.map(|w| {
                 let device = w.device();
                 let [rows, cols] = w.dims();
                 let mut v = super::to_vec(w);
-                let unknown = UNKNOWN_PART as usize * cols;
+                let unknown = (rows - 1) * cols;
                 let row: Vec<f32> = v[unknown..unknown + cols].to_vec();
                 for (r, _) in seen.iter().enumerate().take(rows).filter(|(_, s)| !**s) {
                     v[r * cols..(r + 1) * cols].copy_from_slice(&row);
@@ -109,14 +146,38 @@ impl PerceptionNet {
             Embedding { weight }
         };
         PerceptionNet {
-            embed_type: forget(self.embed_type, &seen[0]),
-            embed_colour: forget(self.embed_colour, &seen[1]),
-            embed_state: forget(self.embed_state, &seen[2]),
+            embeds: self
+                .embeds
+                .into_iter()
+                .enumerate()
+                .map(|(k, e)| forget(e, seen.get(k).map_or(&[][..], Vec::as_slice)))
+                .collect(),
             ..self
         }
     }
     /// `poses: [M, 4]` as (x1, y1, x2, y2) → `[M, 1]` logits.
     pub fn nextto_logits(&self, poses: Tensor<2>) -> Tensor<2> {
         self.nextto.forward(poses)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CodeLayout;
+
+    #[test]
+    fn a_layout_numbers_codes_in_mixed_radix_with_an_unknown_row_per_part() {
+        // BabyAI's (type, colour, state): 11, 6 and 3 values, 16 rows each.
+        let babyai = CodeLayout::of(&[11, 6, 3]);
+        assert_eq!(babyai.rows, vec![16, 16, 16]);
+        assert_eq!(babyai.n_codes(), 4096);
+        assert_eq!(babyai.index([5, 0, 2]), (5 * 16) * 16 + 2);
+        assert_eq!(babyai.unknown(), (15 * 16 + 15) * 16 + 15);
+        // A value past its part's range reads as unknown; a part with many values gets its rows.
+        assert_eq!(babyai.index([40, 1, 1]), (15 * 16 + 1) * 16 + 1);
+        let wide = CodeLayout::of(&[40, 2]);
+        assert_eq!(wide.rows, vec![41, 16]);
+        assert_eq!(wide.index([39, 1]), 39 * 16 + 1);
+        assert_eq!(wide.unknown_row(0), 40);
     }
 }
