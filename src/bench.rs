@@ -185,6 +185,10 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
         .filter(|p| p.is_dir())
         .collect();
     dirs.sort();
+    // What the manifest evaluates a model trained on a task on (a zero-shot study's tasks for its
+    // training mix), each with its KB and cap.
+    let manifest = crate::catalogue::manifest("babyai").map_err(|e| e.to_string())?;
+    let load = |p: &str| crate::catalogue::kb_file_or_bundled(p).map_err(|e| e.to_string());
     let mut report = Report::default();
     for dir in dirs {
         let name = dir
@@ -198,11 +202,9 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
         else {
             continue;
         };
-        // What the manifest evaluates a model trained on this task on (a zero-shot study's
-        // tasks for its training mix), each with its KB and cap.
-        let manifest = crate::catalogue::manifest("babyai").map_err(|e| e.to_string())?;
-        let entry = crate::catalogue::task("babyai", task.name()).map_err(|e| e.to_string())?;
-        let load = |p: &str| crate::catalogue::kb_file_or_bundled(p).map_err(|e| e.to_string());
+        let Some(entry) = manifest.task(task.name()) else {
+            return Err(format!("{}: no task `{}`", manifest.file, task.name()));
+        };
         let kb = load(&entry.kb)?;
         let trained = crate::agent::checkpoint::load(&dir, &kb)
             .map_err(|e| format!("{}: {e}", dir.display()))?;

@@ -4,45 +4,6 @@
 
 use crate::domain::Scene;
 use crate::envs::babyai::state::ObjectState;
-/// Robot features: x, y, dir and the carried object's code (the BabyAI scene's `agent_dim`).
-pub const ROBOT_DIM: usize = 6;
-/// Object features: type, colour, state, x, y (its `item_dim`).
-pub const ITEM_DIM: usize = 5;
-
-pub fn robot(s: &ObjectState) -> [f32; ROBOT_DIM] {
-    [
-        s.robot[0] as f32,
-        s.robot[1] as f32,
-        s.robot[2] as f32,
-        s.holding[0] as f32,
-        s.holding[1] as f32,
-        s.holding[2] as f32,
-    ]
-}
-
-pub fn item(s: &ObjectState, i: usize) -> [f32; ITEM_DIM] {
-    let o = &s.objects[i];
-    [
-        o.code[0] as f32,
-        o.code[1] as f32,
-        o.code[2] as f32,
-        o.pos[0] as f32,
-        o.pos[1] as f32,
-    ]
-}
-
-/// Appends the objects of `s` (indices `objs`, padded to `n` by repeating the first) to `out`.
-pub fn push_items(s: &ObjectState, objs: &[usize], n: usize, out: &mut Vec<f32>) {
-    for k in 0..n {
-        let i = objs.get(k).or(objs.first()).copied().unwrap_or(0);
-        if i < s.objects.len() {
-            out.extend_from_slice(&item(s, i));
-        } else {
-            out.extend_from_slice(&[0.0; ITEM_DIM]);
-        }
-    }
-}
-
 /// Appends the rows of `s`'s objects `objs` (discrete parts, then pose; padded to `n` by
 /// repeating the first; zeros of width `item_dim` where there is none) to `out`.
 pub fn push_scene_items(s: &Scene, objs: &[usize], n: usize, item_dim: usize, out: &mut Vec<f32>) {
@@ -107,9 +68,10 @@ pub fn scene_objects(s: &ObjectState) -> Vec<usize> {
 mod tests {
     #[test]
     fn the_rows_have_the_widths_the_domain_s_scene_spec_gives_the_networks() {
+        // The authors' layout: robot (x, y, dir, carried code), objects (type, colour, state, x, y).
         let scene = crate::envs::babyai::state::domain_spec().scene;
-        assert_eq!(super::ROBOT_DIM, scene.agent_dim);
-        assert_eq!(super::ITEM_DIM, scene.item_dim());
+        assert_eq!(6, scene.agent_dim);
+        assert_eq!(5, scene.item_dim());
     }
 
     #[test]
@@ -123,22 +85,29 @@ mod tests {
             for s in d.states() {
                 let scene = BabyAi::scene(&s);
                 spec.validate(&scene).unwrap();
-                assert_eq!(super::robot(&s).to_vec(), scene.agent);
+                let robot = [s.robot[0], s.robot[1], s.robot[2]]
+                    .into_iter()
+                    .chain(s.holding.map(i32::from))
+                    .map(|v| v as f32)
+                    .collect::<Vec<_>>();
+                assert_eq!(robot, scene.agent);
                 let all: Vec<usize> = (0..s.objects.len()).collect();
                 assert_eq!(super::scene_objects(&s), super::behaviour_objects(&scene));
-                let (mut a, mut b) = (Vec::new(), Vec::new());
-                super::push_items(&s, &all, all.len() + 2, &mut a);
+                // Each object's row, padded by repeating the first.
+                let row = |i: usize| {
+                    let o = &s.objects[i];
+                    o.code
+                        .map(f32::from)
+                        .into_iter()
+                        .chain(o.pos.map(|p| p as f32))
+                        .collect::<Vec<_>>()
+                };
+                let expected: Vec<f32> = (0..all.len() + 2)
+                    .flat_map(|k| row(if k < all.len() { k } else { 0 }))
+                    .collect();
+                let mut b = Vec::new();
                 super::push_scene_items(&scene, &all, all.len() + 2, 5, &mut b);
-                assert_eq!(a, b);
-                for (i, o) in scene.objects.iter().enumerate() {
-                    let row: Vec<f32> = o
-                        .parts
-                        .iter()
-                        .map(|&p| p as f32)
-                        .chain(o.pose.clone())
-                        .collect();
-                    assert_eq!(super::item(&s, i).to_vec(), row);
-                }
+                assert_eq!(expected, b);
             }
         }
     }

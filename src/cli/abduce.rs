@@ -34,8 +34,7 @@ pub fn run(a: &AbduceArgs) -> Result<()> {
     let ds = <Dataset>::load(&a.demos)?;
     let bar = progress_bar(show_progress(a.quiet), ds.demos.len() as u64);
     let t0 = Instant::now();
-    let results =
-        abil::abduce::run::all(&kb, &ds, a.perception, &bar).map_err(anyhow::Error::msg)?;
+    let results = abil::abduce::run::all(&kb, &ds, a.perception, &bar)?;
     let secs = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let s = abil::abduce::run::summarise(&results);

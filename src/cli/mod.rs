@@ -129,11 +129,13 @@ pub fn write_output(output: Option<&Path>, text: &str) -> Result<()> {
 
 /// A KB file, or a bundled one by its path (`kbs/babyai/pickup.kb`) when no such file exists.
 pub fn load_kb(path: &str) -> Result<abil::kb::KnowledgeBase> {
-    match abil::catalogue::load_kb(Path::new(path)) {
-        Ok(kb) => Ok(kb),
-        Err(e) if Path::new(path).exists() => Err(e.into()),
-        Err(_) => abil::catalogue::bundled(path).with_context(|| format!("no KB at {path}")),
-    }
+    abil::catalogue::kb_file_or_bundled(path).map_err(|e| {
+        if Path::new(path).exists() {
+            e.into()
+        } else {
+            anyhow::anyhow!("no KB at {path}")
+        }
+    })
 }
 
 /// Actions separated by commas or spaces: names or MiniGrid action ids 0–6.

@@ -109,8 +109,7 @@ fn dataset_kb(kb: &Option<String>, ds: &Dataset) -> Result<abil::kb::KnowledgeBa
 }
 
 pub fn run(cmd: RecordCommand) -> Result<()> {
-    use abil::abduce::{Abductor, SyntheticPerception, inspect::inspect};
-    use abil::demos::BabyAiTrajectory;
+    use abil::abduce::Abductor;
     let out = |o: &Option<PathBuf>, default: String| {
         o.clone()
             .unwrap_or_else(|| PathBuf::from("recordings").join(default))
@@ -135,18 +134,8 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                 ),
             );
             let rec = abil::record::to_file("abil-demo", &path)?;
-            let traj = BabyAiTrajectory::new(demo);
-            let perc = SyntheticPerception {
-                kind: src.perception,
-                traj: &traj,
-                seed: demo.seed,
-            };
-            let ins = inspect(
-                &mut Abductor::new(&kb).map_err(anyhow::Error::msg)?,
-                &traj,
-                &perc,
-            );
-            abil::record::demo(&rec, demo, Some(&kb), Some(&ins))?;
+            let mut ab = Abductor::new(&kb)?;
+            record_inspected(&rec, &mut ab, demo, src.perception)?;
             (path, rec)
         }
         RecordCommand::Abduction { src, count } => {
@@ -161,17 +150,10 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                 ),
             );
             let rec = abil::record::to_file("abil-abduction", &path)?;
-            let mut ab = Abductor::new(&kb).map_err(anyhow::Error::msg)?;
+            let mut ab = Abductor::new(&kb)?;
             for (i, demo) in ds.demos.iter().take(count).enumerate() {
                 rec.set_time_sequence("episode", i as i64);
-                let traj = BabyAiTrajectory::new(demo);
-                let perc = SyntheticPerception {
-                    kind: src.perception,
-                    traj: &traj,
-                    seed: demo.seed,
-                };
-                let ins = inspect(&mut ab, &traj, &perc);
-                abil::record::demo(&rec, demo, Some(&kb), Some(&ins))?;
+                record_inspected(&rec, &mut ab, demo, src.perception)?;
             }
             (path, rec)
         }
@@ -237,5 +219,23 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
         path.display(),
         path.display()
     );
+    Ok(())
+}
+
+/// Logs one demo with its inspection: abduced with `ab` under a synthetic perception.
+fn record_inspected(
+    rec: &rerun::RecordingStream,
+    ab: &mut abil::abduce::Abductor,
+    demo: &abil::demos::Demo,
+    perception: abil::abduce::Synthetic,
+) -> Result<()> {
+    let traj = abil::demos::BabyAiTrajectory::new(demo);
+    let perc = abil::abduce::SyntheticPerception {
+        kind: perception,
+        traj: &traj,
+        seed: demo.seed,
+    };
+    let ins = abil::abduce::inspect::inspect(ab, &traj, &perc);
+    abil::record::demo(rec, demo, Some(ab.kb), Some(&ins))?;
     Ok(())
 }

@@ -246,7 +246,6 @@ impl<D: Domain> Policy<D> for BcPolicy<'_> {
 struct OneState<'a> {
     state: &'a ObjectState,
     tables: &'a Tables,
-    given: &'a [crate::envs::babyai::Predicate],
     learned: &'a [bool],
     relax_given: bool,
 }
@@ -261,7 +260,7 @@ impl AtomValues<f32> for OneState<'_> {
         } else if self.relax_given {
             1.0
         } else {
-            self.given[pred as usize].holds(self.state, args) as u8 as f32
+            BabyAi::truth(self.state, pred, args) as u8 as f32
         };
         v
     }
@@ -283,7 +282,6 @@ pub struct AbilPolicy<'k> {
         Vec<crate::envs::babyai::object::ObjId>,
         usize,
     )>,
-    preds: Vec<crate::envs::babyai::Predicate>,
     learned: Vec<bool>,
     /// Compiled node conditions per mission parameters.
     compiled: std::collections::HashMap<Vec<(String, String)>, std::rc::Rc<Vec<Expr>>>,
@@ -309,10 +307,6 @@ impl<'k> AbilPolicy<'k> {
             modules,
             device: crate::nn::inference_device(),
             history: None,
-            preds: crate::envs::babyai::state::predicates()
-                .into_iter()
-                .map(|(p, _)| p)
-                .collect(),
             learned: kb.spec.learned_mask(),
             compiled: Default::default(),
             plans,
@@ -356,7 +350,6 @@ impl<'k> AbilPolicy<'k> {
             .map(|&(_, relax)| OneState {
                 state: s,
                 tables: &self.tables,
-                given: &self.preds,
                 learned: &self.learned,
                 relax_given: relax,
             })

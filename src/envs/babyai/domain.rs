@@ -15,11 +15,13 @@ use rand_chacha::ChaCha8Rng;
 /// Layouts tried per demo before giving up (the paper's tasks need a handful at most).
 const MAX_LAYOUTS: usize = 1000;
 
-thread_local! {
-    /// The predicates by index, built once per thread.
-    static PREDICATES: Vec<super::Predicate> =
-        super::state::predicates().into_iter().map(|(p, _)| p).collect();
-}
+/// The predicates by index (`DomainSpec::predicates`' order), built once.
+static PREDICATES: std::sync::LazyLock<Vec<super::Predicate>> = std::sync::LazyLock::new(|| {
+    super::state::predicates()
+        .into_iter()
+        .map(|(p, _)| p)
+        .collect()
+});
 
 /// The BabyAI-style gridworld, as a [`Domain`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -243,7 +245,7 @@ impl Domain for BabyAi {
         state.objects.iter().map(|o| o.id as usize).collect()
     }
     fn truth(state: &super::ObjectState, pred: u16, slots: &[usize]) -> bool {
-        PREDICATES.with(|p| p[pred as usize].holds(state, slots))
+        PREDICATES[pred as usize].holds(state, slots)
     }
     fn level(task: Task, variant: Variant, rules: RuleSet, rng: &mut ChaCha8Rng) -> Episode {
         tasks::generate(task, variant, rules, rng)
