@@ -221,8 +221,9 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
             for method in crate::policy::Method::ALL {
                 // The baselines run with the KB they were trained with, ABIL with the evaluation's.
                 let run_kb = if method.is_abil() { &ekb } else { &kb };
-                let Ok(mut policy) = crate::policy::from_checkpoint(&trained, method, run_kb)
-                else {
+                let Ok(mut policy) = crate::policy::from_checkpoint::<crate::babyai::BabyAi>(
+                    &trained, method, run_kb,
+                ) else {
                     continue;
                 };
                 let r = crate::eval::evaluate(

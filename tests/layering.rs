@@ -28,18 +28,12 @@ enum Rule {
 
 /// Known violations still to remove (rule, file under `src/`). Shrinks; never grows. `demos` and
 /// `eval` are generic over `Domain` and name BabyAI only as the default type parameter (and
-/// `BabyAiTrajectory`), for the learners that still read BabyAI's state; those are the rest.
+/// `BabyAiTrajectory`); `eval::table` is the BabyAI tables' orchestrator (paper numbers, tasks).
 const DEBT: &[(Rule, &str)] = &[
     (Rule::DomainInGenericCode, "demos/generate.rs"),
     (Rule::DomainInGenericCode, "demos/mod.rs"),
-    (Rule::DomainInGenericCode, "demos/trajectory.rs"),
     (Rule::DomainInGenericCode, "eval/mod.rs"),
     (Rule::DomainInGenericCode, "eval/table.rs"),
-    (Rule::DomainInGenericCode, "agent/features.rs"),
-    (Rule::DomainInGenericCode, "agent/tables.rs"),
-    (Rule::DomainInGenericCode, "learn/goal.rs"),
-    (Rule::DomainInGenericCode, "learn/perception.rs"),
-    (Rule::DomainInGenericCode, "policy/mod.rs"),
 ];
 
 /// Files (relative to `src/`, `/`-separated) of the composition roots.

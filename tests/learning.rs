@@ -208,7 +208,9 @@ fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
     let kb = abil::catalogue::bundled("kbs/babyai/zeroshot-unlock.kb").unwrap();
     let trained =
         abil::agent::checkpoint::load(&dir.path().join("checkpoints/zeroshot-seed0"), &kb).unwrap();
-    assert!(abil::policy::from_checkpoint(&trained, Method::Bc, &kb).is_err());
+    assert!(
+        abil::policy::from_checkpoint::<abil::babyai::BabyAi>(&trained, Method::Bc, &kb).is_err()
+    );
     let mut open_halves = 0;
     for i in 0..20 {
         let ep = abil::eval::episode::<abil::babyai::BabyAi>(Task::Zeroshot, Variant::Basic, 1, i);
@@ -218,7 +220,9 @@ fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
         open_halves += 1;
         let s = ObjectState::of(&ep.world);
         for method in [Method::AbilBc, Method::AbilDt] {
-            let mut policy = abil::policy::from_checkpoint(&trained, method, &kb).unwrap();
+            let mut policy =
+                abil::policy::from_checkpoint::<abil::babyai::BabyAi>(&trained, method, &kb)
+                    .unwrap();
             let d = policy.act(&s, &ep.mission);
             assert_eq!(d.node.as_deref(), Some("has-obj"), "episode {i}");
             assert_eq!(d.operator.as_deref(), Some("goto(d)"), "episode {i}");
@@ -247,7 +251,7 @@ fn a_dt_policy_reads_its_history_and_reset_forgets_it() {
     let actions = kb_actions(&kb);
     let net = baseline_config(&kb, actions.len()).init_dt(&device);
     let mut bc = BcPolicy::new(&kb, BaselineHead::Dt(net), actions);
-    let policy: &mut dyn Policy = &mut bc;
+    let policy: &mut dyn Policy<abil::babyai::BabyAi> = &mut bc;
     let ep = abil::eval::episode::<abil::babyai::BabyAi>(Task::Pickup, Variant::Basic, 0, 0);
     let mut w = ep.world.clone();
     let s0 = ObjectState::of(&w);

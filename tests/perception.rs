@@ -37,8 +37,10 @@ fn a_type_the_demos_never_show_satisfies_no_learned_type_predicate() {
     for i in 0..20 {
         let ep = abil::eval::episode::<abil::babyai::BabyAi>(Task::Put, Variant::Gen, 5, i);
         let s = ObjectState::of(&ep.world);
+        let scene = <abil::babyai::BabyAi as abil::domain::Domain>::scene(&s);
         for (slot, o) in s.objects.iter().enumerate() {
-            let p = |name: &str| tables.prob(&s, pred(name), &[slot]);
+            let p =
+                |name: &str| tables.prob::<abil::babyai::BabyAi>(&s, &scene, pred(name), &[slot]);
             match o.kind() {
                 Some(ObjType::Key) => {
                     keys += 1;
@@ -109,6 +111,7 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
     let fresh = value(&abil::nn::perception::PerceptionNet::new(
         heads.unary.len(),
         &heads.layout,
+        heads.pose_dim,
         &device,
     ));
     eprintln!("goal loss: trained {trained}, fresh {fresh}");

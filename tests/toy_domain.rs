@@ -316,6 +316,7 @@ predicate is-open/1 learned
 predicate at/1 given
 predicate holding/1 given
 predicate hands-free/0 given
+constraint exactly-one(is-key, is-door)
 node start   : hands-free & forall o. !is-open(o)
 node at-key  : hands-free & at(k) & is-key(k) & forall o. !is-open(o)
 node has-key : holding(k) & is-key(k) & forall o. !is-open(o)
@@ -578,5 +579,75 @@ fn the_bc_baseline_trains_on_corridor_demos_and_acts_in_the_corridor() {
         dt.successes >= 45,
         "DT on the corridor: {}/60",
         dt.successes
+    );
+}
+
+#[test]
+fn abil_learns_the_corridor_s_perception_from_abduction_and_acts_through_its_kb() {
+    use abil::abduce::Abductor;
+    use abil::agent::tables::TablePerception;
+    use abil::learn::behaviour::{BehaviourConfig, HeadKind, fit_modules, prepare_modules};
+    use abil::learn::perception::{PerceptionConfig, grounding, train};
+    use abil::policy::AbilPolicy;
+    let kb = abil::kb::KnowledgeBase::from_source(UNLOCK_KB, "corridor.kb", &[Corridor::spec()])
+        .unwrap();
+    let hidden = indicatif::ProgressBar::hidden();
+    let cfg = GenConfig::<Corridor>::with_rules(Task::Unlock, Variant::Short, NoRules, 100, 11);
+    let ds = generate(&cfg, &hidden).unwrap();
+    // Perception from abduced labels only: the demos carry no predicate labels.
+    let (_, tables, rounds) = train(&kb, &ds, &PerceptionConfig::default(), &hidden).unwrap();
+    assert!(rounds.iter().all(|r| r.demos_fitted == 100), "{rounds:?}");
+    let held_out = dataset(Task::Unlock, Variant::Long);
+    let g = grounding(&tables, &kb, &held_out);
+    eprintln!(
+        "corridor grounding: {:.3} over {} readings {:?}",
+        g.accuracy, g.checked, g.per_predicate
+    );
+    assert!(g.checked > 0 && g.accuracy >= 0.99, "{g:?}");
+    // Segment with the learned perception, one module per learned operator, act through the KB,
+    // on the longer corridors the demos never showed.
+    let mut ab = Abductor::new(&kb).unwrap();
+    let abductions: Vec<_> = ds
+        .demos
+        .iter()
+        .map(|d| {
+            let traj = DemoTrajectory::new(d);
+            ab.abduce(
+                &traj,
+                &TablePerception {
+                    tables: &tables,
+                    traj: &traj,
+                },
+            )
+            .ok()
+        })
+        .collect();
+    assert!(
+        abductions
+            .iter()
+            .all(|a| a.as_ref().is_some_and(|a| a.segmented))
+    );
+    let bcfg = BehaviourConfig {
+        epochs: 40,
+        lr: 2e-3,
+        ..BehaviourConfig::default()
+    };
+    let modules = fit_modules(
+        prepare_modules(&kb, &ds, &abductions, &bcfg, HeadKind::Bc).unwrap(),
+        &bcfg,
+        &hidden,
+    );
+    assert_eq!(
+        modules.iter().map(|m| m.op.as_str()).collect::<Vec<_>>(),
+        vec!["goto"],
+        "one module for the learned operator; pickup and toggle are primitive"
+    );
+    let mut p = AbilPolicy::new(&kb, tables, modules);
+    let r = abil::eval::evaluate::<Corridor>(&mut p, Task::Unlock, Variant::Long, 60, 1, 60);
+    eprintln!("ABIL-BC on long corridors: {}/60", r.successes);
+    assert!(
+        r.successes >= 54,
+        "ABIL-BC on long corridors: {}/60",
+        r.successes
     );
 }

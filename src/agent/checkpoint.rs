@@ -185,7 +185,7 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
     let device = crate::nn::inference_device();
     let heads = Heads::of(kb)?;
     let p = dir.join("perception.bpk");
-    let pnet = PerceptionNet::new(heads.unary.len(), &heads.layout, &device)
+    let pnet = PerceptionNet::new(heads.unary.len(), &heads.layout, heads.pose_dim, &device)
         .try_load_file(&p)
         .map_err(|e| file_err(&p, e))?;
     let tables = Tables::of(&pnet, &heads, &device);

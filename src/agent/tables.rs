@@ -1,17 +1,21 @@
 //! The perception read out as tables: which predicates the network outputs (`Heads`), its
 //! probabilities per object code and per pair of poses (`Tables`), forced imperfect grounding
 //! (`ReadingNoise`), and the tables as a `Perception` of a trajectory. What abduction and the
-//! policies consult at run time; training lives in `learn::perception`.
+//! policies consult at run time; training lives in `learn::perception`. Everything reads the
+//! domain's neutral `Scene`: an object's code is its discrete parts, the pairwise head reads two
+//! poses.
 
 use crate::abduce::Perception;
-use crate::demos::BabyAiTrajectory;
+use crate::demos::DemoTrajectory;
+use crate::domain::{Domain, Scene, SceneObject};
 use crate::kb::KnowledgeBase;
 use crate::nn::perception::{CodeLayout, PerceptionNet};
-use crate::nn::{matrix, to_vec};
+use crate::nn::{MlpWeights, matrix, to_vec};
 use burn::prelude::*;
 use burn::tensor::activation::sigmoid;
 
-/// Poses range over −1 (carried) … `MAX_COORD`.
+/// Two-dimensional poses on integer cells −1 (carried) … `MAX_COORD` are read from a table of
+/// every pair (a gridworld's); any other pose through the pairwise network itself.
 const MAX_COORD: i32 = 15;
 const SIDE: usize = (MAX_COORD + 2) as usize;
 
@@ -25,6 +29,8 @@ pub struct Heads {
     /// How object parts make codes (from the domain's scene spec).
     pub layout: CodeLayout,
     pub nextto: Option<u16>,
+    /// Width of an object's pose (the pairwise head reads two).
+    pub pose_dim: usize,
 }
 
 /// Why a KB's learned predicates do not make a perception network.
@@ -76,6 +82,7 @@ impl Heads {
             reads,
             layout: CodeLayout::of(&domain.scene.part_values),
             nextto,
+            pose_dim: domain.scene.pose_dim,
         })
     }
 }
@@ -86,8 +93,10 @@ pub struct Tables {
     pub heads: Heads,
     /// `[codes × unary]` probabilities (`heads.layout` numbers the codes).
     pub unary: Vec<f32>,
-    /// Probabilities over `(x1, y1, x2, y2)`, each in −1..=MAX_COORD.
+    /// Probabilities over `(x1, y1, x2, y2)`, each in −1..=MAX_COORD (2-D poses; else empty).
     pub nextto: Vec<f32>,
+    /// The pairwise network, for poses off that grid.
+    pub pair: MlpWeights,
     /// Forced imperfect grounding per reading, if any (the imperfect-grounding study).
     pub noise: Option<ReadingNoise>,
 }
@@ -103,33 +112,25 @@ pub struct ReadingNoise {
 }
 
 impl ReadingNoise {
-    /// Whether the reading of `pred(objs)` in `s` is flipped.
-    fn flips(&self, s: &crate::envs::babyai::ObjectState, pred: u16, objs: &[usize]) -> bool {
-        fn mix(h: u64, v: u64) -> u64 {
-            // splitmix64's finaliser over the running hash.
-            let mut z = (h ^ v).wrapping_add(0x9e37_79b9_7f4a_7c15);
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^ (z >> 31)
-        }
-        let mut h = mix(self.seed, 0x6e6f_6973_65);
-        for &r in &s.robot {
-            h = mix(h, r as u32 as u64);
-        }
-        h = mix(
-            h,
-            u32::from_le_bytes([s.holding[0], s.holding[1], s.holding[2], 0]) as u64,
-        );
-        for o in &s.objects {
-            let code = u32::from_le_bytes([o.code[0], o.code[1], o.code[2], 0]) as u64;
-            h = mix(h, (o.id as u64) << 32 | code);
-            h = mix(h, (o.pos[0] as u32 as u64) << 32 | o.pos[1] as u32 as u64);
-        }
+    /// Whether the reading of `pred(objs)` in `state` (`scene` its scene) is flipped.
+    fn flips<D: Domain>(&self, state: &D::State, scene: &Scene, pred: u16, objs: &[usize]) -> bool {
+        use crate::domain::mix;
+        let mut h = D::noise_hash(mix(self.seed, 0x6e6f_6973_65), state);
         h = mix(h, pred as u64);
         for &o in objs {
-            h = mix(h, s.objects.get(o).map_or(u64::MAX, |f| f.id as u64));
+            h = mix(h, scene.objects.get(o).map_or(u64::MAX, |f| f.id as u64));
         }
         ((h >> 11) as f64 / (1u64 << 53) as f64) < self.flip
+    }
+}
+
+/// The grid cell of a pose, when it is one.
+fn cell(pose: &[f32]) -> Option<[i32; 2]> {
+    let c =
+        |v: f32| (v.fract() == 0.0 && (-1.0..=MAX_COORD as f32).contains(&v)).then_some(v as i32);
+    match pose {
+        [x, y] => Some([c(*x)?, c(*y)?]),
+        _ => None,
     }
 }
 
@@ -153,6 +154,16 @@ impl Tables {
             &heads.reads,
             &heads.layout,
         )));
+        let pair = net.nextto_weights();
+        if heads.pose_dim != 2 {
+            return Tables {
+                heads: heads.clone(),
+                unary,
+                nextto: Vec::new(),
+                pair,
+                noise: None,
+            };
+        }
         let mut poses = Vec::with_capacity(SIDE.pow(4) * 4);
         for x1 in -1..=MAX_COORD {
             for y1 in -1..=MAX_COORD {
@@ -177,6 +188,7 @@ impl Tables {
             heads: heads.clone(),
             unary,
             nextto,
+            pair,
             noise: None,
         }
     }
@@ -185,11 +197,18 @@ impl Tables {
         self.heads.unary.iter().position(|&p| p == pred)
     }
 
-    /// P(pred(objects)) in state `s`, after the forced reading noise if there is one.
-    pub fn prob(&self, s: &crate::envs::babyai::ObjectState, pred: u16, objs: &[usize]) -> f32 {
-        let p = self.clean_prob(s, pred, objs);
+    /// P(pred(objects)) in `state` (`scene` its scene; `objs` slots in it), after the forced
+    /// reading noise if there is one.
+    pub fn prob<D: Domain>(
+        &self,
+        state: &D::State,
+        scene: &Scene,
+        pred: u16,
+        objs: &[usize],
+    ) -> f32 {
+        let p = self.clean_prob(scene, pred, objs);
         match self.noise {
-            Some(n) if self.is_learned(pred) && n.flips(s, pred, objs) => 1.0 - p,
+            Some(n) if self.is_learned(pred) && n.flips::<D>(state, scene, pred, objs) => 1.0 - p,
             _ => p,
         }
     }
@@ -198,15 +217,14 @@ impl Tables {
         self.column(pred).is_some() || Some(pred) == self.heads.nextto
     }
 
-    /// P(pred(objects)) in state `s` as the network reads it.
-    fn clean_prob(&self, s: &crate::envs::babyai::ObjectState, pred: u16, objs: &[usize]) -> f32 {
+    /// P(pred(objects)) in scene `s` as the network reads it.
+    pub fn clean_prob(&self, s: &Scene, pred: u16, objs: &[usize]) -> f32 {
         if let Some(c) = self.column(pred) {
             return objs
                 .first()
                 .and_then(|&o| s.objects.get(o))
                 .map_or(0.0, |o| {
-                    let code = self.heads.layout.index(o.code.map(usize::from));
-                    self.unary[code * self.heads.unary.len() + c]
+                    self.unary[self.code(o) * self.heads.unary.len() + c]
                 });
         }
         if Some(pred) == self.heads.nextto
@@ -215,25 +233,43 @@ impl Tables {
                 objs.get(1).and_then(|&o| s.objects.get(o)),
             )
         {
-            return pose_index(a.pos, b.pos).map_or(0.0, |i| self.nextto[i]);
+            return self.pair_prob(&a.pose, &b.pose);
         }
         0.5
     }
+
+    /// An object's row of the unary table.
+    pub fn code(&self, o: &SceneObject) -> usize {
+        self.heads.layout.index(o.parts.iter().map(|&p| p as usize))
+    }
+
+    /// P(nextto) of two poses: false for one pose with itself (the authors AND it with ¬equal).
+    pub fn pair_prob(&self, a: &[f32], b: &[f32]) -> f32 {
+        if a == b {
+            return 0.0;
+        }
+        if let (Some(a), Some(b), false) = (cell(a), cell(b), self.nextto.is_empty()) {
+            return pose_index(a, b).map_or(0.0, |i| self.nextto[i]);
+        }
+        let x: Vec<f32> = a.iter().chain(b).copied().collect();
+        let z = self.pair.forward(&x)[0];
+        1.0 / (1.0 + (-z).exp())
+    }
 }
 
-/// The tables as a `Perception` of one trajectory (object index = id = slot in BabyAI demos).
-pub struct TablePerception<'a, 'd> {
+/// The tables as a `Perception` of one trajectory (arguments are object ids).
+pub struct TablePerception<'a, 'd, D: Domain> {
     pub tables: &'a Tables,
-    pub traj: &'a BabyAiTrajectory<'d>,
+    pub traj: &'a DemoTrajectory<'d, D>,
 }
 
-impl Perception for TablePerception<'_, '_> {
+impl<D: Domain> Perception for TablePerception<'_, '_, D> {
     fn prob(&self, t: usize, pred: u16, args: &[usize]) -> f32 {
-        let s = &self.traj.states[t];
         let slots: Vec<usize> = args
             .iter()
-            .map(|&id| super::features::slot_of(s, id).unwrap_or(usize::MAX))
+            .map(|&id| self.traj.slot_of(t, id).unwrap_or(usize::MAX))
             .collect();
-        self.tables.prob(s, pred, &slots)
+        self.tables
+            .prob::<D>(&self.traj.states[t], &self.traj.scenes[t], pred, &slots)
     }
 }

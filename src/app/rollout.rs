@@ -106,7 +106,11 @@ impl RolloutViewer {
                 let ep = episode(task, variant, seed, i);
                 let (kb, cap) = task_kb(task)?;
                 let r = match agent {
-                    Agent::Expert => rollout(&mut ExpertPolicy::new(task, &ep), &ep, cap),
+                    Agent::Expert => rollout(
+                        &mut ExpertPolicy::new(crate::envs::babyai::domain::expert_plan(task, &ep)),
+                        &ep,
+                        cap,
+                    ),
                     Agent::Learned(method) => {
                         let trained = crate::agent::checkpoint::load(&ckpt, &kb)
                             .map_err(|e| e.to_string())?;

@@ -192,17 +192,20 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
             let mut successes = 0;
             for i in 0..episodes {
                 let ep = abil::eval::episode::<abil::babyai::BabyAi>(task, variant, seed, i);
-                let mut policy: Box<dyn Policy + '_> = match (&trained, method) {
-                    (Some(t), Some(m)) => {
-                        abil::policy::from_checkpoint(t, m, &kb).map_err(|e| {
-                            anyhow::anyhow!(
-                                "{}: {e}",
-                                checkpoint.as_deref().unwrap_or(Path::new("")).display()
-                            )
-                        })?
-                    }
-                    _ => Box::new(ExpertPolicy::new(task, &ep)),
-                };
+                let mut policy: Box<dyn Policy<abil::babyai::BabyAi> + '_> =
+                    match (&trained, method) {
+                        (Some(t), Some(m)) => {
+                            abil::policy::from_checkpoint(t, m, &kb).map_err(|e| {
+                                anyhow::anyhow!(
+                                    "{}: {e}",
+                                    checkpoint.as_deref().unwrap_or(Path::new("")).display()
+                                )
+                            })?
+                        }
+                        _ => Box::new(ExpertPolicy::new(abil::babyai::domain::expert_plan(
+                            task, &ep,
+                        ))),
+                    };
                 let r = abil::eval::rollout(policy.as_mut(), &ep, entry.eval_cap);
                 successes += r.success as usize;
                 rec.set_time_sequence("episode", i as i64);

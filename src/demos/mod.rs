@@ -13,7 +13,10 @@ mod trajectory;
 pub use crate::domain::{GenError, LegTruth};
 pub use format::{DatasetError, FORMAT_VERSION, MAGIC};
 pub use generate::{GenConfig, demo_seed, generate, generate_one};
-pub use trajectory::{BabyAiTrajectory, DemoTrajectory};
+pub use trajectory::DemoTrajectory;
+
+/// A BabyAI demo with its states rebuilt.
+pub type BabyAiTrajectory<'a> = DemoTrajectory<'a, BabyAi>;
 
 use crate::domain::Domain;
 use crate::envs::babyai::BabyAi;

@@ -1,16 +1,15 @@
-//! A demo seen through its domain's predicates: the replayed states and an id → slot index per
-//! step, as the `Trajectory` abduction and grading read.
+//! A demo seen through its domain's predicates: the replayed states, their scenes and an id → slot
+//! index per step, as the `Trajectory` abduction and grading read and the perception learns from.
 
 use super::Demo;
-use crate::domain::{Domain, Trajectory};
-
-/// A BabyAI demo with its states rebuilt.
-pub type BabyAiTrajectory<'a> = DemoTrajectory<'a, crate::envs::babyai::BabyAi>;
+use crate::domain::{Domain, Scene, Trajectory};
 
 /// A demo with its states rebuilt.
 pub struct DemoTrajectory<'a, D: Domain> {
     pub demo: &'a Demo<D>,
     pub states: Vec<D::State>,
+    /// `states` as the domain's scenes (object slots as in the states).
+    pub scenes: Vec<Scene>,
     names: Vec<String>,
     /// `slot[t][id]`: the object's index in `states[t]`.
     slot: Vec<Vec<Option<u16>>>,
@@ -19,6 +18,7 @@ pub struct DemoTrajectory<'a, D: Domain> {
 impl<'a, D: Domain> DemoTrajectory<'a, D> {
     pub fn new(demo: &'a Demo<D>) -> DemoTrajectory<'a, D> {
         let states = demo.states();
+        let scenes = states.iter().map(D::scene).collect();
         let names = demo.object_names();
         let slot = states
             .iter()
@@ -35,9 +35,17 @@ impl<'a, D: Domain> DemoTrajectory<'a, D> {
         DemoTrajectory {
             demo,
             states,
+            scenes,
             names,
             slot,
         }
+    }
+}
+
+impl<D: Domain> DemoTrajectory<'_, D> {
+    /// The slot of object `id` at step `t`.
+    pub fn slot_of(&self, t: usize, id: usize) -> Option<usize> {
+        self.slot[t].get(id).copied().flatten().map(usize::from)
     }
 }
 

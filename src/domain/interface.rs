@@ -130,6 +130,12 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
     /// objects in `slots` as its arguments: given predicates are inputs to every learner, learned
     /// ones are for grading only.
     fn truth(state: &Self::State, pred: u16, slots: &[usize]) -> bool;
+    /// `state` folded into the running hash `h` with [`super::mix`]: what the forced reading noise
+    /// of the imperfect-grounding study draws from, so the same state always reads the same. By
+    /// default every number of the state's scene; a domain may keep an older layout's draws.
+    fn noise_hash(h: u64, state: &Self::State) -> u64 {
+        super::hash_scene(h, &Self::scene(state))
+    }
 
     /// A level of `task`'s `variant` drawn from `rng` (its mission may already hold; evaluation
     /// draws again then).

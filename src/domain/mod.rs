@@ -13,6 +13,33 @@ pub use scene::{Scene, SceneError, SceneObject, SceneSpec};
 
 use serde::{Deserialize, Serialize};
 
+/// One step of a running 64-bit hash: `v` mixed into `h` by splitmix64's finaliser. Seeded
+/// draws that must not depend on an RNG's position (the forced reading noise) are built from it.
+pub fn mix(h: u64, v: u64) -> u64 {
+    let mut z = (h ^ v).wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// Every number of a scene folded into `h`: the agent vector, then each object's id, parts and
+/// pose (crops aside).
+pub fn hash_scene(mut h: u64, s: &Scene) -> u64 {
+    for &v in &s.agent {
+        h = mix(h, v.to_bits() as u64);
+    }
+    for o in &s.objects {
+        h = mix(h, o.id as u64);
+        for &p in &o.parts {
+            h = mix(h, p as u64);
+        }
+        for &v in &o.pose {
+            h = mix(h, v.to_bits() as u64);
+        }
+    }
+    h
+}
+
 /// Whether a predicate is perceived (learned from object features) or exact from the env.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

@@ -11,10 +11,9 @@
 //! the tape. Quantifiers inside the condition are evaluated in full.
 
 use crate::abduce::Perception;
-use crate::demos::BabyAiTrajectory;
-use crate::domain::Trajectory;
+use crate::demos::DemoTrajectory;
+use crate::domain::{Domain, SceneObject, Trajectory};
 use crate::kb::KnowledgeBase;
-use crate::learn::features::slot_of;
 use crate::learn::perception::{Heads, TablePerception, Tables};
 use crate::logic::{AtomValues, Expr, Series, Truth, compile, eval};
 use crate::nn::perception::PerceptionNet;
@@ -60,12 +59,12 @@ impl Truth for Fuzzy {
 }
 
 /// Atom values over a whole trajectory from the tables (learned) and the truth (given).
-struct TableAtoms<'a, 'd> {
-    perc: TablePerception<'a, 'd>,
+struct TableAtoms<'a, 'd, D: Domain> {
+    perc: TablePerception<'a, 'd, D>,
     learned: &'a [bool],
 }
 
-impl AtomValues<Series> for TableAtoms<'_, '_> {
+impl<D: Domain> AtomValues<Series> for TableAtoms<'_, '_, D> {
     fn n_objects(&self) -> usize {
         self.perc.traj.n_objects()
     }
@@ -89,7 +88,11 @@ impl AtomValues<Series> for TableAtoms<'_, '_> {
 }
 
 /// The goal terms of every demo whose goal compiles, with the best bindings under `tables`.
-pub fn prepare(kb: &KnowledgeBase, trajs: &[BabyAiTrajectory], tables: &Tables) -> Vec<GoalDemo> {
+pub fn prepare<D: Domain>(
+    kb: &KnowledgeBase,
+    trajs: &[DemoTrajectory<D>],
+    tables: &Tables,
+) -> Vec<GoalDemo> {
     let domain = &kb.spec;
     let resolve = crate::abduce::resolver(domain);
     let learned = domain.learned_mask();
@@ -151,8 +154,8 @@ pub fn prepare(kb: &KnowledgeBase, trajs: &[BabyAiTrajectory], tables: &Tables) 
 }
 
 /// Atom values at some steps of a trajectory from the network (learned) and the truth (given).
-struct NetAtoms<'a, 'd> {
-    traj: &'a BabyAiTrajectory<'d>,
+struct NetAtoms<'a, 'd, D: Domain> {
+    traj: &'a DemoTrajectory<'d, D>,
     steps: &'a [usize],
     /// Every code's unary probabilities, flattened `[codes · unary]`.
     probs: &'a Tensor<1>,
@@ -162,22 +165,22 @@ struct NetAtoms<'a, 'd> {
     device: &'a Device,
 }
 
-impl NetAtoms<'_, '_> {
+impl<D: Domain> NetAtoms<'_, '_, D> {
     fn values(&self, v: Vec<f32>) -> Tensor<1> {
         let n = v.len();
         Tensor::from_data(TensorData::new(v, [n]), self.device)
     }
 }
 
-impl AtomValues<Fuzzy> for NetAtoms<'_, '_> {
+impl<D: Domain> AtomValues<Fuzzy> for NetAtoms<'_, '_, D> {
     fn n_objects(&self) -> usize {
         self.traj.n_objects()
     }
     fn atom(&self, pred: u16, args: &[usize]) -> Fuzzy {
-        let objs = |t: usize| -> Vec<Option<&crate::envs::babyai::ObjectFeature>> {
-            let s = &self.traj.states[t];
+        let objs = |t: usize| -> Vec<Option<&SceneObject>> {
+            let s = &self.traj.scenes[t];
             args.iter()
-                .map(|&id| slot_of(s, id).map(|i| &s.objects[i]))
+                .map(|&id| self.traj.slot_of(t, id).map(|i| &s.objects[i]))
                 .collect()
         };
         let present: Vec<f32> = self
@@ -192,7 +195,8 @@ impl AtomValues<Fuzzy> for NetAtoms<'_, '_> {
                 .iter()
                 .map(|&t| {
                     objs(t).first().copied().flatten().map_or(0, |o| {
-                        (self.heads.layout.index(o.code.map(usize::from)) * n + c) as i64
+                        let code = self.heads.layout.index(o.parts.iter().map(|&p| p as usize));
+                        (code * n + c) as i64
                     })
                 })
                 .collect();
@@ -201,26 +205,29 @@ impl AtomValues<Fuzzy> for NetAtoms<'_, '_> {
             return Fuzzy(self.probs.clone().select(0, idx) * self.values(present));
         }
         if Some(pred) == self.heads.nextto {
-            let mut poses = Vec::with_capacity(self.steps.len() * 4);
+            let width = 2 * self.heads.pose_dim.max(1);
+            let mut poses = Vec::with_capacity(self.steps.len() * width);
             let mut keep = present.clone();
+            let zeros = vec![0.0; width / 2];
             for (j, &t) in self.steps.iter().enumerate() {
                 let o = objs(t);
                 let (a, b) = match (o.first().copied().flatten(), o.get(1).copied().flatten()) {
-                    (Some(a), Some(b)) => (a.pos, b.pos),
-                    _ => ([0, 0], [0, 0]),
+                    (Some(a), Some(b)) => (&a.pose, &b.pose),
+                    _ => (&zeros, &zeros),
                 };
                 // nextto(p, p) is false by definition, as in the tables.
                 if a == b {
                     keep[j] = 0.0;
                 }
-                poses.extend([a[0], a[1], b[0], b[1]].map(|v| v as f32));
+                poses.extend(a.iter().chain(b));
             }
             let m = self.steps.len();
-            let p = sigmoid(
-                self.net
-                    .nextto_logits(crate::nn::matrix(poses, m, 4, self.device)),
-            )
-            .reshape([m as i64]);
+            let p =
+                sigmoid(
+                    self.net
+                        .nextto_logits(crate::nn::matrix(poses, m, width, self.device)),
+                )
+                .reshape([m as i64]);
             return Fuzzy(p * self.values(keep));
         }
         let v = if self.learned[pred as usize] {
@@ -240,12 +247,12 @@ impl AtomValues<Fuzzy> for NetAtoms<'_, '_> {
 
 /// The balanced BCE of the goal's fuzzy value against its target, averaged over `picked` (indices
 /// into `demos`).
-pub fn loss(
+pub fn loss<D: Domain>(
     net: &PerceptionNet,
     heads: &Heads,
     demos: &[GoalDemo],
     picked: &[usize],
-    trajs: &[BabyAiTrajectory],
+    trajs: &[DemoTrajectory<D>],
     learned: &[bool],
     device: &Device,
 ) -> Option<Tensor<1>> {

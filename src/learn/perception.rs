@@ -5,9 +5,8 @@
 
 use crate::abduce::Abductor;
 pub use crate::agent::tables::{Heads, ReadingNoise, TablePerception, Tables};
-use crate::demos::BabyAiTrajectory;
-use crate::demos::Dataset;
-use crate::domain::Trajectory;
+use crate::demos::{Dataset, DemoTrajectory};
+use crate::domain::{Domain, Trajectory};
 use crate::kb::KnowledgeBase;
 use crate::nn::perception::{CodeLayout, PerceptionNet, SeenParts};
 use crate::nn::{matrix, to_vec};
@@ -64,12 +63,12 @@ pub struct RoundReport {
 /// together weigh 0.5, the positives 0.5).
 const UNKNOWN_WEIGHT: f32 = 0.25;
 
-/// The part values of every object code in the demos.
-fn seen_parts(trajs: &[BabyAiTrajectory], layout: &CodeLayout) -> SeenParts {
+/// The part values of every object in the demos.
+fn seen_parts<D: Domain>(trajs: &[DemoTrajectory<D>], layout: &CodeLayout) -> SeenParts {
     let mut seen: SeenParts = layout.rows.iter().map(|&r| vec![false; r]).collect();
-    for s in trajs.iter().flat_map(|t| &t.states) {
+    for s in trajs.iter().flat_map(|t| &t.scenes) {
         for o in &s.objects {
-            for (k, &v) in o.code.iter().enumerate() {
+            for (k, &v) in o.parts.iter().enumerate() {
                 if let Some(part) = seen.get_mut(k) {
                     let last = part.len() - 1;
                     part[(v as usize).min(last)] = true;
@@ -80,27 +79,42 @@ fn seen_parts(trajs: &[BabyAiTrajectory], layout: &CodeLayout) -> SeenParts {
     seen
 }
 
-/// Label counts per unique input: `(n_true, n_false)`.
+/// A pose number ordered by value (`f32::total_cmp`), so pairs of poses can key a map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PoseKey(f32);
+impl Eq for PoseKey {}
+impl PartialOrd for PoseKey {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for PoseKey {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+
+/// Label counts per unique input: `(n_true, n_false)`; pairs keyed by their two poses.
 #[derive(Default)]
 struct Counts {
     unary: BTreeMap<(usize, usize), (f32, f32)>,
-    nextto: BTreeMap<[i32; 4], (f32, f32)>,
+    nextto: BTreeMap<Vec<PoseKey>, (f32, f32)>,
 }
 
 /// Trains the perception on `ds` (demos, no labels) with the KB's abduction.
-pub fn train(
+pub fn train<D: Domain>(
     kb: &KnowledgeBase,
-    ds: &Dataset,
+    ds: &Dataset<D>,
     cfg: &PerceptionConfig,
     progress: &indicatif::ProgressBar,
 ) -> Result<(PerceptionNet, Tables, Vec<RoundReport>), super::LearnError> {
     let heads = Heads::of(kb)?;
     let device = crate::nn::device();
     crate::nn::seed(&device, cfg.seed);
-    let mut net = PerceptionNet::new(heads.unary.len(), &heads.layout, &device);
+    let mut net = PerceptionNet::new(heads.unary.len(), &heads.layout, heads.pose_dim, &device);
     crate::nn::fingerprint(&net); // draw the initial weights now, in order
     let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
-    let trajs: Vec<BabyAiTrajectory> = ds.demos.iter().map(BabyAiTrajectory::new).collect();
+    let trajs: Vec<DemoTrajectory<D>> = ds.demos.iter().map(DemoTrajectory::new).collect();
     let mut tables = Tables::of(&net.valid(), &heads, &crate::nn::inference_device());
     let mut reports = Vec::new();
     let mut ab = Abductor::new(kb)?;
@@ -120,11 +134,11 @@ pub fn train(
             };
             fitted += 1;
             for l in a.labels.iter().filter(|l| l.weight > 0.0) {
-                let s = &traj.states[l.t as usize];
+                let s = &traj.scenes[l.t as usize];
                 let slots: Vec<Option<usize>> = l
                     .args
                     .iter()
-                    .map(|&id| crate::learn::features::slot_of(s, id as usize))
+                    .map(|&id| traj.slot_of(l.t as usize, id as usize))
                     .collect();
                 let entry = if let Some(c) = heads.unary.iter().position(|&p| p == l.pred) {
                     let Some(Some(o)) = slots.first() else {
@@ -132,16 +146,16 @@ pub fn train(
                     };
                     counts
                         .unary
-                        .entry((heads.layout.index(s.objects[*o].code.map(usize::from)), c))
+                        .entry((tables.code(&s.objects[*o]), c))
                         .or_default()
                 } else if Some(l.pred) == heads.nextto {
                     let (Some(Some(a)), Some(Some(b))) = (slots.first(), slots.get(1)) else {
                         continue;
                     };
-                    let (pa, pb) = (s.objects[*a].pos, s.objects[*b].pos);
+                    let (pa, pb) = (&s.objects[*a].pose, &s.objects[*b].pose);
                     counts
                         .nextto
-                        .entry([pa[0], pa[1], pb[0], pb[1]])
+                        .entry(pa.iter().chain(pb).map(|&v| PoseKey(v)).collect())
                         .or_default()
                 } else {
                     continue;
@@ -258,15 +272,16 @@ fn balanced_loss(
             .values()
             .fold((0f32, 0f32), |a, v| (a.0 + v.0, a.1 + v.1));
         let n = counts.nextto.len();
-        let mut poses = Vec::with_capacity(n * 4);
+        let width = 2 * heads.pose_dim.max(1);
+        let mut poses = Vec::with_capacity(n * width);
         let (mut w1, mut w0) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for (p, &(t, f)) in &counts.nextto {
-            poses.extend(p.iter().map(|&v| v as f32));
+            poses.extend(p.iter().map(|v| v.0));
             w1.push(if pos > 0.0 { t / (2.0 * pos) } else { 0.0 });
             w0.push(if neg > 0.0 { f / (2.0 * neg) } else { 0.0 });
         }
         n_preds += 1;
-        let z = net.nextto_logits(matrix(poses, n, 4, device));
+        let z = net.nextto_logits(matrix(poses, n, width, device));
         let l = (matrix(w1, n, 1, device) * log_sigmoid(z.clone())
             + matrix(w0, n, 1, device) * log_sigmoid(z.neg()))
         .sum()
@@ -280,8 +295,8 @@ fn balanced_loss(
     total / (n_preds.max(1) as f32)
 }
 
-/// Grounding accuracy on held-out demos: every KB-relevant learned predicate for every non-wall
-/// object (pairs of them for `nextto`) in every state, thresholded at 0.5, against the truth;
+/// Grounding accuracy on held-out demos: every KB-relevant learned predicate for every object
+/// that is not scenery (pairs of them for `nextto`) in every state, thresholded at 0.5, against the truth;
 /// micro-averaged. Also per predicate name.
 #[derive(Clone, Debug, Serialize)]
 pub struct Grounding {
@@ -290,23 +305,24 @@ pub struct Grounding {
     pub per_predicate: Vec<(String, f64)>,
 }
 
-pub fn grounding(tables: &Tables, kb: &KnowledgeBase, ds: &Dataset) -> Grounding {
+pub fn grounding<D: Domain>(tables: &Tables, kb: &KnowledgeBase, ds: &Dataset<D>) -> Grounding {
     let domain = &kb.spec;
     let relevant = relevant_predicates(kb);
     let mut per: BTreeMap<u16, (usize, usize)> = BTreeMap::new();
     for d in &ds.demos {
-        let traj = BabyAiTrajectory::new(d);
-        for (t, s) in traj.states.iter().enumerate() {
-            let ids: Vec<usize> = s
+        let traj = DemoTrajectory::new(d);
+        for (t, (s, scene)) in traj.states.iter().zip(&traj.scenes).enumerate() {
+            let ids: Vec<usize> = scene
                 .objects
                 .iter()
-                .filter(|o| o.code[0] != 2)
+                .filter(|o| !o.scenery)
                 .map(|o| o.id as usize)
                 .collect();
+            let slot = |id: usize| traj.slot_of(t, id).unwrap_or(0);
             for &p in tables.heads.unary.iter().filter(|p| relevant.contains(p)) {
                 for &id in &ids {
-                    let slot = crate::learn::features::slot_of(s, id).unwrap_or(0);
-                    let ok = (tables.prob(s, p, &[slot]) >= 0.5) == traj.truth(t, p, &[id]);
+                    let ok = (tables.prob::<D>(s, scene, p, &[slot(id)]) >= 0.5)
+                        == traj.truth(t, p, &[id]);
                     let e = per.entry(p).or_default();
                     e.0 += ok as usize;
                     e.1 += 1;
@@ -318,11 +334,8 @@ pub fn grounding(tables: &Tables, kb: &KnowledgeBase, ds: &Dataset) -> Grounding
                         if a == b {
                             continue;
                         }
-                        let (sa, sb) = (
-                            crate::learn::features::slot_of(s, a).unwrap_or(0),
-                            crate::learn::features::slot_of(s, b).unwrap_or(0),
-                        );
-                        let ok = (tables.prob(s, p, &[sa, sb]) >= 0.5) == traj.truth(t, p, &[a, b]);
+                        let ok = (tables.prob::<D>(s, scene, p, &[slot(a), slot(b)]) >= 0.5)
+                            == traj.truth(t, p, &[a, b]);
                         let e = per.entry(p).or_default();
                         e.0 += ok as usize;
                         e.1 += 1;

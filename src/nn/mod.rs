@@ -72,6 +72,56 @@ impl Mlp {
     }
 }
 
+/// An [`Mlp`]'s weights as plain numbers, for evaluating one row at a time without tensors.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MlpWeights {
+    /// `[d_in, hidden]` row-major, then `[hidden]`.
+    pub w1: Vec<f32>,
+    pub b1: Vec<f32>,
+    /// `[hidden, d_out]` row-major, then `[d_out]`.
+    pub w2: Vec<f32>,
+    pub b2: Vec<f32>,
+}
+
+impl MlpWeights {
+    /// The MLP on one input row (`x.len()` = `d_in`).
+    pub fn forward(&self, x: &[f32]) -> Vec<f32> {
+        let hidden = self.b1.len();
+        let mut h = self.b1.clone();
+        for (i, &xi) in x.iter().enumerate() {
+            for (j, hj) in h.iter_mut().enumerate() {
+                *hj += xi * self.w1[i * hidden + j];
+            }
+        }
+        let d_out = self.b2.len();
+        let mut y = self.b2.clone();
+        for (j, &hj) in h.iter().enumerate() {
+            let hj = hj.max(0.0);
+            for (k, yk) in y.iter_mut().enumerate() {
+                *yk += hj * self.w2[j * d_out + k];
+            }
+        }
+        y
+    }
+}
+
+impl Mlp {
+    /// The weights read out (a missing bias reads as zeros).
+    pub fn weights(&self) -> MlpWeights {
+        let bias = |l: &Linear| {
+            l.bias
+                .as_ref()
+                .map_or_else(|| vec![0.0; l.weight.val().dims()[1]], |b| to_vec(b.val()))
+        };
+        MlpWeights {
+            w1: to_vec(self.l1.weight.val()),
+            b1: bias(&self.l1),
+            w2: to_vec(self.l2.weight.val()),
+            b2: bias(&self.l2),
+        }
+    }
+}
+
 /// One NLM layer with nullary and unary groups (breadth 1): the nullary input is the global vector
 /// with the max and min over objects, the unary input each object with the global vector.
 #[derive(Module, Debug)]
@@ -170,4 +220,22 @@ pub fn fingerprint<M: burn::module::Module>(m: &M) -> u64 {
     let mut h = Fnv(0xcbf2_9ce4_8422_2325);
     m.visit(&mut h);
     h.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_mlp_s_weights_evaluate_a_row_as_its_tensors_do() {
+        let device = inference_device();
+        let mlp = Mlp::new(4, 16, 2, &device);
+        let x = [0.5f32, -1.0, 3.0, 2.0];
+        let want = to_vec(mlp.forward(matrix(x.to_vec(), 1, 4, &device)));
+        let got = mlp.weights().forward(&x);
+        assert_eq!(want.len(), got.len());
+        for (a, b) in want.iter().zip(&got) {
+            assert!((a - b).abs() < 1e-4, "{want:?} vs {got:?}");
+        }
+    }
 }

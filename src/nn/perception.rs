@@ -74,8 +74,14 @@ pub struct PerceptionNet {
 }
 
 impl PerceptionNet {
-    /// `n_unary` learned unary predicates share the embeddings; each has one logit.
-    pub fn new(n_unary: usize, layout: &CodeLayout, device: &Device) -> PerceptionNet {
+    /// `n_unary` learned unary predicates share the embeddings; each has one logit. The pairwise
+    /// head reads two poses of `pose_dim` numbers each.
+    pub fn new(
+        n_unary: usize,
+        layout: &CodeLayout,
+        pose_dim: usize,
+        device: &Device,
+    ) -> PerceptionNet {
         let embeds = layout
             .rows
             .iter()
@@ -89,7 +95,7 @@ impl PerceptionNet {
         PerceptionNet {
             embeds,
             unary,
-            nextto: Mlp::new(4, 16, 1, device),
+            nextto: Mlp::new(2 * pose_dim.max(1), 16, 1, device),
         }
     }
     /// `codes: [M]` (of `layout`) → `[M, n_unary]` logits; column `j` reads the code parts
@@ -155,7 +161,11 @@ impl PerceptionNet {
             ..self
         }
     }
-    /// `poses: [M, 4]` as (x1, y1, x2, y2) → `[M, 1]` logits.
+    /// The pairwise head's weights, for reading one pair at a time.
+    pub fn nextto_weights(&self) -> super::MlpWeights {
+        self.nextto.weights()
+    }
+    /// `poses: [M, 2·pose_dim]`, two poses per row (BabyAI: x1, y1, x2, y2) → `[M, 1]` logits.
     pub fn nextto_logits(&self, poses: Tensor<2>) -> Tensor<2> {
         self.nextto.forward(poses)
     }

@@ -7,8 +7,6 @@ use crate::agent::features;
 use crate::agent::modules::{BaselineHead, HeadKind, Module, ModuleHead, goal_tokens};
 use crate::agent::tables::Tables;
 use crate::domain::{Domain, Scene};
-use crate::envs::babyai::state::ObjectState;
-use crate::envs::babyai::{Action, BabyAi, Mission};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::logic::{AtomValues, Expr, compile, eval};
 use crate::nn::policy::{SceneBatch, scene_batch};
@@ -56,11 +54,11 @@ impl Method {
 
 /// The policy of `method` from a checkpoint, for `kb`; an error if the checkpoint lacks its
 /// networks.
-pub fn from_checkpoint<'k>(
+pub fn from_checkpoint<'k, D: Domain>(
     trained: &crate::agent::checkpoint::Trained,
     method: Method,
     kb: &'k KnowledgeBase,
-) -> Result<Box<dyn Policy + 'k>, MissingNetworks> {
+) -> Result<Box<dyn Policy<D> + 'k>, MissingNetworks> {
     let missing = || MissingNetworks(method);
     Ok(match method {
         Method::Bc => Box::new(BcPolicy::new(
@@ -93,7 +91,7 @@ pub struct MissingNetworks(pub Method);
 
 /// What a policy decided at one step (the GUI and Rerun show it).
 #[derive(Clone, Debug)]
-pub struct Decision<D: Domain = BabyAi> {
+pub struct Decision<D: Domain> {
     pub node: Option<String>,
     pub operator: Option<String>,
     pub objects: Vec<usize>,
@@ -126,7 +124,7 @@ impl<D: Domain> Decision<D> {
 }
 
 /// A policy of domain `D`: an action for each state of an episode.
-pub trait Policy<D: Domain = BabyAi> {
+pub trait Policy<D: Domain> {
     fn act(&mut self, state: &D::State, mission: &D::Mission) -> Decision<D>;
     /// Forget the episode so far (DT heads keep the previous step); called before each episode.
     fn reset(&mut self) {}
@@ -241,32 +239,40 @@ impl<D: Domain> Policy<D> for BcPolicy<'_> {
     }
 }
 
-/// Atom values on one state: learned atoms from the perception tables, given ones exact (or, when
-/// `relax_given`, true: "as it will be once the operator has run").
-struct OneState<'a> {
-    state: &'a ObjectState,
+/// Atom values on one state (`scene` its scene; arguments are slots): learned atoms from the
+/// perception tables, given ones exact (or, when `relax_given`, true: "as it will be once the
+/// operator has run").
+struct OneState<'a, D: Domain> {
+    state: &'a D::State,
+    scene: &'a Scene,
     tables: &'a Tables,
     learned: &'a [bool],
     relax_given: bool,
 }
 
-impl AtomValues<f32> for OneState<'_> {
+impl<D: Domain> AtomValues<f32> for OneState<'_, D> {
     fn n_objects(&self) -> usize {
-        self.state.objects.len()
+        self.scene.objects.len()
     }
     fn atom(&self, pred: u16, args: &[usize]) -> f32 {
-        let v = if self.learned[pred as usize] {
-            self.tables.prob(self.state, pred, args)
+        if self.learned[pred as usize] {
+            self.tables.prob::<D>(self.state, self.scene, pred, args)
         } else if self.relax_given {
             1.0
         } else {
-            BabyAi::truth(self.state, pred, args) as u8 as f32
-        };
-        v
+            D::truth(self.state, pred, args) as u8 as f32
+        }
     }
     fn constant(&self, value: f32) -> f32 {
         value
     }
+}
+
+/// The step before, where a DT module acted: its edge, scene and action.
+struct History {
+    edge: usize,
+    scene: Scene,
+    action: usize,
 }
 
 /// ABIL-BC and ABIL-DT: KB-driven operator selection with learned modules for learned operators.
@@ -275,13 +281,7 @@ pub struct AbilPolicy<'k> {
     pub tables: Tables,
     pub modules: Vec<Module>,
     pub device: Device,
-    /// The previous step, if a DT module acted there: (edge, state, bound object ids, action).
-    history: Option<(
-        usize,
-        ObjectState,
-        Vec<crate::envs::babyai::object::ObjId>,
-        usize,
-    )>,
+    history: Option<History>,
     learned: Vec<bool>,
     /// Compiled node conditions per mission parameters.
     compiled: std::collections::HashMap<Vec<(String, String)>, std::rc::Rc<Vec<Expr>>>,
@@ -337,18 +337,19 @@ impl<'k> AbilPolicy<'k> {
 
     /// The best binding of `vars` (others fixed in `slots`) over the candidate objects `cands`, for
     /// the conjunction (fuzzy min) of `terms`, each `(condition, relax_given)`; returns its value.
-    fn bind(
+    fn bind<D: Domain>(
         &self,
         terms: &[(&Expr, bool)],
-        s: &ObjectState,
+        (s, scene): (&D::State, &Scene),
         slots: &mut Vec<usize>,
         vars: &[usize],
         cands: &[usize],
     ) -> f32 {
-        let views: Vec<OneState> = terms
+        let views: Vec<OneState<D>> = terms
             .iter()
             .map(|&(_, relax)| OneState {
                 state: s,
+                scene,
                 tables: &self.tables,
                 learned: &self.learned,
                 relax_given: relax,
@@ -407,16 +408,19 @@ fn vars_in(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
     }
 }
 
-impl Policy for AbilPolicy<'_> {
+/// The KB's operator selection and argument binding read only the domain's scene, given atoms and
+/// the mission's parameters: ABIL acts in any domain.
+impl<D: Domain> Policy<D> for AbilPolicy<'_> {
     fn reset(&mut self) {
         self.history = None;
     }
-    fn act(&mut self, s: &ObjectState, mission: &Mission) -> Decision {
-        let params = mission.owned_params();
+    fn act(&mut self, s: &D::State, mission: &D::Mission) -> Decision<D> {
+        let params = D::mission_params(mission);
         let exprs = self.exprs(&params);
         let n_vars = self.kb.vars.len();
-        // Variables range over the scene's objects (walls are scenery, as for the networks).
-        let cands = features::scene_objects(s);
+        let now = D::scene(s);
+        // Variables range over the scene's objects but the scenery, as for the networks.
+        let cands = features::behaviour_objects(&now);
         // Evaluate every node with its best binding; the most advanced one that holds wins.
         let mut choice: Option<(usize, usize, Vec<usize>)> = None; // (remaining, node, slots)
         for (n, e) in exprs.iter().enumerate() {
@@ -429,7 +433,7 @@ impl Policy for AbilPolicy<'_> {
             let mut vars = Vec::new();
             vars_in(e, n_vars, &mut vars);
             let mut slots = vec![cands[0]; n_vars];
-            let v = self.bind(&[(e, false)], s, &mut slots, &vars, &cands);
+            let v = self.bind::<D>(&[(e, false)], (s, &now), &mut slots, &vars, &cands);
             if v > self.kb.threshold {
                 choice = Some((remaining, n, slots));
             }
@@ -461,47 +465,43 @@ impl Policy for AbilPolicy<'_> {
                     vars.push(v);
                 }
             }
-            self.bind(
+            self.bind::<D>(
                 &[(&exprs[node], false), (&exprs[target], true)],
-                s,
+                (s, &now),
                 &mut slots,
                 &vars,
                 &cands,
             );
         }
         let objects: Vec<usize> = arg_vars.iter().map(|&v| slots[v]).collect();
-        let ids: Vec<crate::envs::babyai::object::ObjId> = objects
+        let ids: Vec<u32> = objects
             .iter()
-            .filter_map(|&o| s.objects.get(o).map(|x| x.id))
+            .filter_map(|&o| now.objects.get(o).map(|x| x.id))
             .collect();
         let mut probs = Vec::new();
         let mut history = None;
         let action = match &e.behaviour {
-            Behaviour::Primitive { action, .. } => Action::from_name(action),
+            Behaviour::Primitive { action, .. } => D::action_from_name(action),
             Behaviour::Learned { .. } => self.modules.iter().find(|m| m.op == e.op).and_then(|m| {
                 let logits = match &m.net {
                     ModuleHead::Bc(net) => {
-                        let now = BabyAi::scene(s);
                         let (scene, bound) =
                             window_tensors(&[&now], std::slice::from_ref(&objects), &self.device);
                         net.forward(scene, bound)
                     }
                     ModuleHead::Dt(net) => {
                         // The window restarts with each operator, as in training.
-                        let prev = self.history.as_ref().filter(|h| h.0 == edge);
-                        let slots = |st: &ObjectState| -> Vec<usize> {
+                        let prev = self.history.as_ref().filter(|h| h.edge == edge);
+                        let slots = |st: &Scene| -> Vec<usize> {
                             ids.iter()
-                                .filter_map(|&id| features::slot_of(st, id as usize))
+                                .filter_map(|&id| features::scene_slot_of(st, id as usize))
                                 .collect()
                         };
-                        let (states, pa) = match prev {
-                            Some((_, p, _, a)) => (vec![p, s], Some(*a)),
-                            None => (vec![s], None),
+                        let (scenes, pa) = match prev {
+                            Some(h) => (vec![&h.scene, &now], Some(h.action)),
+                            None => (vec![&now], None),
                         };
-                        let bound: Vec<Vec<usize>> = states.iter().map(|st| slots(st)).collect();
-                        let scenes: Vec<Scene> =
-                            states.iter().map(|st| BabyAi::scene(st)).collect();
-                        let scenes: Vec<&Scene> = scenes.iter().collect();
+                        let bound: Vec<Vec<usize>> = scenes.iter().map(|st| slots(st)).collect();
                         let (scene, bound) = window_tensors(&scenes, &bound, &self.device);
                         net.forward(scene, bound, window_prev(pa, &self.device))
                     }
@@ -510,9 +510,13 @@ impl Policy for AbilPolicy<'_> {
                 probs = named_probs(&m.actions, &logits);
                 let i = argmax(&logits);
                 if m.net.kind() == HeadKind::Dt {
-                    history = Some((edge, s.clone(), ids.clone(), i));
+                    history = Some(History {
+                        edge,
+                        scene: now.clone(),
+                        action: i,
+                    });
                 }
-                m.actions.get(i).and_then(|a| Action::from_name(a))
+                m.actions.get(i).and_then(|a| D::action_from_name(a))
             }),
         };
         self.history = history;
@@ -521,7 +525,7 @@ impl Policy for AbilPolicy<'_> {
             operator: Some(e.label()),
             objects: objects
                 .iter()
-                .map(|&o| s.objects.get(o).map_or(o, |x| x.id as usize))
+                .map(|&o| now.objects.get(o).map_or(o, |x| x.id as usize))
                 .collect(),
             action,
             probs,
@@ -529,26 +533,20 @@ impl Policy for AbilPolicy<'_> {
     }
 }
 
-/// The optimal expert (BFS over the whole world), planned once from the episode's first state:
-/// the reference a rollout viewer compares policies with.
-pub struct ExpertPolicy {
-    plan: std::collections::VecDeque<Action>,
+/// The expert's plan for an episode, replayed action by action: the reference a rollout viewer
+/// compares policies with (the domain plans it: `envs::<domain>` has the planner).
+pub struct ExpertPolicy<D: Domain> {
+    plan: std::collections::VecDeque<D::Action>,
 }
 
-impl ExpertPolicy {
-    pub fn new(task: crate::envs::babyai::Task, ep: &crate::envs::babyai::Episode) -> ExpertPolicy {
-        use rand::SeedableRng;
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
-        let legs = crate::envs::babyai::domain::expert_legs(task, ep, &mut rng);
-        let plan = crate::envs::babyai::expert::Planner::new()
-            .plan(&ep.world, &legs)
-            .unwrap_or_default();
+impl<D: Domain> ExpertPolicy<D> {
+    pub fn new(plan: Vec<D::Action>) -> ExpertPolicy<D> {
         ExpertPolicy { plan: plan.into() }
     }
 }
 
-impl Policy for ExpertPolicy {
-    fn act(&mut self, _: &ObjectState, _: &Mission) -> Decision {
+impl<D: Domain> Policy<D> for ExpertPolicy<D> {
+    fn act(&mut self, _: &D::State, _: &D::Mission) -> Decision<D> {
         Decision {
             operator: Some("expert".into()),
             action: self.plan.pop_front(),

@@ -27,6 +27,14 @@ static PREDICATES: std::sync::LazyLock<Vec<super::Predicate>> = std::sync::LazyL
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct BabyAi;
 
+/// The expert's whole plan for `task` in `ep`, planned from its first state (BFS over the world;
+/// Put's choice of which object to carry drawn from a fixed seed): the reference rollout.
+pub fn expert_plan(task: Task, ep: &Episode) -> Vec<Action> {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let legs = expert_legs(task, ep, &mut rng);
+    Planner::new().plan(&ep.world, &legs).unwrap_or_default()
+}
+
 /// The legs the expert follows for `task` in `ep` (Unlock fetches the door's key first; Put carries
 /// either object to the other, chosen by `rng`).
 pub fn expert_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
@@ -247,6 +255,21 @@ impl Domain for BabyAi {
     fn truth(state: &super::ObjectState, pred: u16, slots: &[usize]) -> bool {
         PREDICATES[pred as usize].holds(state, slots)
     }
+    /// The layout the reading noise has always hashed (the paper's Table 5 runs keep their draws):
+    /// the robot's pose, the carried code packed, each object's id with its code packed, its cell.
+    fn noise_hash(mut h: u64, s: &super::ObjectState) -> u64 {
+        use crate::domain::mix;
+        let packed = |c: [u8; 3]| u32::from_le_bytes([c[0], c[1], c[2], 0]) as u64;
+        for &r in &s.robot {
+            h = mix(h, r as u32 as u64);
+        }
+        h = mix(h, packed(s.holding));
+        for o in &s.objects {
+            h = mix(h, (o.id as u64) << 32 | packed(o.code));
+            h = mix(h, (o.pos[0] as u32 as u64) << 32 | o.pos[1] as u32 as u64);
+        }
+        h
+    }
     fn level(task: Task, variant: Variant, rules: RuleSet, rng: &mut ChaCha8Rng) -> Episode {
         tasks::generate(task, variant, rules, rng)
     }
@@ -433,5 +456,39 @@ impl Domain for BabyAi {
     }
     fn action_from_code(code: u8) -> Option<Action> {
         Action::from_code(code)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_scene_is_the_authors_layout_of_the_object_centric_state() {
+        // Robot (x, y, dir, carried code), objects (type, colour, state, x, y); walls are scenery.
+        let scene = BabyAi::spec().scene;
+        assert_eq!(6, scene.agent_dim);
+        assert_eq!(5, scene.item_dim());
+        let cfg = crate::demos::GenConfig::new(Task::Put, Variant::Gen, 5, 3);
+        let ds = crate::demos::generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap();
+        for d in &ds.demos {
+            for s in d.states() {
+                let sc = BabyAi::scene(&s);
+                scene.validate(&sc).unwrap();
+                let robot: Vec<f32> = [s.robot[0], s.robot[1], s.robot[2]]
+                    .into_iter()
+                    .chain(s.holding.map(i32::from))
+                    .map(|v| v as f32)
+                    .collect();
+                assert_eq!(robot, sc.agent);
+                assert_eq!(s.objects.len(), sc.objects.len());
+                for (o, so) in s.objects.iter().zip(&sc.objects) {
+                    assert_eq!(o.id as u32, so.id);
+                    assert_eq!(o.code.map(u16::from).to_vec(), so.parts);
+                    assert_eq!(o.pos.map(|p| p as f32).to_vec(), so.pose);
+                    assert_eq!(o.kind() == Some(ObjType::Wall), so.scenery);
+                }
+            }
+        }
     }
 }
