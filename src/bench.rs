@@ -257,3 +257,177 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
     }
     Ok(report)
 }
+
+/// One network kind fitted by one trainer, for `abil bench --train`.
+#[derive(Clone, Debug)]
+pub struct TrainRow {
+    pub network: String,
+    pub trainer: &'static str,
+    pub steps: usize,
+    pub examples: usize,
+    pub seconds: f64,
+    /// Multiply-adds of one step's matrix products (forward and backward), from the fused pass.
+    pub macs_per_step: Option<f64>,
+    /// Seconds the machine takes for exactly those products (gemm, one core).
+    pub matmul_seconds: Option<f64>,
+}
+
+impl TrainRow {
+    pub fn examples_per_s(&self) -> f64 {
+        self.examples as f64 / self.seconds.max(1e-9)
+    }
+    pub fn ms_per_step(&self) -> f64 {
+        1e3 * self.seconds / self.steps.max(1) as f64
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct TrainReport {
+    pub demos: usize,
+    pub rows: Vec<TrainRow>,
+}
+
+impl TrainReport {
+    pub fn to_markdown(&self) -> String {
+        let mut s = format!(
+            "Training throughput on one core: Pickup (basic), {} demos, batches of 32, the first \
+             steps of each fit; FLOPs are the fused pass's matrix products (2 per multiply-add, \
+             forward and backward); the matmul rate is gemm on exactly those shapes, measured in \
+             this run.\n\n",
+            self.demos
+        );
+        s += "| network | trainer | steps | examples/s | ms/step | MFLOP/step | GFLOP/s | of matmul rate | vs autodiff |\n";
+        s += "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+        for r in &self.rows {
+            let base = self
+                .rows
+                .iter()
+                .find(|b| b.network == r.network && b.trainer == "autodiff");
+            let flops = r.macs_per_step.map(|m| 2.0 * m);
+            let rate = flops.map(|f| f / (r.seconds / r.steps.max(1) as f64) / 1e9);
+            let peak = flops
+                .zip(r.matmul_seconds)
+                .map(|(f, t)| f / t.max(1e-12) / 1e9);
+            let opt = |v: Option<f64>, d: usize| v.map_or("—".into(), |v| format!("{v:.d$}"));
+            s += &format!(
+                "| {} | {} | {} | {:.0} | {:.2} | {} | {} | {} | {} |\n",
+                r.network,
+                r.trainer,
+                r.steps,
+                r.examples_per_s(),
+                r.ms_per_step(),
+                opt(flops.map(|f| f / 1e6), 1),
+                opt(rate, 1),
+                rate.zip(peak).map_or("—".into(), |(a, p)| format!(
+                    "{:.0} % of {p:.0}",
+                    100.0 * a / p
+                )),
+                base.map_or("—".into(), |b| format!(
+                    "{:.1}×",
+                    r.examples_per_s() / b.examples_per_s()
+                )),
+            );
+        }
+        s
+    }
+}
+
+/// `abil bench --train`: every network kind (perception; BC, DT, and the largest ABIL-BC and
+/// ABIL-DT module) on real Pickup demos, each fitted for `steps` optimiser steps by burn's
+/// autodiff and by the fused passes, one after the other on this thread.
+pub fn train(steps: usize, demos: usize) -> Result<TrainReport, String> {
+    use crate::learn::behaviour::{
+        BehaviourConfig, HeadKind, Trainer, prepare_bc, prepare_modules, time_bc, time_module,
+    };
+    let hidden = indicatif::ProgressBar::hidden();
+    let kb = crate::catalogue::bundled("kbs/babyai/pickup.kb").ok_or("no bundled pickup KB")?;
+    let ds = crate::demos::generate(
+        &GenConfig::new(Task::Pickup, Variant::Basic, demos, 0),
+        &hidden,
+    )
+    .map_err(|e| e.to_string())?;
+    let mut report = TrainReport {
+        demos,
+        rows: Vec::new(),
+    };
+    // Perception: its rounds of perceive → abduce → update, as `abil table` runs them.
+    let pcfg = crate::learn::perception::PerceptionConfig::default();
+    let t0 = Instant::now();
+    let (_, tables, _) =
+        crate::learn::perception::train(&kb, &ds, &pcfg, &hidden).map_err(|e| e.to_string())?;
+    report.rows.push(TrainRow {
+        network: "perception (with its abduction rounds)".into(),
+        trainer: "autodiff",
+        steps: pcfg.rounds * pcfg.steps_per_round,
+        examples: 0,
+        seconds: t0.elapsed().as_secs_f64(),
+        macs_per_step: None,
+        matmul_seconds: None,
+    });
+    let mut ab = crate::abduce::Abductor::new(&kb).map_err(|e| e.to_string())?;
+    let abductions: Vec<_> = ds
+        .demos
+        .iter()
+        .map(|d| {
+            let traj = crate::demos::DemoTrajectory::new(d);
+            let perc = crate::agent::tables::TablePerception {
+                tables: &tables,
+                traj: &traj,
+            };
+            ab.abduce(&traj, &perc).ok()
+        })
+        .collect();
+    for (name, head, abil) in [
+        ("BC", HeadKind::Bc, false),
+        ("DT", HeadKind::Dt, false),
+        ("ABIL-BC module", HeadKind::Bc, true),
+        ("ABIL-DT module", HeadKind::Dt, true),
+    ] {
+        let mut fused_products = None;
+        for trainer in [Trainer::Autodiff, Trainer::Fused] {
+            let cfg = BehaviourConfig {
+                trainer,
+                ..BehaviourConfig::default()
+            };
+            let (label, stats) = if abil {
+                let jobs = prepare_modules(&kb, &ds, &abductions, &cfg, head)
+                    .map_err(|e| e.to_string())?;
+                let job = jobs
+                    .into_iter()
+                    .max_by_key(|j| j.n_examples())
+                    .ok_or("no learned operator")?;
+                (
+                    format!("{name} ({})", job.op()),
+                    time_module(job, &cfg, steps),
+                )
+            } else {
+                (
+                    name.to_string(),
+                    time_bc(prepare_bc(&kb, &ds, &cfg, head), &cfg, steps),
+                )
+            };
+            if trainer == Trainer::Fused && !stats.products.is_empty() {
+                fused_products = Some(stats.products.clone());
+            }
+            report.rows.push(TrainRow {
+                network: label,
+                trainer: trainer.name(),
+                steps: stats.steps,
+                examples: stats.examples,
+                seconds: stats.seconds,
+                macs_per_step: None,
+                matmul_seconds: None,
+            });
+        }
+        if let Some(p) = fused_products {
+            let macs = crate::nn::fused::macs(&p) as f64;
+            let secs = crate::nn::fused::time_products(&p, 20);
+            let n = report.rows.len();
+            for r in &mut report.rows[n - 2..] {
+                r.macs_per_step = Some(macs);
+                r.matmul_seconds = Some(secs);
+            }
+        }
+    }
+    Ok(report)
+}

@@ -81,8 +81,8 @@ fn datasets_are_byte_identical_to_the_saved_ones() {
     }
 }
 
-#[test]
-fn the_quick_table_on_pickup_and_put_matches_the_saved_run() {
+/// The quick table with `trainer`, against its saved run.
+fn quick_table_matches(trainer: &str, saved: &str) {
     let dir = tempfile::tempdir().unwrap();
     abil(&[
         "table",
@@ -94,6 +94,8 @@ fn the_quick_table_on_pickup_and_put_matches_the_saved_run() {
         "120",
         "--episodes",
         "20",
+        "--trainer",
+        trainer,
         "-q",
         "--out-dir",
         dir.path().to_str().unwrap(),
@@ -102,7 +104,25 @@ fn the_quick_table_on_pickup_and_put_matches_the_saved_run() {
         serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
     };
     let now = without_timings(read(&dir.path().join("table.json")));
-    let saved = without_timings(read(&fixture("quick-pickup-put.table.json")));
+    let saved = without_timings(read(&fixture(saved)));
     assert!(now["runs"].as_array().is_some_and(|r| !r.is_empty()));
-    assert_eq!(now, saved, "the quick table changed");
+    assert_eq!(
+        now, saved,
+        "the quick table with the {trainer} trainer changed"
+    );
+}
+
+/// burn's autodiff trainer, the path before the fused passes: bit for bit the run saved before the
+/// domain interface.
+#[test]
+fn the_quick_table_on_pickup_and_put_matches_the_saved_run() {
+    quick_table_matches("autodiff", "quick-pickup-put.table.json");
+}
+
+/// The fused trainer (the default): its own saved run, fingerprints included. Its weights differ
+/// from autodiff's in the last bits (the same function and gradients, summed in another order),
+/// so its cells may differ by an episode or two at this size.
+#[test]
+fn the_quick_table_with_the_fused_trainer_matches_its_saved_run() {
+    quick_table_matches("fused", "quick-pickup-put.fused.table.json");
 }

@@ -1,5 +1,6 @@
 //! `abil bench`: the throughput table; `--gui`: the workbench's frame times while scrubbing;
-//! `--policies DIR`: time per evaluation episode of every checkpointed agent.
+//! `--policies DIR`: time per evaluation episode of every checkpointed agent; `--train`: training
+//! throughput of every network kind, burn's autodiff against the fused passes.
 
 use anyhow::Result;
 use clap::Args;
@@ -23,11 +24,26 @@ pub struct BenchArgs {
     /// Evaluation episodes per agent and variant for --policies.
     #[arg(long, default_value_t = 100)]
     episodes: usize,
+    /// Measure training instead: examples per second, ms per step and the FLOP rate of every
+    /// network kind, burn's autodiff against the fused passes, side by side.
+    #[arg(long)]
+    train: bool,
+    /// Optimiser steps per network and trainer for --train.
+    #[arg(long, default_value_t = 150)]
+    train_steps: usize,
+    /// Demos of the dataset --train fits on.
+    #[arg(long, default_value_t = 1000)]
+    train_demos: usize,
 }
 
 pub fn run(args: &BenchArgs) -> Result<()> {
     if args.gui {
         return gui(args.steps);
+    }
+    if args.train {
+        return abil::bench::train(args.train_steps, args.train_demos)
+            .map(|r| print!("{}", r.to_markdown()))
+            .map_err(anyhow::Error::msg);
     }
     if let Some(dir) = &args.policies {
         return abil::bench::policies(dir, args.episodes)

@@ -52,6 +52,10 @@ pub struct TableArgs {
     /// network at every step of a demo; 0, the default, leaves it to abduction's labels).
     #[arg(long)]
     goal_weight: Option<f64>,
+    /// How behaviour networks are fitted: `fused` (hand-written passes, the default) or
+    /// `autodiff` (burn's tape, the path before them; kept for the speed comparison).
+    #[arg(long, value_parser = Choice::<Trainer>::new("trainer"))]
+    trainer: Option<Trainer>,
     /// Save the trained weights (burnpack) under OUT_DIR/checkpoints.
     #[arg(long)]
     checkpoints: bool,
@@ -115,6 +119,22 @@ impl From<GroundingNoise> for abil::eval::table::GroundingNoise {
         match n {
             GroundingNoise::Reading => Self::Reading,
             GroundingNoise::Code => Self::Code,
+        }
+    }
+}
+
+/// `--trainer`, for [`abil::learn::behaviour::Trainer`].
+#[derive(Clone, Copy, ValueEnum)]
+enum Trainer {
+    Fused,
+    Autodiff,
+}
+
+impl From<Trainer> for abil::learn::behaviour::Trainer {
+    fn from(t: Trainer) -> Self {
+        match t {
+            Trainer::Fused => Self::Fused,
+            Trainer::Autodiff => Self::Autodiff,
         }
     }
 }
@@ -192,6 +212,9 @@ pub fn run(a: &TableArgs) -> Result<()> {
     }
     if let Some(w) = a.goal_weight {
         cfg.perception.goal_weight = w;
+    }
+    if let Some(t) = a.trainer {
+        cfg.behaviour.trainer = t.into();
     }
     cfg.validate()?;
     let out_dir = a

@@ -20,7 +20,8 @@ pub use crate::agent::modules::{
 use crate::demos::Dataset;
 use crate::domain::{Domain, Scene};
 use crate::kb::{Behaviour, KnowledgeBase};
-use crate::nn::policy::{SceneBatch, scene_batch};
+use crate::nn::fused::{AdamW, Batch, Caches, FusedNet, NetKind, Params};
+use crate::nn::policy::{BehaviourNetConfig, SceneBatch, scene_batch};
 use burn::nn::loss::CrossEntropyLossConfig;
 use burn::optim::{AdamWConfig, GradientsParams};
 use burn::prelude::*;
@@ -28,6 +29,28 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
+
+/// How a behaviour network is fitted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Trainer {
+    /// Hand-written forward and backward passes over flat buffers (`nn::fused`): the same
+    /// function and gradients as burn's, several times faster at these sizes.
+    #[default]
+    Fused,
+    /// burn's autodiff tape (the path before `nn::fused`; and the one that draws dropout).
+    Autodiff,
+}
+
+impl Trainer {
+    pub const ALL: [Trainer; 2] = [Trainer::Fused, Trainer::Autodiff];
+    pub fn name(self) -> &'static str {
+        match self {
+            Trainer::Fused => "fused",
+            Trainer::Autodiff => "autodiff",
+        }
+    }
+}
 
 #[derive(Clone, Debug, Serialize)]
 pub struct BehaviourConfig {
@@ -44,6 +67,8 @@ pub struct BehaviourConfig {
     pub batch: usize,
     pub lr: f64,
     pub seed: u64,
+    /// Fused by default; dropout always trains on burn's tape.
+    pub trainer: Trainer,
 }
 
 impl Default for BehaviourConfig {
@@ -57,6 +82,7 @@ impl Default for BehaviourConfig {
             batch: 32,
             lr: 5e-4,
             seed: 33,
+            trainer: Trainer::Fused,
         }
     }
 }
@@ -109,9 +135,9 @@ struct BatchTensors {
     prev: Tensor<2, Int>,
 }
 
-/// `windows`: give each example its previous step too (all examples of a DT batch have one, or
-/// none have).
-fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensors {
+/// One batch of examples as flat rows. `windows`: give each example its previous step too (all
+/// examples of a DT batch have one, or none have).
+fn batch_rows(ex: &[&Example], windows: bool) -> Batch {
     let with_prev = windows && ex.first().is_some_and(|e| e.prev.is_some());
     // (state, bound slots, goal) per row.
     let mut rows: Vec<(&Scene, &[usize], &[i64])> = Vec::new();
@@ -123,7 +149,7 @@ fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensor
                 .as_deref()
                 .expect("a window batch of examples with a previous step");
             rows.push((&p.state, &p.bound, e.goal.as_slice()));
-            prev.extend([0, p.action as i64 + 1]);
+            prev.extend([0, p.action + 1]);
         } else {
             prev.push(0);
         }
@@ -147,14 +173,38 @@ fn batch_tensors(ex: &[&Example], windows: bool, device: &Device) -> BatchTensor
         features::push_scene_items(state, all, n, dim, &mut items);
         let objs = if slots.is_empty() { all } else { *slots };
         features::push_scene_items(state, objs, k, dim, &mut bound);
-        goal.extend_from_slice(g);
+        goal.extend(g.iter().map(|&t| t.max(0) as usize));
     }
-    let t = if with_prev { 2 } else { 1 };
+    Batch {
+        windows: ex.len(),
+        t: if with_prev { 2 } else { 1 },
+        robot,
+        items,
+        n,
+        bound,
+        k,
+        goal,
+        goal_width: width,
+        prev,
+        target: ex.iter().map(|e| e.action).collect(),
+    }
+}
+
+/// A batch's rows as burn tensors.
+fn batch_tensors(x: &Batch, device: &Device) -> BatchTensors {
+    let rows = x.rows();
+    let dim = x.items.len() / (rows * x.n).max(1);
+    let ints = |v: &[usize], shape: [usize; 2]| {
+        Tensor::from_data(
+            TensorData::new(v.iter().map(|&t| t as i64).collect::<Vec<_>>(), shape),
+            device,
+        )
+    };
     BatchTensors {
-        scene: scene_batch(robot, items, b, n, device),
-        bound: crate::nn::cube(bound, b, k, dim, device),
-        goal: Tensor::from_data(TensorData::new(goal, [b, width]), device),
-        prev: Tensor::from_data(TensorData::new(prev, [ex.len(), t]), device),
+        scene: scene_batch(x.robot.clone(), x.items.clone(), rows, x.n, device),
+        bound: crate::nn::cube(x.bound.clone(), rows, x.k, dim, device),
+        goal: ints(&x.goal, [rows, x.goal_width]),
+        prev: ints(&x.prev, [x.windows, x.t]),
     }
 }
 
@@ -252,6 +302,7 @@ pub struct ModuleJob {
     actions: Vec<String>,
     examples: Vec<Example>,
     net: ModuleHead,
+    config: BehaviourNetConfig,
 }
 
 pub fn prepare_modules<D: Domain>(
@@ -269,9 +320,11 @@ pub fn prepare_modules<D: Domain>(
             let c = crate::agent::modules::net_config(kb, actions.len());
             let net = match head {
                 HeadKind::Bc => ModuleHead::Bc(c.init_module(&device)),
-                HeadKind::Dt => {
-                    ModuleHead::Dt(c.with_dropout(cfg.dropout_of(true)).init_module_dt(&device))
-                }
+                HeadKind::Dt => ModuleHead::Dt(
+                    c.clone()
+                        .with_dropout(cfg.dropout_of(true))
+                        .init_module_dt(&device),
+                ),
             };
             net.fingerprint(); // draw the initial weights now, in order
             ModuleJob {
@@ -279,6 +332,7 @@ pub fn prepare_modules<D: Domain>(
                 actions,
                 examples,
                 net,
+                config: c,
             }
         })
         .collect())
@@ -306,13 +360,14 @@ pub fn fit_module(
         actions,
         examples,
         net,
+        config,
     } = job;
     let net = match net {
         ModuleHead::Bc(net) => ModuleHead::Bc(fit(
             net,
             &examples,
             (HeadKind::Bc, true),
-            cfg,
+            (cfg, (NetKind::Module, &config)),
             progress,
             |net, b| net.forward(b.scene, b.bound),
         )),
@@ -320,7 +375,7 @@ pub fn fit_module(
             net,
             &examples,
             (HeadKind::Dt, true),
-            cfg,
+            (cfg, (NetKind::ModuleDt, &config)),
             progress,
             |net, b| net.forward(b.scene, b.bound, b.prev),
         )),
@@ -370,23 +425,81 @@ fn batches(
 
 /// The shared loop: shuffled mini-batches (seeded; windows of one length each for a DT head), AdamW
 /// with weight decay 5e-4, cross-entropy of `logits` against each example's action, for the head's
-/// epochs (`abil`: an ABIL module's). Returns the network without autodiff.
+/// epochs (`abil`: an ABIL module's). With the fused trainer (and no dropout) the same loop runs on
+/// `nn::fused`'s hand-written passes over `net`'s weights, written back at the end. Returns the
+/// network without autodiff.
 fn fit<M: burn::module::Module>(
-    mut net: M,
+    net: M,
     examples: &[Example],
     (head, abil): (HeadKind, bool),
-    cfg: &BehaviourConfig,
+    (cfg, (kind, config)): (&BehaviourConfig, (NetKind, &BehaviourNetConfig)),
     progress: &indicatif::ProgressBar,
     logits: impl Fn(&M, BatchTensors) -> Tensor<2>,
 ) -> M {
+    fit_limited(
+        net,
+        examples,
+        (head, abil),
+        (cfg, (kind, config)),
+        progress,
+        logits,
+        None,
+    )
+    .0
+}
+
+/// What a fit did, for `abil bench --train`: optimiser steps, examples seen, seconds, and the
+/// matrix products of one step (fused only).
+#[derive(Clone, Debug, Default)]
+pub struct FitStats {
+    pub steps: usize,
+    pub examples: usize,
+    pub seconds: f64,
+    pub products: Vec<crate::nn::fused::Product>,
+}
+
+/// [`fit`], stopping after `limit` optimiser steps when given.
+fn fit_limited<M: burn::module::Module>(
+    net: M,
+    examples: &[Example],
+    (head, abil): (HeadKind, bool),
+    (cfg, (kind, config)): (&BehaviourConfig, (NetKind, &BehaviourNetConfig)),
+    progress: &indicatif::ProgressBar,
+    logits: impl Fn(&M, BatchTensors) -> Tensor<2>,
+    limit: Option<usize>,
+) -> (M, FitStats) {
+    let dropout = head == HeadKind::Dt && cfg.dropout_of(abil) > 0.0;
+    let mut stats = FitStats::default();
+    let t0 = std::time::Instant::now();
+    if cfg.trainer == Trainer::Fused && !dropout {
+        let params = Params::of(&net);
+        if let Some(fused) = FusedNet::new(kind, config, &params.shapes) {
+            let params = fit_fused(
+                &fused,
+                params,
+                examples,
+                (head, abil),
+                cfg,
+                progress,
+                (limit, &mut stats),
+            );
+            stats.seconds = t0.elapsed().as_secs_f64();
+            let net = params.write(net.valid().to_device(&crate::nn::inference_device()));
+            return (net, stats);
+        }
+    }
+    let mut net = net;
     let device = crate::nn::device();
     let windows = head == HeadKind::Dt;
     let epochs = cfg.epochs_of(head, abil);
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
     let ce = CrossEntropyLossConfig::new().init(&device);
-    for _ in 0..epochs {
+    'epochs: for _ in 0..epochs {
         for chunk in batches(examples, cfg.batch, windows, &mut rng) {
+            if limit.is_some_and(|l| stats.steps >= l) {
+                break 'epochs;
+            }
             let ex: Vec<&Example> = chunk.iter().map(|&i| &examples[i]).collect();
             let target = Tensor::from_data(
                 TensorData::new(
@@ -395,13 +508,142 @@ fn fit<M: burn::module::Module>(
                 ),
                 &device,
             );
-            let loss = ce.forward(logits(&net, batch_tensors(&ex, windows, &device)), target);
+            let rows = batch_rows(&ex, windows);
+            let loss = ce.forward(logits(&net, batch_tensors(&rows, &device)), target);
             let grads = GradientsParams::from_grads(loss.backward(), &net);
             net = optim.step(cfg.lr, net, grads);
+            stats.steps += 1;
+            stats.examples += ex.len();
         }
         progress.inc(1);
     }
-    net.valid().to_device(&crate::nn::inference_device())
+    stats.seconds = t0.elapsed().as_secs_f64();
+    (net.valid().to_device(&crate::nn::inference_device()), stats)
+}
+
+/// [`fit`]'s loop on the fused network: the same batches in the same order, burn's AdamW.
+fn fit_fused(
+    net: &FusedNet,
+    mut params: Params,
+    examples: &[Example],
+    (head, abil): (HeadKind, bool),
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+    (limit, stats): (Option<usize>, &mut FitStats),
+) -> Params {
+    let windows = head == HeadKind::Dt;
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let mut optim = AdamW::new(&params, 5e-4);
+    let mut grads = params.zeros_like();
+    let mut caches = Caches::default();
+    'epochs: for _ in 0..cfg.epochs_of(head, abil) {
+        for chunk in batches(examples, cfg.batch, windows, &mut rng) {
+            if limit.is_some_and(|l| stats.steps >= l) {
+                break 'epochs;
+            }
+            let ex: Vec<&Example> = chunk.iter().map(|&i| &examples[i]).collect();
+            let rows = batch_rows(&ex, windows);
+            grads.fill_zero();
+            if stats.steps == 0 {
+                let (_, log) = crate::nn::fused::logging_products(|| {
+                    net.loss_and_grads(&params, &mut grads, &rows, &mut caches)
+                });
+                stats.products = log;
+            } else {
+                net.loss_and_grads(&params, &mut grads, &rows, &mut caches);
+            }
+            optim.step(cfg.lr, &mut params, &grads);
+            stats.steps += 1;
+            stats.examples += ex.len();
+        }
+        progress.inc(1);
+    }
+    params
+}
+
+/// Times the first `steps` optimiser steps of a module's fit (`abil bench --train`).
+pub fn time_module(job: ModuleJob, cfg: &BehaviourConfig, steps: usize) -> FitStats {
+    let hidden = indicatif::ProgressBar::hidden();
+    let ModuleJob {
+        examples,
+        net,
+        config,
+        ..
+    } = job;
+    match net {
+        ModuleHead::Bc(net) => {
+            fit_limited(
+                net,
+                &examples,
+                (HeadKind::Bc, true),
+                (cfg, (NetKind::Module, &config)),
+                &hidden,
+                |net, b| net.forward(b.scene, b.bound),
+                Some(steps),
+            )
+            .1
+        }
+        ModuleHead::Dt(net) => {
+            fit_limited(
+                net,
+                &examples,
+                (HeadKind::Dt, true),
+                (cfg, (NetKind::ModuleDt, &config)),
+                &hidden,
+                |net, b| net.forward(b.scene, b.bound, b.prev),
+                Some(steps),
+            )
+            .1
+        }
+    }
+}
+
+/// Times the first `steps` optimiser steps of a baseline's fit (`abil bench --train`).
+pub fn time_bc(job: BcJob, cfg: &BehaviourConfig, steps: usize) -> FitStats {
+    let hidden = indicatif::ProgressBar::hidden();
+    let BcJob {
+        examples,
+        net,
+        config,
+        ..
+    } = job;
+    match net {
+        BaselineHead::Bc(net) => {
+            fit_limited(
+                net,
+                &examples,
+                (HeadKind::Bc, false),
+                (cfg, (NetKind::Bc, &config)),
+                &hidden,
+                |net, b| net.forward(b.scene, b.goal),
+                Some(steps),
+            )
+            .1
+        }
+        BaselineHead::Dt(net) => {
+            fit_limited(
+                net,
+                &examples,
+                (HeadKind::Dt, false),
+                (cfg, (NetKind::Dt, &config)),
+                &hidden,
+                |net, b| net.forward(b.scene, b.goal, b.prev),
+                Some(steps),
+            )
+            .1
+        }
+    }
+}
+
+impl ModuleJob {
+    /// The operator this module is for.
+    pub fn op(&self) -> &str {
+        &self.op
+    }
+    /// How many training examples.
+    pub fn n_examples(&self) -> usize {
+        self.examples.len()
+    }
 }
 
 /// A baseline ready to train.
@@ -409,6 +651,7 @@ pub struct BcJob {
     actions: Vec<String>,
     examples: Vec<Example>,
     net: BaselineHead,
+    config: BehaviourNetConfig,
 }
 
 impl BcJob {
@@ -460,13 +703,18 @@ pub fn prepare_bc<D: Domain>(
     let c = crate::agent::modules::baseline_config(kb, actions.len());
     let net = match head {
         HeadKind::Bc => BaselineHead::Bc(c.init_bc(&device)),
-        HeadKind::Dt => BaselineHead::Dt(c.with_dropout(cfg.dropout_of(false)).init_dt(&device)),
+        HeadKind::Dt => BaselineHead::Dt(
+            c.clone()
+                .with_dropout(cfg.dropout_of(false))
+                .init_dt(&device),
+        ),
     };
     net.fingerprint(); // draw the initial weights now, in order
     BcJob {
         actions,
         examples,
         net,
+        config: c,
     }
 }
 
@@ -479,13 +727,14 @@ pub fn fit_bc(
         actions,
         examples,
         net,
+        config,
     } = job;
     let net = match net {
         BaselineHead::Bc(net) => BaselineHead::Bc(fit(
             net,
             &examples,
             (HeadKind::Bc, false),
-            cfg,
+            (cfg, (NetKind::Bc, &config)),
             progress,
             |net, b| net.forward(b.scene, b.goal),
         )),
@@ -493,7 +742,7 @@ pub fn fit_bc(
             net,
             &examples,
             (HeadKind::Dt, false),
-            cfg,
+            (cfg, (NetKind::Dt, &config)),
             progress,
             |net, b| net.forward(b.scene, b.goal, b.prev),
         )),
