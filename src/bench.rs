@@ -284,17 +284,18 @@ impl TrainRow {
 #[derive(Clone, Debug, Default)]
 pub struct TrainReport {
     pub demos: usize,
+    pub batch: usize,
     pub rows: Vec<TrainRow>,
 }
 
 impl TrainReport {
     pub fn to_markdown(&self) -> String {
         let mut s = format!(
-            "Training throughput on one core: Pickup (basic), {} demos, batches of 32, the first \
+            "Training throughput on one core: Pickup (basic), {} demos, batches of {}, the first \
              steps of each fit; FLOPs are the fused pass's matrix products (2 per multiply-add, \
              forward and backward); the matmul rate is gemm on exactly those shapes, measured in \
              this run.\n\n",
-            self.demos
+            self.demos, self.batch
         );
         s += "| network | trainer | steps | examples/s | ms/step | MFLOP/step | GFLOP/s | of matmul rate | vs autodiff |\n";
         s += "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
@@ -309,12 +310,13 @@ impl TrainReport {
                 .zip(r.matmul_seconds)
                 .map(|(f, t)| f / t.max(1e-12) / 1e9);
             let opt = |v: Option<f64>, d: usize| v.map_or("—".into(), |v| format!("{v:.d$}"));
+            let per_s = (r.examples > 0).then(|| r.examples_per_s());
             s += &format!(
-                "| {} | {} | {} | {:.0} | {:.2} | {} | {} | {} | {} |\n",
+                "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} |\n",
                 r.network,
                 r.trainer,
                 r.steps,
-                r.examples_per_s(),
+                opt(per_s, 0),
                 r.ms_per_step(),
                 opt(flops.map(|f| f / 1e6), 1),
                 opt(rate, 1),
@@ -322,10 +324,11 @@ impl TrainReport {
                     "{:.0} % of {p:.0}",
                     100.0 * a / p
                 )),
-                base.map_or("—".into(), |b| format!(
-                    "{:.1}×",
-                    r.examples_per_s() / b.examples_per_s()
-                )),
+                base.filter(|b| b.examples > 0 && r.examples > 0)
+                    .map_or("—".into(), |b| format!(
+                        "{:.1}×",
+                        r.examples_per_s() / b.examples_per_s()
+                    )),
             );
         }
         s
@@ -335,7 +338,7 @@ impl TrainReport {
 /// `abil bench --train`: every network kind (perception; BC, DT, and the largest ABIL-BC and
 /// ABIL-DT module) on real Pickup demos, each fitted for `steps` optimiser steps by burn's
 /// autodiff and by the fused passes, one after the other on this thread.
-pub fn train(steps: usize, demos: usize) -> Result<TrainReport, String> {
+pub fn train(steps: usize, demos: usize, batch: usize) -> Result<TrainReport, String> {
     use crate::learn::behaviour::{
         BehaviourConfig, HeadKind, Trainer, prepare_bc, prepare_modules, time_bc, time_module,
     };
@@ -348,6 +351,7 @@ pub fn train(steps: usize, demos: usize) -> Result<TrainReport, String> {
     .map_err(|e| e.to_string())?;
     let mut report = TrainReport {
         demos,
+        batch,
         rows: Vec::new(),
     };
     // Perception: its rounds of perceive → abduce → update, as `abil table` runs them.
@@ -387,6 +391,7 @@ pub fn train(steps: usize, demos: usize) -> Result<TrainReport, String> {
         for trainer in [Trainer::Autodiff, Trainer::Fused] {
             let cfg = BehaviourConfig {
                 trainer,
+                batch,
                 ..BehaviourConfig::default()
             };
             let (label, stats) = if abil {

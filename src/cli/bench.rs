@@ -34,6 +34,9 @@ pub struct BenchArgs {
     /// Demos of the dataset --train fits on.
     #[arg(long, default_value_t = 1000)]
     train_demos: usize,
+    /// Batch size for --train (the protocol's is 32).
+    #[arg(long, default_value_t = 32)]
+    train_batch: usize,
 }
 
 pub fn run(args: &BenchArgs) -> Result<()> {
@@ -41,7 +44,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         return gui(args.steps);
     }
     if args.train {
-        return abil::bench::train(args.train_steps, args.train_demos)
+        return abil::bench::train(args.train_steps, args.train_demos, args.train_batch)
             .map(|r| print!("{}", r.to_markdown()))
             .map_err(anyhow::Error::msg);
     }

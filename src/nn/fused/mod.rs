@@ -10,6 +10,7 @@
 
 mod layers;
 mod nets;
+mod transformer;
 
 pub use nets::{Batch, Caches, FusedNet, NetKind};
 

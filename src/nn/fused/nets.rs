@@ -2,9 +2,8 @@
 //! with the cross-entropy loss and its gradients for a batch.
 
 use super::Params;
-use super::layers::{
-    Cursor, DecCache, DecoderLayer, Embedding, EncCache, EncoderLayer, Linear, Nlm, NlmCache,
-};
+use super::layers::{Cursor, Embedding, Linear, Nlm, NlmCache};
+use super::transformer::{DecCache, DecoderLayer, EncCache, EncoderLayer};
 use crate::nn::policy::{BehaviourNetConfig, DT_MODEL};
 
 /// Which network.

@@ -1,0 +1,340 @@
+//! The fitting loop, on burn's autodiff tape or on the fused passes (`nn::fused`): the same seeded
+//! batches in the same order either way; and the step timings `abil bench --train` prints.
+
+use super::{
+    BaselineHead, BcJob, BehaviourConfig, Example, HeadKind, ModuleHead, ModuleJob, Trainer,
+};
+use crate::agent::features;
+use crate::domain::Scene;
+use crate::nn::fused::{AdamW, Batch, Caches, FusedNet, NetKind, Params};
+use crate::nn::policy::{BehaviourNetConfig, SceneBatch, scene_batch};
+use burn::nn::loss::CrossEntropyLossConfig;
+use burn::optim::{AdamWConfig, GradientsParams};
+use burn::prelude::*;
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+
+/// Tensors for a batch of examples: scenes, bound objects and goal tokens (one row per state,
+/// window-major: for windows of two, row `2i` is example i's previous step and `2i + 1` its own),
+/// and the decoder's action tokens `[B, T]` (0 = START, `a + 1`).
+pub(super) struct BatchTensors {
+    pub(super) scene: SceneBatch,
+    pub(super) bound: Tensor<3>,
+    pub(super) goal: Tensor<2, Int>,
+    pub(super) prev: Tensor<2, Int>,
+}
+
+/// One batch of examples as flat rows. `windows`: give each example its previous step too (all
+/// examples of a DT batch have one, or none have).
+fn batch_rows(ex: &[&Example], windows: bool) -> Batch {
+    let with_prev = windows && ex.first().is_some_and(|e| e.prev.is_some());
+    // (state, bound slots, goal) per row.
+    let mut rows: Vec<(&Scene, &[usize], &[i64])> = Vec::new();
+    let mut prev = Vec::new();
+    for e in ex {
+        if with_prev {
+            let p = e
+                .prev
+                .as_deref()
+                .expect("a window batch of examples with a previous step");
+            rows.push((&p.state, &p.bound, e.goal.as_slice()));
+            prev.extend([0, p.action + 1]);
+        } else {
+            prev.push(0);
+        }
+        rows.push((&e.state, &e.bound, e.goal.as_slice()));
+    }
+    let b = rows.len();
+    let scenes: Vec<Vec<usize>> = rows
+        .iter()
+        .map(|r| features::behaviour_objects(r.0))
+        .collect();
+    let n = scenes.iter().map(Vec::len).max().unwrap_or(1).max(1);
+    let k = rows.iter().map(|r| r.1.len()).max().unwrap_or(1).max(1);
+    let dim = features::item_dim(&rows.iter().map(|r| r.0).collect::<Vec<_>>());
+    let mut robot = Vec::with_capacity(b * rows.first().map_or(0, |r| r.0.agent.len()));
+    let mut items = Vec::with_capacity(b * n * dim);
+    let mut bound = Vec::with_capacity(b * k * dim);
+    let width = rows.first().map_or(0, |r| r.2.len());
+    let mut goal = Vec::with_capacity(b * width);
+    for ((state, slots, g), all) in rows.iter().zip(&scenes) {
+        robot.extend_from_slice(&state.agent);
+        features::push_scene_items(state, all, n, dim, &mut items);
+        let objs = if slots.is_empty() { all } else { *slots };
+        features::push_scene_items(state, objs, k, dim, &mut bound);
+        goal.extend(g.iter().map(|&t| t.max(0) as usize));
+    }
+    Batch {
+        windows: ex.len(),
+        t: if with_prev { 2 } else { 1 },
+        robot,
+        items,
+        n,
+        bound,
+        k,
+        goal,
+        goal_width: width,
+        prev,
+        target: ex.iter().map(|e| e.action).collect(),
+    }
+}
+
+/// A batch's rows as burn tensors.
+fn batch_tensors(x: &Batch, device: &Device) -> BatchTensors {
+    let rows = x.rows();
+    let dim = x.items.len() / (rows * x.n).max(1);
+    let ints = |v: &[usize], shape: [usize; 2]| {
+        Tensor::from_data(
+            TensorData::new(v.iter().map(|&t| t as i64).collect::<Vec<_>>(), shape),
+            device,
+        )
+    };
+    BatchTensors {
+        scene: scene_batch(x.robot.clone(), x.items.clone(), rows, x.n, device),
+        bound: crate::nn::cube(x.bound.clone(), rows, x.k, dim, device),
+        goal: ints(&x.goal, [rows, x.goal_width]),
+        prev: ints(&x.prev, [x.windows, x.t]),
+    }
+}
+
+fn shuffled(n: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..n).collect();
+    idx.shuffle(rng);
+    idx
+}
+
+/// Seeded mini-batches of `examples`. With `windows`, a batch holds only examples with a previous
+/// step or only examples without one, so its windows share a length.
+fn batches(
+    examples: &[Example],
+    batch: usize,
+    windows: bool,
+    rng: &mut ChaCha8Rng,
+) -> Vec<Vec<usize>> {
+    let order = shuffled(examples.len(), rng);
+    if !windows {
+        return order.chunks(batch).map(<[usize]>::to_vec).collect();
+    }
+    let (two, one): (Vec<usize>, Vec<usize>) =
+        order.into_iter().partition(|&i| examples[i].prev.is_some());
+    let mut out: Vec<Vec<usize>> = two
+        .chunks(batch)
+        .chain(one.chunks(batch))
+        .map(<[usize]>::to_vec)
+        .collect();
+    out.shuffle(rng);
+    out
+}
+
+/// The shared loop: shuffled mini-batches (seeded; windows of one length each for a DT head), AdamW
+/// with weight decay 5e-4, cross-entropy of `logits` against each example's action, for the head's
+/// epochs (`abil`: an ABIL module's). With the fused trainer (and no dropout) the same loop runs on
+/// `nn::fused`'s hand-written passes over `net`'s weights, written back at the end. Returns the
+/// network without autodiff.
+pub(super) fn fit<M: burn::module::Module>(
+    net: M,
+    examples: &[Example],
+    (head, abil): (HeadKind, bool),
+    (cfg, (kind, config)): (&BehaviourConfig, (NetKind, &BehaviourNetConfig)),
+    progress: &indicatif::ProgressBar,
+    logits: impl Fn(&M, BatchTensors) -> Tensor<2>,
+) -> M {
+    fit_limited(
+        net,
+        examples,
+        (head, abil),
+        (cfg, (kind, config)),
+        progress,
+        logits,
+        None,
+    )
+    .0
+}
+
+/// What a fit did, for `abil bench --train`: optimiser steps, examples seen, seconds, and the
+/// matrix products of one step (fused only).
+#[derive(Clone, Debug, Default)]
+pub struct FitStats {
+    pub steps: usize,
+    pub examples: usize,
+    pub seconds: f64,
+    pub products: Vec<crate::nn::fused::Product>,
+}
+
+/// [`fit`], stopping after `limit` optimiser steps when given.
+fn fit_limited<M: burn::module::Module>(
+    net: M,
+    examples: &[Example],
+    (head, abil): (HeadKind, bool),
+    (cfg, (kind, config)): (&BehaviourConfig, (NetKind, &BehaviourNetConfig)),
+    progress: &indicatif::ProgressBar,
+    logits: impl Fn(&M, BatchTensors) -> Tensor<2>,
+    limit: Option<usize>,
+) -> (M, FitStats) {
+    let dropout = head == HeadKind::Dt && cfg.dropout_of(abil) > 0.0;
+    let mut stats = FitStats::default();
+    let t0 = std::time::Instant::now();
+    if cfg.trainer == Trainer::Fused && !dropout {
+        let params = Params::of(&net);
+        if let Some(fused) = FusedNet::new(kind, config, &params.shapes) {
+            let params = fit_fused(
+                &fused,
+                params,
+                examples,
+                (head, abil),
+                cfg,
+                progress,
+                (limit, &mut stats),
+            );
+            stats.seconds = t0.elapsed().as_secs_f64();
+            let net = params.write(net.valid().to_device(&crate::nn::inference_device()));
+            return (net, stats);
+        }
+    }
+    let mut net = net;
+    let device = crate::nn::device();
+    let windows = head == HeadKind::Dt;
+    let epochs = cfg.epochs_of(head, abil);
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
+    let ce = CrossEntropyLossConfig::new().init(&device);
+    'epochs: for _ in 0..epochs {
+        for chunk in batches(examples, cfg.batch, windows, &mut rng) {
+            if limit.is_some_and(|l| stats.steps >= l) {
+                break 'epochs;
+            }
+            let ex: Vec<&Example> = chunk.iter().map(|&i| &examples[i]).collect();
+            let target = Tensor::from_data(
+                TensorData::new(
+                    ex.iter().map(|e| e.action as i64).collect::<Vec<_>>(),
+                    [ex.len()],
+                ),
+                &device,
+            );
+            let rows = batch_rows(&ex, windows);
+            let loss = ce.forward(logits(&net, batch_tensors(&rows, &device)), target);
+            let grads = GradientsParams::from_grads(loss.backward(), &net);
+            net = optim.step(cfg.lr, net, grads);
+            stats.steps += 1;
+            stats.examples += ex.len();
+        }
+        progress.inc(1);
+    }
+    stats.seconds = t0.elapsed().as_secs_f64();
+    (net.valid().to_device(&crate::nn::inference_device()), stats)
+}
+
+/// [`fit`]'s loop on the fused network: the same batches in the same order, burn's AdamW.
+fn fit_fused(
+    net: &FusedNet,
+    mut params: Params,
+    examples: &[Example],
+    (head, abil): (HeadKind, bool),
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+    (limit, stats): (Option<usize>, &mut FitStats),
+) -> Params {
+    let windows = head == HeadKind::Dt;
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let mut optim = AdamW::new(&params, 5e-4);
+    let mut grads = params.zeros_like();
+    let mut caches = Caches::default();
+    'epochs: for _ in 0..cfg.epochs_of(head, abil) {
+        for chunk in batches(examples, cfg.batch, windows, &mut rng) {
+            if limit.is_some_and(|l| stats.steps >= l) {
+                break 'epochs;
+            }
+            let ex: Vec<&Example> = chunk.iter().map(|&i| &examples[i]).collect();
+            let rows = batch_rows(&ex, windows);
+            grads.fill_zero();
+            if stats.steps == 0 {
+                let (_, log) = crate::nn::fused::logging_products(|| {
+                    net.loss_and_grads(&params, &mut grads, &rows, &mut caches)
+                });
+                stats.products = log;
+            } else {
+                net.loss_and_grads(&params, &mut grads, &rows, &mut caches);
+            }
+            optim.step(cfg.lr, &mut params, &grads);
+            stats.steps += 1;
+            stats.examples += ex.len();
+        }
+        progress.inc(1);
+    }
+    params
+}
+
+/// Times the first `steps` optimiser steps of a module's fit (`abil bench --train`).
+pub fn time_module(job: ModuleJob, cfg: &BehaviourConfig, steps: usize) -> FitStats {
+    let hidden = indicatif::ProgressBar::hidden();
+    let ModuleJob {
+        examples,
+        net,
+        config,
+        ..
+    } = job;
+    match net {
+        ModuleHead::Bc(net) => {
+            fit_limited(
+                net,
+                &examples,
+                (HeadKind::Bc, true),
+                (cfg, (NetKind::Module, &config)),
+                &hidden,
+                |net, b| net.forward(b.scene, b.bound),
+                Some(steps),
+            )
+            .1
+        }
+        ModuleHead::Dt(net) => {
+            fit_limited(
+                net,
+                &examples,
+                (HeadKind::Dt, true),
+                (cfg, (NetKind::ModuleDt, &config)),
+                &hidden,
+                |net, b| net.forward(b.scene, b.bound, b.prev),
+                Some(steps),
+            )
+            .1
+        }
+    }
+}
+
+/// Times the first `steps` optimiser steps of a baseline's fit (`abil bench --train`).
+pub fn time_bc(job: BcJob, cfg: &BehaviourConfig, steps: usize) -> FitStats {
+    let hidden = indicatif::ProgressBar::hidden();
+    let BcJob {
+        examples,
+        net,
+        config,
+        ..
+    } = job;
+    match net {
+        BaselineHead::Bc(net) => {
+            fit_limited(
+                net,
+                &examples,
+                (HeadKind::Bc, false),
+                (cfg, (NetKind::Bc, &config)),
+                &hidden,
+                |net, b| net.forward(b.scene, b.goal),
+                Some(steps),
+            )
+            .1
+        }
+        BaselineHead::Dt(net) => {
+            fit_limited(
+                net,
+                &examples,
+                (HeadKind::Dt, false),
+                (cfg, (NetKind::Dt, &config)),
+                &hidden,
+                |net, b| net.forward(b.scene, b.goal, b.prev),
+                Some(steps),
+            )
+            .1
+        }
+    }
+}
