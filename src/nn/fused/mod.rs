@@ -8,6 +8,7 @@
 //!
 //! `tests` checks every net's loss and gradients against burn's autodiff on the same weights.
 
+mod kernel;
 mod layers;
 mod nets;
 mod transformer;
@@ -42,8 +43,8 @@ pub fn macs(products: &[Product]) -> u64 {
         .sum()
 }
 
-/// Seconds to compute `products` once each, on this thread (the best of `repeats` runs): the
-/// machine's own matrix-multiply rate for exactly these shapes.
+/// Seconds gemm (the crate burn's flex multiplies with) takes to compute `products` once each,
+/// on this thread (the best of `repeats` runs): the library's rate for exactly these shapes.
 pub fn time_products(products: &[Product], repeats: usize) -> f64 {
     let size = |&(m, k, n, _, _): &Product| (m * k, k * n, m * n);
     let (a, b, c) = products
@@ -57,7 +58,7 @@ pub fn time_products(products: &[Product], repeats: usize) -> f64 {
     for _ in 0..repeats.max(1) {
         let t0 = std::time::Instant::now();
         for &(m, k, n, ta, tb) in products {
-            mm(&mut c, &a, &b, (m, k, n), ta, tb, true);
+            mm_gemm(&mut c, &a, &b, (m, k, n), ta, tb, true);
         }
         best = best.min(t0.elapsed().as_secs_f64());
     }
@@ -205,6 +206,70 @@ pub fn mm(
         if !acc {
             c[..m * n].fill(0.0);
         }
+        return;
+    }
+    if kernel::available() {
+        let strides = if ta { (1, m) } else { (k, 1) };
+        // SAFETY: AVX-512 is there; the asserts bound `a` (read as [m, k] through `strides`),
+        // `b` ([k, n], transposed into scratch of that size first when stored [n, k]) and `c`.
+        unsafe {
+            if tb {
+                SCRATCH.with(|s| {
+                    let mut s = s.borrow_mut();
+                    s.clear();
+                    s.resize(k * n, 0.0);
+                    // In 16 × 16 tiles, so reads and writes both stay in cache lines.
+                    for j0 in (0..n).step_by(16) {
+                        for p0 in (0..k).step_by(16) {
+                            for j in j0..(j0 + 16).min(n) {
+                                let row = &b[j * k..j * k + k];
+                                for p in p0..(p0 + 16).min(k) {
+                                    s[p * n + j] = row[p];
+                                }
+                            }
+                        }
+                    }
+                    kernel::product(
+                        (m, k, n),
+                        a.as_ptr(),
+                        strides,
+                        s.as_ptr(),
+                        c.as_mut_ptr(),
+                        acc,
+                    );
+                });
+            } else {
+                kernel::product(
+                    (m, k, n),
+                    a.as_ptr(),
+                    strides,
+                    b.as_ptr(),
+                    c.as_mut_ptr(),
+                    acc,
+                );
+            }
+        }
+        return;
+    }
+    mm_gemm(c, a, b, (m, k, n), ta, tb, acc);
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Vec<f32>> = const { RefCell::new(Vec::new()) };
+}
+
+/// [`mm`] through the gemm crate.
+fn mm_gemm(
+    c: &mut [f32],
+    a: &[f32],
+    b: &[f32],
+    (m, k, n): (usize, usize, usize),
+    ta: bool,
+    tb: bool,
+    acc: bool,
+) {
+    assert!(c.len() >= m * n && a.len() >= m * k && b.len() >= k * n);
+    if m == 0 || n == 0 || k == 0 {
         return;
     }
     let (a_rs, a_cs) = if ta { (1, m as isize) } else { (k as isize, 1) };
