@@ -117,7 +117,7 @@ pub fn run(seconds: f64) -> Report {
         });
         let (n, secs) = time_loop(budget, || {
             black_box(
-                <Dataset>::from_bytes(&bytes, "bench")
+                <Dataset<crate::babyai::BabyAi>>::from_bytes(&bytes, "bench")
                     .map(|d| d.demos.len())
                     .unwrap_or(0),
             );

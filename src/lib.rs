@@ -23,6 +23,22 @@ pub mod record;
 pub use demos::{Dataset, DatasetHeader, Demo, GenConfig};
 pub use envs::babyai;
 
+/// A BabyAI demo with its states rebuilt.
+pub type BabyAiTrajectory<'a> = demos::DemoTrajectory<'a, babyai::BabyAi>;
+
+/// BabyAI's generation config under the authors' rule set (the composition root's shorthand; the
+/// generic constructor is [`GenConfig::with_rules`]).
+impl GenConfig<babyai::BabyAi> {
+    pub fn new(
+        task: babyai::Task,
+        variant: babyai::Variant,
+        count: usize,
+        seed: u64,
+    ) -> GenConfig<babyai::BabyAi> {
+        GenConfig::with_rules(task, variant, babyai::RuleSet::Abil, count, seed)
+    }
+}
+
 /// Atomic file write (temp file + rename), for the CLI.
 pub fn fsio_write(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
     fsio::write_atomic(path, bytes)

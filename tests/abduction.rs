@@ -1,10 +1,10 @@
 //! Abduction on expert demos: exact with an oracle perception, correcting a noisy one, and honest
 //! about demos the KB cannot explain.
 
+use abil::BabyAiTrajectory;
 use abil::abduce::run::{self, summarise};
 use abil::abduce::{Abductor, Synthetic, SyntheticPerception};
 use abil::babyai::{Task, Variant};
-use abil::demos::BabyAiTrajectory;
 use abil::demos::{Dataset, GenConfig, generate};
 use abil::kb::KnowledgeBase;
 use std::path::Path;
@@ -16,7 +16,7 @@ fn kb(name: &str) -> KnowledgeBase {
     .unwrap()
 }
 
-fn demos(task: Task, variant: Variant, n: usize, fail: f64) -> Dataset {
+fn demos(task: Task, variant: Variant, n: usize, fail: f64) -> Dataset<abil::babyai::BabyAi> {
     let mut cfg = GenConfig::new(task, variant, n, 21);
     cfg.fail_prob = fail;
     generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap()

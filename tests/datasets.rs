@@ -4,7 +4,7 @@
 use abil::babyai::{Task, Variant};
 use abil::demos::{Dataset, DatasetError, GenConfig, generate};
 
-fn make(task: Task, variant: Variant, count: usize, seed: u64) -> Dataset {
+fn make(task: Task, variant: Variant, count: usize, seed: u64) -> Dataset<abil::babyai::BabyAi> {
     generate(
         &GenConfig::new(task, variant, count, seed),
         &indicatif::ProgressBar::hidden(),
@@ -35,7 +35,7 @@ fn a_saved_dataset_loads_back_equal_with_its_states() {
     let path = dir.path().join("put.abd");
     let ds = make(Task::Put, Variant::Gen, 200, 1);
     ds.save(&path).unwrap();
-    let back = <Dataset>::load(&path).unwrap();
+    let back = <Dataset<abil::babyai::BabyAi>>::load(&path).unwrap();
     assert_eq!(back, ds);
     for d in &back.demos {
         let states = d.states();
@@ -59,7 +59,8 @@ fn a_thousand_demo_dataset_is_small() {
 fn every_truncation_of_a_file_is_an_error_naming_the_file() {
     let bytes = make(Task::Pickup, Variant::Basic, 20, 0).to_bytes();
     for cut in 0..bytes.len() {
-        let err = <Dataset>::from_bytes(&bytes[..cut], "runs/x.abd").unwrap_err();
+        let err =
+            <Dataset<abil::babyai::BabyAi>>::from_bytes(&bytes[..cut], "runs/x.abd").unwrap_err();
         let msg = err.to_string();
         assert!(msg.starts_with("runs/x.abd: "), "cut {cut}: {msg}");
         assert!(
@@ -81,7 +82,7 @@ fn a_flipped_byte_anywhere_is_detected() {
         let mut bad = bytes.clone();
         bad[i] ^= 0x10;
         assert!(
-            <Dataset>::from_bytes(&bad, "f.abd").is_err(),
+            <Dataset<abil::babyai::BabyAi>>::from_bytes(&bad, "f.abd").is_err(),
             "byte {i} flipped went unnoticed"
         );
     }
@@ -89,11 +90,12 @@ fn a_flipped_byte_anywhere_is_detected() {
 
 #[test]
 fn a_foreign_file_or_another_version_is_named_as_such() {
-    let err = <Dataset>::from_bytes(b"PK\x03\x04 a zip file", "a.zip").unwrap_err();
+    let err =
+        <Dataset<abil::babyai::BabyAi>>::from_bytes(b"PK\x03\x04 a zip file", "a.zip").unwrap_err();
     assert!(matches!(err, DatasetError::Foreign { .. }), "{err}");
     assert!(err.to_string().contains("a.zip: not an ABIL dataset"));
     let mut bytes = make(Task::Open, Variant::Basic, 3, 0).to_bytes();
     bytes[8] = 9;
-    let err = <Dataset>::from_bytes(&bytes, "old.abd").unwrap_err();
+    let err = <Dataset<abil::babyai::BabyAi>>::from_bytes(&bytes, "old.abd").unwrap_err();
     assert!(err.to_string().contains("format version 9"), "{err}");
 }

@@ -26,15 +26,9 @@ enum Rule {
     TrainingCodeInActing,
 }
 
-/// Known violations still to remove (rule, file under `src/`). Shrinks; never grows. `demos` and
-/// `eval` are generic over `Domain` and name BabyAI only as the default type parameter (and
-/// `BabyAiTrajectory`); `eval::table` is the BabyAI tables' orchestrator (paper numbers, tasks).
-const DEBT: &[(Rule, &str)] = &[
-    (Rule::DomainInGenericCode, "demos/generate.rs"),
-    (Rule::DomainInGenericCode, "demos/mod.rs"),
-    (Rule::DomainInGenericCode, "eval/mod.rs"),
-    (Rule::DomainInGenericCode, "eval/table.rs"),
-];
+/// Known violations still to remove (rule, file under `src/`). Shrinks; never grows.
+/// `eval::table` is the BabyAI tables' orchestrator (paper numbers, tasks).
+const DEBT: &[(Rule, &str)] = &[(Rule::DomainInGenericCode, "eval/table.rs")];
 
 /// Files (relative to `src/`, `/`-separated) of the composition roots.
 fn is_root(rel: &str) -> bool {

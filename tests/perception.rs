@@ -19,7 +19,7 @@ fn a_type_the_demos_never_show_satisfies_no_learned_type_predicate() {
     )
     .unwrap();
     assert!(ds.demos.iter().all(|d| {
-        abil::demos::BabyAiTrajectory::new(d)
+        abil::BabyAiTrajectory::new(d)
             .states
             .iter()
             .all(|s| s.objects.iter().all(|o| o.kind() != Some(ObjType::Key)))
@@ -63,7 +63,7 @@ fn a_type_the_demos_never_show_satisfies_no_learned_type_predicate() {
 
 #[test]
 fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
-    use abil::demos::BabyAiTrajectory;
+    use abil::BabyAiTrajectory;
     use abil::domain::Trajectory;
     use abil::learn::goal;
     let kb = abil::catalogue::load_kb(

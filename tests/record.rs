@@ -1,10 +1,10 @@
 //! Rerun recordings read back with the SDK's own decoder: the expected entities, one grid per step,
 //! the label lanes and the blueprint.
 
+use abil::BabyAiTrajectory;
 use abil::abduce::inspect::inspect;
 use abil::abduce::{Abductor, Synthetic, SyntheticPerception};
 use abil::babyai::{Task, Variant};
-use abil::demos::BabyAiTrajectory;
 use abil::demos::{GenConfig, generate};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;

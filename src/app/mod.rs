@@ -352,7 +352,7 @@ pub struct ScrubBench {
 
 /// A successful Pickup demo about `steps` actions long: a seeded random walk, then the expert's
 /// plan to the goal from wherever the walk ended.
-pub fn long_demo(steps: usize) -> Result<crate::demos::Demo, String> {
+pub fn long_demo(steps: usize) -> Result<crate::demos::Demo<crate::babyai::BabyAi>, String> {
     use crate::envs::babyai::{Action, RuleSet, Task, Variant};
     use rand::{RngExt, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);

@@ -43,11 +43,11 @@ pub struct RolloutViewer {
     pub agent: Agent,
     /// Checkpoint folder for ABIL-BC and BC (`abil table babyai --checkpoints` writes them).
     pub checkpoint: String,
-    pub rollout: Option<Rollout>,
+    pub rollout: Option<Rollout<crate::babyai::BabyAi>>,
     pub t: usize,
     pub timeline: Timeline,
     grid: GridView,
-    job: Option<Job<Rollout>>,
+    job: Option<Job<Rollout<crate::babyai::BabyAi>>>,
     pub error: Option<String>,
     pub message: Option<String>,
     pub recordings: PathBuf,
@@ -140,7 +140,7 @@ impl RolloutViewer {
         }
     }
 
-    fn accept(&mut self, r: Result<Rollout, String>) {
+    fn accept(&mut self, r: Result<Rollout<crate::babyai::BabyAi>, String>) {
         match r {
             Ok(r) => {
                 self.rollout = Some(r);

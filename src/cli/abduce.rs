@@ -31,7 +31,7 @@ pub struct AbduceArgs {
 
 pub fn run(a: &AbduceArgs) -> Result<()> {
     let kb = abil::catalogue::load_kb(&a.kb)?;
-    let ds = <Dataset>::load(&a.demos)?;
+    let ds = <Dataset<abil::babyai::BabyAi>>::load(&a.demos)?;
     let bar = progress_bar(show_progress(a.quiet), ds.demos.len() as u64);
     let t0 = Instant::now();
     let results = abil::abduce::run::all(&kb, &ds, a.perception, &bar)?;

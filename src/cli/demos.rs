@@ -131,7 +131,7 @@ fn generate(a: &GenArgs) -> Result<()> {
     let show = show_progress(a.quiet);
     let mut rows = Vec::new();
     for (task, variant) in jobs {
-        let cfg: GenConfig = GenConfig {
+        let cfg: GenConfig<abil::babyai::BabyAi> = GenConfig {
             task,
             variant,
             rules: a.rules,
@@ -186,7 +186,7 @@ fn generate(a: &GenArgs) -> Result<()> {
 fn info(files: &[PathBuf], json: bool) -> Result<()> {
     for f in files {
         let t0 = Instant::now();
-        let ds = <Dataset>::load(f)?;
+        let ds = <Dataset<abil::babyai::BabyAi>>::load(f)?;
         let load_ms = t0.elapsed().as_secs_f64() * 1e3;
         let s = ds.summary();
         let size = std::fs::metadata(f).map(|m| m.len()).unwrap_or(0);

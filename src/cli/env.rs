@@ -174,7 +174,7 @@ fn source_world(src: &StateSource, step: usize) -> Result<World> {
     let Some(file) = &src.demos else {
         bail!("give --task, --level or --demos")
     };
-    let ds = <Dataset>::load(file)?;
+    let ds = <Dataset<abil::babyai::BabyAi>>::load(file)?;
     let n = ds.demos.len();
     let demo = ds.demos.get(src.demo).with_context(|| {
         format!(

@@ -100,7 +100,10 @@ impl Agent {
     }
 }
 
-fn dataset_kb(kb: &Option<String>, ds: &Dataset) -> Result<abil::kb::KnowledgeBase> {
+fn dataset_kb(
+    kb: &Option<String>,
+    ds: &Dataset<abil::babyai::BabyAi>,
+) -> Result<abil::kb::KnowledgeBase> {
     let path = match kb {
         Some(p) => p.clone(),
         None => abil::catalogue::task("babyai", ds.header.task.name())?.kb,
@@ -116,7 +119,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
     };
     let (path, rec) = match cmd {
         RecordCommand::Demo { src, demo: i } => {
-            let ds = <Dataset>::load(&src.demos)?;
+            let ds = <Dataset<abil::babyai::BabyAi>>::load(&src.demos)?;
             let kb = dataset_kb(&src.kb, &ds)?;
             let demo = ds.demos.get(i).with_context(|| {
                 format!(
@@ -139,7 +142,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
             (path, rec)
         }
         RecordCommand::Abduction { src, count } => {
-            let ds = <Dataset>::load(&src.demos)?;
+            let ds = <Dataset<abil::babyai::BabyAi>>::load(&src.demos)?;
             let kb = dataset_kb(&src.kb, &ds)?;
             let path = out(
                 &src.output,
@@ -229,10 +232,10 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
 fn record_inspected(
     rec: &rerun::RecordingStream,
     ab: &mut abil::abduce::Abductor,
-    demo: &abil::demos::Demo,
+    demo: &abil::demos::Demo<abil::babyai::BabyAi>,
     perception: abil::abduce::Synthetic,
 ) -> Result<()> {
-    let traj = abil::demos::BabyAiTrajectory::new(demo);
+    let traj = abil::BabyAiTrajectory::new(demo);
     let perc = abil::abduce::SyntheticPerception {
         kind: perception,
         traj: &traj,

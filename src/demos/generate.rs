@@ -4,12 +4,11 @@
 
 use super::{Dataset, DatasetHeader, Demo};
 use crate::domain::{Domain, GenError};
-use crate::envs::babyai::BabyAi;
 use rayon::prelude::*;
 
 /// What to generate.
 #[derive(Clone, Debug, PartialEq)]
-pub struct GenConfig<D: Domain = BabyAi> {
+pub struct GenConfig<D: Domain> {
     pub task: D::Task,
     pub variant: D::Variant,
     pub rules: D::Rules,
@@ -18,23 +17,6 @@ pub struct GenConfig<D: Domain = BabyAi> {
     /// Probability that a demo deliberately heads for a wrong object (the authors use 0.4 for
     /// grounding data).
     pub fail_prob: f64,
-}
-
-impl GenConfig<BabyAi> {
-    pub fn new(
-        task: crate::envs::babyai::Task,
-        variant: crate::envs::babyai::Variant,
-        count: usize,
-        seed: u64,
-    ) -> GenConfig<BabyAi> {
-        GenConfig::with_rules(
-            task,
-            variant,
-            crate::envs::babyai::RuleSet::Abil,
-            count,
-            seed,
-        )
-    }
 }
 
 impl<D: Domain> GenConfig<D> {

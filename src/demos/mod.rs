@@ -15,16 +15,12 @@ pub use format::{DatasetError, FORMAT_VERSION, MAGIC};
 pub use generate::{GenConfig, demo_seed, generate, generate_one};
 pub use trajectory::DemoTrajectory;
 
-/// A BabyAI demo with its states rebuilt.
-pub type BabyAiTrajectory<'a> = DemoTrajectory<'a, BabyAi>;
-
 use crate::domain::Domain;
-use crate::envs::babyai::BabyAi;
 use serde::{Deserialize, Serialize};
 
 /// One demonstration of domain `D` (BabyAI unless said otherwise).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Demo<D: Domain = BabyAi> {
+pub struct Demo<D: Domain> {
     pub task: D::Task,
     pub variant: D::Variant,
     /// The seed this demo was generated from (regenerates it alone with [`generate_one`]).
@@ -91,7 +87,7 @@ impl<D: Domain> Demo<D> {
 /// What a dataset is: written once at the head of the file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "")]
-pub struct DatasetHeader<D: Domain = BabyAi> {
+pub struct DatasetHeader<D: Domain> {
     pub domain: String,
     pub task: D::Task,
     pub variant: D::Variant,
@@ -105,7 +101,7 @@ pub struct DatasetHeader<D: Domain = BabyAi> {
 
 /// A set of demos of one task and variant.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Dataset<D: Domain = BabyAi> {
+pub struct Dataset<D: Domain> {
     pub header: DatasetHeader<D>,
     pub demos: Vec<Demo<D>>,
 }
@@ -113,7 +109,7 @@ pub struct Dataset<D: Domain = BabyAi> {
 /// Summary statistics, as `abil demos info` prints them.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(bound = "")]
-pub struct DatasetSummary<D: Domain = BabyAi> {
+pub struct DatasetSummary<D: Domain> {
     pub task: D::Task,
     pub variant: D::Variant,
     pub rules: D::Rules,

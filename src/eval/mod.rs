@@ -76,7 +76,7 @@ pub fn episode<D: Domain>(task: D::Task, variant: D::Variant, seed: u64, i: usiz
 /// One episode played to its end, step by step: what the rollout viewer and `abil record rollout`
 /// show.
 #[derive(Clone, Debug)]
-pub struct Rollout<D: Domain = crate::envs::babyai::BabyAi> {
+pub struct Rollout<D: Domain> {
     pub mission: D::Mission,
     /// Worlds `w_0 … w_T`.
     pub worlds: Vec<D::World>,

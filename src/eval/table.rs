@@ -2,8 +2,8 @@
 //! modules, the BC and DT baselines, evaluation — for every task, seed and variant.
 
 use super::{EvalResult, evaluate, mean_std};
+use crate::BabyAiTrajectory;
 use crate::abduce::Abductor;
-use crate::demos::BabyAiTrajectory;
 use crate::demos::{GenConfig, generate};
 use crate::envs::babyai::{BabyAi, Task, Variant};
 use crate::kb::KnowledgeBase;

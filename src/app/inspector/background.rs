@@ -3,11 +3,11 @@
 //! uniform or a checkpoint's tables), and taking their results in when they finish.
 
 use super::{Abduced, Inspector, PerceptionChoice};
+use crate::BabyAiTrajectory;
 use crate::abduce::inspect::inspect;
 use crate::abduce::{Abductor, Synthetic, SyntheticPerception};
 use crate::agent::tables::TablePerception;
 use crate::app::jobs::{Job, Progress};
-use crate::demos::BabyAiTrajectory;
 use crate::demos::{Dataset, GenConfig};
 use crate::envs::babyai::{Task, Variant};
 use crate::kb::KnowledgeBase;
@@ -81,7 +81,7 @@ impl Inspector {
         }
     }
 
-    fn accept_dataset(&mut self, r: Result<Dataset, String>) {
+    fn accept_dataset(&mut self, r: Result<Dataset<crate::babyai::BabyAi>, String>) {
         match r {
             Ok(ds) => {
                 let label = self.dataset_path.clone();
@@ -110,7 +110,7 @@ impl Inspector {
 
 fn abduce_all(
     kb: KnowledgeBase,
-    ds: &Dataset,
+    ds: &Dataset<crate::babyai::BabyAi>,
     choice: PerceptionChoice,
     noise: f32,
     ckpt: &std::path::Path,

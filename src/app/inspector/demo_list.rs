@@ -6,7 +6,7 @@ use super::{Inspector, SortKey};
 use crate::demos::Dataset;
 
 impl Inspector {
-    pub(super) fn demo_list(&mut self, ui: &mut egui::Ui, ds: &Dataset) {
+    pub(super) fn demo_list(&mut self, ui: &mut egui::Ui, ds: &Dataset<crate::babyai::BabyAi>) {
         ui.strong(format!(
             "{} demos · {}",
             ds.demos.len(),

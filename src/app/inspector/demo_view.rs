@@ -11,7 +11,7 @@ use crate::kb::KnowledgeBase;
 use egui::{Color32, Rect, Sense, Stroke, pos2, vec2};
 
 impl Inspector {
-    pub(super) fn demo_view(&mut self, ui: &mut egui::Ui, ds: &Dataset) {
+    pub(super) fn demo_view(&mut self, ui: &mut egui::Ui, ds: &Dataset<crate::babyai::BabyAi>) {
         let Some(demo) = ds.demos.get(self.selected) else {
             return;
         };

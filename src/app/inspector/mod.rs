@@ -41,7 +41,7 @@ type Abduced = (KnowledgeBase, Vec<Inspection>);
 
 pub struct Inspector {
     pub dataset_path: String,
-    pub dataset: Option<Arc<Dataset>>,
+    pub dataset: Option<Arc<Dataset<crate::babyai::BabyAi>>>,
     pub perception: PerceptionChoice,
     pub noise: f32,
     pub checkpoint: String,
@@ -54,7 +54,7 @@ pub struct Inspector {
     pub timeline: Timeline,
     grid: GridView,
     worlds: Option<(usize, Vec<World>)>,
-    gen_job: Option<Job<Dataset>>,
+    gen_job: Option<Job<Dataset<crate::babyai::BabyAi>>>,
     abduce_job: Option<Job<Abduced>>,
     pub error: Option<String>,
     pub gen_task: Task,
@@ -102,7 +102,7 @@ impl Inspector {
     }
 
     /// Uses `ds` (already loaded) and forgets old results.
-    pub fn set_dataset(&mut self, ds: Dataset, label: String) {
+    pub fn set_dataset(&mut self, ds: Dataset<crate::babyai::BabyAi>, label: String) {
         self.dataset = Some(Arc::new(ds));
         self.dataset_path = label;
         self.results = None;
@@ -114,7 +114,7 @@ impl Inspector {
     }
 
     pub fn load(&mut self, path: &std::path::Path) -> Result<(), String> {
-        let ds = <Dataset>::load(path).map_err(|e| e.to_string())?;
+        let ds = <Dataset<crate::babyai::BabyAi>>::load(path).map_err(|e| e.to_string())?;
         self.set_dataset(ds, path.display().to_string());
         Ok(())
     }
