@@ -467,3 +467,36 @@ fn abduce_prints_accuracies_against_the_truth() {
         stderr(&o)
     );
 }
+
+#[test]
+fn bench_train_compares_both_trainers_on_every_network_kind() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = abil(
+        &[
+            "bench",
+            "--train",
+            "--train-steps",
+            "3",
+            "--train-demos",
+            "40",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for network in ["BC", "DT", "ABIL-BC module", "ABIL-DT module"] {
+        for trainer in ["autodiff", "fused"] {
+            assert!(
+                out.lines().any(|l| l.starts_with(&format!("| {network}"))
+                    && l.contains(&format!("| {trainer} | 3 |"))),
+                "no {network} row for {trainer} with 3 steps in:\n{out}"
+            );
+        }
+    }
+    // The fused rows carry the FLOPs of their products and the ratio to autodiff.
+    let fused_bc = out.lines().find(|l| l.starts_with("| BC | fused")).unwrap();
+    assert!(
+        fused_bc.contains("45.9") && fused_bc.ends_with("× |"),
+        "{fused_bc}"
+    );
+}
