@@ -115,13 +115,38 @@ impl ReadingNoise {
     /// Whether the reading of `pred(objs)` in `state` (`scene` its scene) is flipped.
     fn flips<D: Domain>(&self, state: &D::State, scene: &Scene, pred: u16, objs: &[usize]) -> bool {
         use crate::domain::mix;
-        let mut h = D::noise_hash(mix(self.seed, 0x6e6f_6973_65), state);
+        let mut h = D::noise_hash(mix(self.seed, 0x006e_6f69_7365), state);
         h = mix(h, pred as u64);
         for &o in objs {
             h = mix(h, scene.objects.get(o).map_or(u64::MAX, |f| f.id as u64));
         }
         ((h >> 11) as f64 / (1u64 << 53) as f64) < self.flip
     }
+}
+
+/// The pairwise head on every pair of grid cells, `[pose_index]`.
+fn pose_grid(net: &PerceptionNet, device: &Device) -> Vec<f32> {
+    let mut poses = Vec::with_capacity(SIDE.pow(4) * 4);
+    for x1 in -1..=MAX_COORD {
+        for y1 in -1..=MAX_COORD {
+            for x2 in -1..=MAX_COORD {
+                for y2 in -1..=MAX_COORD {
+                    poses.extend_from_slice(&[x1 as f32, y1 as f32, x2 as f32, y2 as f32]);
+                }
+            }
+        }
+    }
+    let n = SIDE.pow(4);
+    let mut nextto = to_vec(sigmoid(net.nextto_logits(matrix(poses, n, 4, device))));
+    // nextto(p, p) is false by definition (the authors AND it with ¬equal).
+    for x in -1..=MAX_COORD {
+        for y in -1..=MAX_COORD {
+            if let Some(i) = pose_index([x, y], [x, y]) {
+                nextto[i] = 0.0;
+            }
+        }
+    }
+    nextto
 }
 
 /// The grid cell of a pose, when it is one.
@@ -154,41 +179,17 @@ impl Tables {
             &heads.reads,
             &heads.layout,
         )));
-        let pair = net.nextto_weights();
-        if heads.pose_dim != 2 {
-            return Tables {
-                heads: heads.clone(),
-                unary,
-                nextto: Vec::new(),
-                pair,
-                noise: None,
-            };
-        }
-        let mut poses = Vec::with_capacity(SIDE.pow(4) * 4);
-        for x1 in -1..=MAX_COORD {
-            for y1 in -1..=MAX_COORD {
-                for x2 in -1..=MAX_COORD {
-                    for y2 in -1..=MAX_COORD {
-                        poses.extend_from_slice(&[x1 as f32, y1 as f32, x2 as f32, y2 as f32]);
-                    }
-                }
-            }
-        }
-        let n = SIDE.pow(4);
-        let mut nextto = to_vec(sigmoid(net.nextto_logits(matrix(poses, n, 4, device))));
-        // nextto(p, p) is false by definition (the authors AND it with ¬equal).
-        for x in -1..=MAX_COORD {
-            for y in -1..=MAX_COORD {
-                if let Some(i) = pose_index([x, y], [x, y]) {
-                    nextto[i] = 0.0;
-                }
-            }
-        }
+        // The grid only where there is a pairwise head and 2-D poses to read it with.
+        let nextto = if heads.nextto.is_some() && heads.pose_dim == 2 {
+            pose_grid(net, device)
+        } else {
+            Vec::new()
+        };
         Tables {
             heads: heads.clone(),
             unary,
             nextto,
-            pair,
+            pair: net.nextto_weights(),
             noise: None,
         }
     }
@@ -218,7 +219,7 @@ impl Tables {
     }
 
     /// P(pred(objects)) in scene `s` as the network reads it.
-    pub fn clean_prob(&self, s: &Scene, pred: u16, objs: &[usize]) -> f32 {
+    fn clean_prob(&self, s: &Scene, pred: u16, objs: &[usize]) -> f32 {
         if let Some(c) = self.column(pred) {
             return objs
                 .first()

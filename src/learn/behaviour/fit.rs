@@ -2,7 +2,7 @@
 //! batches in the same order either way; and the step timings `abil bench --train` prints.
 
 use super::{
-    BaselineHead, BcJob, BehaviourConfig, Example, HeadKind, ModuleHead, ModuleJob, Trainer,
+    BaselineHead, BcJob, BehaviourConfig, Example, HeadKind, Module, ModuleHead, ModuleJob, Trainer,
 };
 use crate::agent::features;
 use crate::domain::Scene;
@@ -127,31 +127,6 @@ fn batches(
     out
 }
 
-/// The shared loop: shuffled mini-batches (seeded; windows of one length each for a DT head), AdamW
-/// with weight decay 5e-4, cross-entropy of `logits` against each example's action, for the head's
-/// epochs (`abil`: an ABIL module's). With the fused trainer (and no dropout) the same loop runs on
-/// `nn::fused`'s hand-written passes over `net`'s weights, written back at the end. Returns the
-/// network without autodiff.
-pub(super) fn fit<M: burn::module::Module>(
-    net: M,
-    examples: &[Example],
-    (head, abil): (HeadKind, bool),
-    (cfg, (kind, config)): (&BehaviourConfig, (NetKind, &BehaviourNetConfig)),
-    progress: &indicatif::ProgressBar,
-    logits: impl Fn(&M, BatchTensors) -> Tensor<2>,
-) -> M {
-    fit_limited(
-        net,
-        examples,
-        (head, abil),
-        (cfg, (kind, config)),
-        progress,
-        logits,
-        None,
-    )
-    .0
-}
-
 /// What a fit did, for `abil bench --train`: optimiser steps, examples seen, seconds, and the
 /// matrix products of one step (fused only).
 #[derive(Clone, Debug, Default)]
@@ -162,7 +137,12 @@ pub struct FitStats {
     pub products: Vec<crate::nn::fused::Product>,
 }
 
-/// [`fit`], stopping after `limit` optimiser steps when given.
+/// The shared loop: shuffled mini-batches (seeded; windows of one length each for a DT head), AdamW
+/// with weight decay 5e-4, cross-entropy of `logits` against each example's action, for the head's
+/// epochs (`abil`: an ABIL module's). With the fused trainer (and no dropout) the same loop runs on
+/// `nn::fused`'s hand-written passes over `net`'s weights, written back at the end. Returns the
+/// network without autodiff.
+/// Stops after `limit` optimiser steps when given.
 fn fit_limited<M: burn::module::Module>(
     net: M,
     examples: &[Example],
@@ -225,7 +205,7 @@ fn fit_limited<M: burn::module::Module>(
     (net.valid().to_device(&crate::nn::inference_device()), stats)
 }
 
-/// [`fit`]'s loop on the fused network: the same batches in the same order, burn's AdamW.
+/// [`fit_limited`]'s loop on the fused network: the same batches in the same order, burn's AdamW.
 fn fit_fused(
     net: &FusedNet,
     mut params: Params,
@@ -265,76 +245,97 @@ fn fit_fused(
     params
 }
 
-/// Times the first `steps` optimiser steps of a module's fit (`abil bench --train`).
-pub fn time_module(job: ModuleJob, cfg: &BehaviourConfig, steps: usize) -> FitStats {
-    let hidden = indicatif::ProgressBar::hidden();
+/// Fits one module, stopping after `limit` optimiser steps when given.
+pub(super) fn fit_module_limited(
+    job: ModuleJob,
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+    limit: Option<usize>,
+) -> (Module, FitStats) {
     let ModuleJob {
+        op,
+        actions,
         examples,
         net,
         config,
-        ..
     } = job;
-    match net {
+    let (net, stats) = match net {
         ModuleHead::Bc(net) => {
-            fit_limited(
+            let (net, stats) = fit_limited(
                 net,
                 &examples,
                 (HeadKind::Bc, true),
                 (cfg, (NetKind::Module, &config)),
-                &hidden,
+                progress,
                 |net, b| net.forward(b.scene, b.bound),
-                Some(steps),
-            )
-            .1
+                limit,
+            );
+            (ModuleHead::Bc(net), stats)
         }
         ModuleHead::Dt(net) => {
-            fit_limited(
+            let (net, stats) = fit_limited(
                 net,
                 &examples,
                 (HeadKind::Dt, true),
                 (cfg, (NetKind::ModuleDt, &config)),
-                &hidden,
+                progress,
                 |net, b| net.forward(b.scene, b.bound, b.prev),
-                Some(steps),
-            )
-            .1
+                limit,
+            );
+            (ModuleHead::Dt(net), stats)
         }
-    }
+    };
+    (Module { op, actions, net }, stats)
 }
 
-/// Times the first `steps` optimiser steps of a baseline's fit (`abil bench --train`).
-pub fn time_bc(job: BcJob, cfg: &BehaviourConfig, steps: usize) -> FitStats {
-    let hidden = indicatif::ProgressBar::hidden();
+/// Fits a baseline, stopping after `limit` optimiser steps when given.
+pub(super) fn fit_bc_limited(
+    job: BcJob,
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+    limit: Option<usize>,
+) -> ((BaselineHead, Vec<String>), FitStats) {
     let BcJob {
+        actions,
         examples,
         net,
         config,
-        ..
     } = job;
-    match net {
+    let (net, stats) = match net {
         BaselineHead::Bc(net) => {
-            fit_limited(
+            let (net, stats) = fit_limited(
                 net,
                 &examples,
                 (HeadKind::Bc, false),
                 (cfg, (NetKind::Bc, &config)),
-                &hidden,
+                progress,
                 |net, b| net.forward(b.scene, b.goal),
-                Some(steps),
-            )
-            .1
+                limit,
+            );
+            (BaselineHead::Bc(net), stats)
         }
         BaselineHead::Dt(net) => {
-            fit_limited(
+            let (net, stats) = fit_limited(
                 net,
                 &examples,
                 (HeadKind::Dt, false),
                 (cfg, (NetKind::Dt, &config)),
-                &hidden,
+                progress,
                 |net, b| net.forward(b.scene, b.goal, b.prev),
-                Some(steps),
-            )
-            .1
+                limit,
+            );
+            (BaselineHead::Dt(net), stats)
         }
-    }
+    };
+    ((net, actions), stats)
+}
+
+/// Times the first `steps` optimiser steps of a module's fit (`abil bench --train`).
+pub fn time_module(job: ModuleJob, cfg: &BehaviourConfig, steps: usize) -> FitStats {
+    fit_module_limited(job, cfg, &indicatif::ProgressBar::hidden(), Some(steps)).1
+}
+
+/// Times the first `steps` optimiser steps of a baseline's fit (`abil bench --train`).
+pub fn time_bc(job: BcJob, cfg: &BehaviourConfig, steps: usize) -> FitStats {
+    fit_bc_limited(job, cfg, &indicatif::ProgressBar::hidden(), Some(steps)).1
 }

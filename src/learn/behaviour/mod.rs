@@ -20,12 +20,10 @@ pub use crate::agent::modules::{
 use crate::demos::Dataset;
 use crate::domain::{Domain, Scene};
 use crate::kb::{Behaviour, KnowledgeBase};
-use crate::nn::fused::NetKind;
 use crate::nn::policy::BehaviourNetConfig;
 use serde::Serialize;
 
 mod fit;
-use fit::fit;
 pub use fit::{FitStats, time_bc, time_module};
 
 /// How a behaviour network is fitted.
@@ -41,7 +39,6 @@ pub enum Trainer {
 }
 
 impl Trainer {
-    pub const ALL: [Trainer; 2] = [Trainer::Fused, Trainer::Autodiff];
     pub fn name(self) -> &'static str {
         match self {
             Trainer::Fused => "fused",
@@ -264,32 +261,7 @@ pub fn fit_module(
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
 ) -> Module {
-    let ModuleJob {
-        op,
-        actions,
-        examples,
-        net,
-        config,
-    } = job;
-    let net = match net {
-        ModuleHead::Bc(net) => ModuleHead::Bc(fit(
-            net,
-            &examples,
-            (HeadKind::Bc, true),
-            (cfg, (NetKind::Module, &config)),
-            progress,
-            |net, b| net.forward(b.scene, b.bound),
-        )),
-        ModuleHead::Dt(net) => ModuleHead::Dt(fit(
-            net,
-            &examples,
-            (HeadKind::Dt, true),
-            (cfg, (NetKind::ModuleDt, &config)),
-            progress,
-            |net, b| net.forward(b.scene, b.bound, b.prev),
-        )),
-    };
-    Module { op, actions, net }
+    fit::fit_module_limited(job, cfg, progress, None).0
 }
 
 /// Relative cost of a fit, for scheduling: examples × epochs, a DT head about three times a BC
@@ -397,31 +369,7 @@ pub fn fit_bc(
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
 ) -> (BaselineHead, Vec<String>) {
-    let BcJob {
-        actions,
-        examples,
-        net,
-        config,
-    } = job;
-    let net = match net {
-        BaselineHead::Bc(net) => BaselineHead::Bc(fit(
-            net,
-            &examples,
-            (HeadKind::Bc, false),
-            (cfg, (NetKind::Bc, &config)),
-            progress,
-            |net, b| net.forward(b.scene, b.goal),
-        )),
-        BaselineHead::Dt(net) => BaselineHead::Dt(fit(
-            net,
-            &examples,
-            (HeadKind::Dt, false),
-            (cfg, (NetKind::Dt, &config)),
-            progress,
-            |net, b| net.forward(b.scene, b.goal, b.prev),
-        )),
-    };
-    (net, actions)
+    fit::fit_bc_limited(job, cfg, progress, None).0
 }
 
 #[cfg(test)]

@@ -114,13 +114,6 @@ impl Params {
             v.fill(0.0);
         }
     }
-    /// How many numbers.
-    pub fn len(&self) -> usize {
-        self.values.iter().map(Vec::len).sum()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
 }
 
 /// AdamW as burn's (`burn::optim::AdamW`: decoupled weight decay `p ← p·(1 − lr·wd)`, then

@@ -19,12 +19,6 @@ pub enum NetKind {
     ModuleDt,
 }
 
-impl NetKind {
-    pub fn is_dt(self) -> bool {
-        matches!(self, NetKind::Dt | NetKind::ModuleDt)
-    }
-}
-
 /// One batch, as flat rows: `windows` windows of `t` states each (window-major, oldest first),
 /// `rows = windows · t` states.
 #[derive(Clone, Debug, Default)]
