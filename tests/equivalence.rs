@@ -122,7 +122,17 @@ fn the_quick_table_on_pickup_and_put_matches_the_saved_run() {
 /// The fused trainer (the default): its own saved run, fingerprints included. Its weights differ
 /// from autodiff's in the last bits (the same function and gradients, summed in another order),
 /// so its cells may differ by an episode or two at this size.
+/// The saved run was made with `nn::fused`'s AVX-512 kernel; without AVX-512 the products go
+/// through gemm, whose other summation order gives other last bits, so the comparison is skipped.
 #[test]
 fn the_quick_table_with_the_fused_trainer_matches_its_saved_run() {
+    #[cfg(target_arch = "x86_64")]
+    let avx512 = std::arch::is_x86_feature_detected!("avx512f");
+    #[cfg(not(target_arch = "x86_64"))]
+    let avx512 = false;
+    if !avx512 {
+        eprintln!("skipped: the saved fused run needs the AVX-512 kernel");
+        return;
+    }
     quick_table_matches("fused", "quick-pickup-put.fused.table.json");
 }
