@@ -4,6 +4,7 @@
 //! `envs/<name>` name a concrete domain.
 
 pub mod babyai;
+pub mod minibehavior;
 
 use crate::domain::DomainSpec;
 

@@ -1,0 +1,243 @@
+//! The household world against the ABIL authors' own Mini-BEHAVIOR environment: 280 traces
+//! recorded from their code (13 tasks × Basic/Gen × 10 seeds, and the file-cabinet task with the
+//! patched expert; `tests/fixtures/minibehavior/README.md`). Each trace's `initial` is loaded, its
+//! relations checked, and every action replayed: the agent, what it carries, whether the action
+//! had an effect, what is in reach, `done`, and every object's position, layer, states, `inside`
+//! pointer and relations must equal the recording at every step.
+
+use abil::envs::minibehavior::level::{LevelJson, states_map};
+use abil::envs::minibehavior::tasks::{self, Task};
+use abil::envs::minibehavior::{Action, ObjId, World};
+use serde::Deserialize;
+use std::collections::{BTreeMap, BTreeSet};
+
+#[derive(Deserialize)]
+struct Record {
+    task: String,
+    variant: String,
+    seed: u64,
+    #[serde(deserialize_with = "initial")]
+    initial: Initial,
+    actions: Vec<String>,
+    steps: Vec<Step>,
+    success: bool,
+}
+
+struct Initial {
+    level: LevelJson,
+    objects: Vec<View>,
+    done: bool,
+}
+
+/// A trace's `initial`: the level, and the same objects with their recorded relations.
+fn initial<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Initial, D::Error> {
+    use serde::de::Error;
+    let v = serde_json::Value::deserialize(d)?;
+    Ok(Initial {
+        level: serde_json::from_value(v.clone()).map_err(D::Error::custom)?,
+        objects: serde_json::from_value(v["objects"].clone()).map_err(D::Error::custom)?,
+        done: v["done"].as_bool().unwrap_or(false),
+    })
+}
+
+/// The seven fields a trace records per object.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+struct View {
+    name: String,
+    pos: [i16; 2],
+    level: Option<usize>,
+    states: BTreeMap<String, bool>,
+    inside_of: Option<String>,
+    on_top_of: BTreeSet<String>,
+    at_same_location: BTreeSet<String>,
+    next_to: BTreeSet<String>,
+}
+
+#[derive(Deserialize)]
+struct Agent {
+    pos: [i16; 2],
+    dir: u8,
+    carrying: Vec<String>,
+}
+
+#[derive(Deserialize)]
+struct Step {
+    t: usize,
+    action: String,
+    action_effective: bool,
+    agent: Agent,
+    changed: Vec<View>,
+    in_reach: BTreeSet<String>,
+    done: bool,
+}
+
+fn view(w: &World, names: &[String], id: ObjId) -> View {
+    let o = &w.objects[id as usize];
+    let others = || (0..w.objects.len() as ObjId).filter(move |&j| j != id);
+    let set = |f: &dyn Fn(ObjId) -> bool| -> BTreeSet<String> {
+        others()
+            .filter(|&j| f(j))
+            .map(|j| names[j as usize].clone())
+            .collect()
+    };
+    View {
+        name: names[id as usize].clone(),
+        pos: o.pos,
+        level: w.level(id),
+        states: states_map(w, id),
+        inside_of: o.inside_of.map(|c| names[c as usize].clone()),
+        on_top_of: set(&|j| w.on_top(id, j)),
+        at_same_location: set(&|j| w.at_same_location(id, j)),
+        // The recorder leaves carried objects out on both sides.
+        next_to: if o.carried() {
+            BTreeSet::new()
+        } else {
+            set(&|j| !w.objects[j as usize].carried() && w.next_to(id, j))
+        },
+    }
+}
+
+fn in_reach(w: &World, names: &[String]) -> BTreeSet<String> {
+    (0..w.objects.len() as ObjId)
+        .filter(|&i| w.in_reach(i))
+        .map(|i| names[i as usize].clone())
+        .collect()
+}
+
+/// Every difference between the world and the recording of one trace.
+fn replay(r: &Record) -> Vec<String> {
+    let tag = format!("{} {} seed {}", r.task, r.variant, r.seed);
+    let mut errs = Vec::new();
+    let mut w = match r.initial.level.to_world() {
+        Ok(w) => w,
+        Err(e) => return vec![format!("{tag}: initial: {e}")],
+    };
+    let Some(task) = Task::from_code_key(&r.task) else {
+        return vec![format!("{tag}: unknown task key")];
+    };
+    let names = w.names();
+    let mut expected: BTreeMap<String, View> = r
+        .initial
+        .objects
+        .iter()
+        .map(|v| (v.name.clone(), v.clone()))
+        .collect();
+    let compare =
+        |w: &World, expected: &BTreeMap<String, View>, at: &str, errs: &mut Vec<String>| {
+            for id in 0..w.objects.len() as ObjId {
+                let got = view(w, &names, id);
+                match expected.get(&got.name) {
+                    Some(want) if *want == got => {}
+                    Some(want) => errs.push(format!(
+                        "{tag} {at}: {}:\n  want {want:?}\n  got  {got:?}",
+                        got.name
+                    )),
+                    None => errs.push(format!("{tag} {at}: {} not in the trace", got.name)),
+                }
+            }
+        };
+    compare(&w, &expected, "initial", &mut errs);
+    if tasks::success(task, &w) != r.initial.done {
+        errs.push(format!("{tag} initial: done {} expected", r.initial.done));
+    }
+    let mut reached = r.initial.done;
+    for (s, name) in r.steps.iter().zip(&r.actions) {
+        let at = format!("t={} {}", s.t, s.action);
+        assert_eq!(&s.action, name);
+        let Some(a) = Action::from_name(name) else {
+            errs.push(format!("{tag} {at}: unknown action"));
+            break;
+        };
+        let out = w.step(a);
+        if out.effective != s.action_effective {
+            errs.push(format!(
+                "{tag} {at}: effective {} expected {}",
+                out.effective, s.action_effective
+            ));
+        }
+        let carrying: Vec<String> = w
+            .carrying
+            .map(|c| names[c as usize].clone())
+            .into_iter()
+            .collect();
+        if w.agent != s.agent.pos || w.dir != s.agent.dir || carrying != s.agent.carrying {
+            errs.push(format!(
+                "{tag} {at}: agent {:?} dir {} carrying {carrying:?}, expected {:?} dir {} carrying {:?}",
+                w.agent, w.dir, s.agent.pos, s.agent.dir, s.agent.carrying
+            ));
+        }
+        for c in &s.changed {
+            expected.insert(c.name.clone(), c.clone());
+        }
+        compare(&w, &expected, &at, &mut errs);
+        let reach = in_reach(&w, &names);
+        if reach != s.in_reach {
+            errs.push(format!(
+                "{tag} {at}: in reach {reach:?}, expected {:?}",
+                s.in_reach
+            ));
+        }
+        let done = tasks::success(task, &w);
+        if done != s.done {
+            errs.push(format!("{tag} {at}: done {done}, expected {}", s.done));
+        }
+        reached |= done;
+        if errs.len() > 20 {
+            break;
+        }
+    }
+    if reached != r.success {
+        errs.push(format!("{tag}: success {reached}, expected {}", r.success));
+    }
+    errs
+}
+
+fn records(file: &str) -> Vec<Record> {
+    let path = format!(
+        "{}/tests/fixtures/minibehavior/{file}",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| serde_json::from_str(l).unwrap_or_else(|e| panic!("{path}:{}: {e}", i + 1)))
+        .collect()
+}
+
+#[test]
+fn every_trace_replays_step_for_step() {
+    let mut all = records("traces.jsonl");
+    all.extend(records("traces-file-cabinet-patched-expert.jsonl"));
+    assert_eq!(all.len(), 280);
+    let (mut steps, mut failed) = (0, Vec::new());
+    for r in &all {
+        steps += r.steps.len();
+        let errs = replay(r);
+        if !errs.is_empty() {
+            failed.push(errs);
+        }
+    }
+    let shown: Vec<String> = failed
+        .iter()
+        .take(5)
+        .flat_map(|e| e.iter().take(4).cloned())
+        .collect();
+    assert!(
+        failed.is_empty(),
+        "{} of {} traces differ ({steps} steps); first differences:\n{}",
+        failed.len(),
+        all.len(),
+        shown.join("\n")
+    );
+    assert!(steps > 8_000, "{steps} steps replayed");
+}
+
+#[test]
+fn a_level_survives_json_round_trip() {
+    for r in records("traces.jsonl").iter().step_by(7) {
+        let w = r.initial.level.to_world().unwrap();
+        let text = abil::envs::minibehavior::level::to_json(&w);
+        let back = abil::envs::minibehavior::level::from_json(&text).unwrap();
+        assert_eq!(w, back, "{} {} seed {}", r.task, r.variant, r.seed);
+    }
+}
