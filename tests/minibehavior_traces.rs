@@ -241,3 +241,113 @@ fn a_level_survives_json_round_trip() {
         assert_eq!(w, back, "{} {} seed {}", r.task, r.variant, r.seed);
     }
 }
+
+/// Each object's cell as kind names slot by slot (`[f0, o0, f1, o1, f2, o2]`, furniture named
+/// by kind), its `inside` pointer and its states: what a generator must reproduce.
+fn signature(w: &World, others: bool) -> Vec<String> {
+    use abil::envs::minibehavior::Slot;
+    let names = w.names();
+    let kind = |s: Slot| match s {
+        Slot::Empty => "-".to_string(),
+        Slot::Wall => "wall".to_string(),
+        Slot::Door => "door".to_string(),
+        Slot::Obj(id) => {
+            let o = &w.objects[id as usize];
+            if o.is_furniture() {
+                o.kind.name().to_string()
+            } else {
+                "obj".to_string()
+            }
+        }
+    };
+    (0..w.objects.len() as ObjId)
+        .map(|id| {
+            let o = &w.objects[id as usize];
+            let obj = |s: Slot| match s {
+                Slot::Obj(j) if j == id => "self".to_string(),
+                Slot::Obj(_) if !others => "-".to_string(),
+                s => kind(s),
+            };
+            let cell: Vec<String> = w
+                .cell(o.pos)
+                .iter()
+                .flat_map(|l| [kind(l.furniture), obj(l.object)])
+                .collect();
+            let cell = if o.is_furniture() {
+                String::new()
+            } else {
+                cell.join(",")
+            };
+            format!(
+                "{} {} level {:?} in [{cell}] inside {:?} {:?}",
+                names[id as usize],
+                o.colour.name(),
+                w.level(id),
+                o.inside_of.map(|c| w.objects[c as usize].kind.name()),
+                states_map(w, id)
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn generated_layouts_have_the_authors_structure() {
+    use abil::envs::minibehavior::generate::generate;
+    use abil::envs::minibehavior::tasks::Variant;
+    use rand::SeedableRng;
+    let mut seen = BTreeMap::<(String, String), BTreeSet<Vec<String>>>::new();
+    let mut masked = BTreeMap::<(String, String), BTreeSet<Vec<String>>>::new();
+    for r in records("traces.jsonl") {
+        let w = r.initial.level.to_world().unwrap();
+        let key = (r.task.clone(), r.variant.clone());
+        seen.entry(key.clone())
+            .or_default()
+            .insert(signature(&w, true));
+        masked.entry(key).or_default().insert(signature(&w, false));
+    }
+    let (mut lines, mut rare) = (0, 0);
+    for ((key, variant), sigs) in &seen {
+        let msigs = &masked[&(key.clone(), variant.clone())];
+        let task = Task::from_code_key(key).unwrap();
+        let v = if variant == "Gen" {
+            Variant::Gen
+        } else {
+            Variant::Basic
+        };
+        for seed in 0..20 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let w = generate(task, v, &mut rng).unwrap();
+            // Furniture may stand anywhere, so compare object by object with some trace's: the
+            // object's own place always, its neighbours in the cell nearly always (ten traces
+            // per variant do not show every stacking, e.g. the Gen rag under the gym shoe).
+            for (i, (line, mline)) in signature(&w, true)
+                .iter()
+                .zip(signature(&w, false))
+                .enumerate()
+            {
+                assert!(
+                    msigs.iter().any(|s| s.get(i) == Some(&mline)),
+                    "{key} {variant} seed {seed}: {mline}\n  traces have: {:?}",
+                    msigs.iter().map(|s| s.get(i)).collect::<BTreeSet<_>>()
+                );
+                lines += 1;
+                rare += usize::from(!sigs.iter().any(|s| s.get(i) == Some(line)));
+            }
+            assert_eq!(w.objects.len(), sigs.iter().next().unwrap().len());
+            assert!(
+                w.is_empty(w.front()) && w.is_empty(w.agent),
+                "{key} seed {seed}"
+            );
+            // Furniture inside its room, never on a wall.
+            for o in &w.objects {
+                for p in o.cells().filter(|_| !o.carried()) {
+                    assert!(p[0] > 0 && p[1] > 0 && p[0] < w.width - 1 && p[1] < w.height - 1);
+                }
+            }
+        }
+    }
+    assert!(
+        rare * 50 < lines,
+        "{rare} of {lines} objects stacked unlike any trace"
+    );
+}

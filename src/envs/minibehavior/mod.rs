@@ -5,6 +5,7 @@
 //! (`tests/minibehavior_traces.rs`).
 
 pub mod catalogue;
+pub mod generate;
 pub mod level;
 pub mod tasks;
 pub mod world;
