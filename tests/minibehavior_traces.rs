@@ -97,6 +97,44 @@ fn view(w: &World, names: &[String], id: ObjId) -> View {
     }
 }
 
+/// The learners' state (one item per object, relations from positions and layers alone) agrees
+/// with the world's relations (from the cells' slots).
+fn same_relations(w: &World, at: &str, errs: &mut Vec<String>) {
+    use abil::envs::minibehavior::MbState;
+    let s = MbState::of(w);
+    let n = w.objects.len();
+    for a in 0..n {
+        for b in 0..n {
+            let (ia, ib) = (a as ObjId, b as ObjId);
+            let pairs = [
+                ("ontop", s.on_top(a, b), w.on_top(ia, ib)),
+                ("inside", s.inside(a, b), w.inside(ia, ib)),
+                (
+                    "same-location",
+                    s.same_location(a, b),
+                    a != b && w.at_same_location(ia, ib),
+                ),
+                (
+                    "nextto",
+                    s.next_to(a, b),
+                    !w.objects[a].carried() && !w.objects[b].carried() && w.next_to(ia, ib),
+                ),
+            ];
+            for (name, got, want) in pairs {
+                if got != want {
+                    errs.push(format!(
+                        "{at}: state {name}({a}, {b}) = {got}, world says {want}"
+                    ));
+                }
+            }
+        }
+        let facing = !w.objects[a].carried() && w.objects[a].cells().any(|c| c == w.front());
+        if s.facing(a) != facing {
+            errs.push(format!("{at}: state facing({a}) = {}", s.facing(a)));
+        }
+    }
+}
+
 fn in_reach(w: &World, names: &[String]) -> BTreeSet<String> {
     (0..w.objects.len() as ObjId)
         .filter(|&i| w.in_reach(i))
@@ -170,6 +208,7 @@ fn replay(r: &Record) -> Vec<String> {
             expected.insert(c.name.clone(), c.clone());
         }
         compare(&w, &expected, &at, &mut errs);
+        same_relations(&w, &format!("{tag} {at}"), &mut errs);
         let reach = in_reach(&w, &names);
         if reach != s.in_reach {
             errs.push(format!(

@@ -5,12 +5,18 @@
 //! (`tests/minibehavior_traces.rs`).
 
 pub mod catalogue;
+pub mod domain;
+pub mod expert;
 pub mod generate;
 pub mod level;
+pub mod render;
+pub mod state;
 pub mod tasks;
 pub mod world;
 
 pub use catalogue::{Colour, Kind};
+pub use domain::{MiniBehavior, Rules};
 pub use level::{LevelError, LevelJson};
+pub use state::MbState;
 pub use tasks::{Task, Variant};
 pub use world::{Action, Obj, ObjId, Pos, Slot, World};

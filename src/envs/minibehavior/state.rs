@@ -1,0 +1,282 @@
+//! What the learners see: one item per object (furniture with its footprint, not one item per
+//! cell and layer as the authors' state has: a cabinet is one item here, 18 there), plus the open
+//! doors; stable `type_k` names; the domain's predicates with the exact truth of each on a state
+//! (given ones are inputs, learned ones are for grading).
+
+use super::catalogue::{Kind, N_TYPE_INDICES, ability};
+use super::world::{CARRIED, ObjId, Pos, World, dir_vec};
+use crate::domain::{DomainSpec, PredicateSpec, SceneSpec};
+
+/// One object as the learners' state holds it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Item {
+    pub kind: Kind,
+    pub colour: u8,
+    /// Top-left cell; [`CARRIED`] while carried.
+    pub pos: Pos,
+    /// The object slot's layer; -1 for furniture, doors and a carried object.
+    pub level: i8,
+    pub states: u8,
+    pub inside_of: Option<ObjId>,
+}
+
+impl Item {
+    pub fn size(&self) -> [i16; 2] {
+        match self.kind.info().furniture {
+            Some(f) if self.kind != Kind::Door => [f.width as i16, f.height as i16],
+            _ => [1, 1],
+        }
+    }
+    pub fn covers(&self, p: Pos) -> bool {
+        if self.pos == CARRIED {
+            return p == CARRIED;
+        }
+        let [w, h] = self.size();
+        p[0] >= self.pos[0]
+            && p[1] >= self.pos[1]
+            && p[0] < self.pos[0] + w
+            && p[1] < self.pos[1] + h
+    }
+    /// Its highest slot in a cell's order `[f0, o0, f1, o1, f2, o2]`.
+    fn highest_slot(&self) -> i32 {
+        match self.kind.info().furniture {
+            Some(f) => 2 * (7 - f.layers.leading_zeros() as i32),
+            None => 2 * self.level as i32 + 1,
+        }
+    }
+}
+
+/// The state at one step: the agent and every object (the env's instances in order, then the
+/// doors).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MbState {
+    pub agent: Pos,
+    pub dir: u8,
+    pub carrying: Option<ObjId>,
+    pub items: Vec<Item>,
+}
+
+impl MbState {
+    pub fn of(w: &World) -> MbState {
+        let mut items: Vec<Item> = w
+            .objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| Item {
+                kind: o.kind,
+                colour: o.colour.index(),
+                pos: o.pos,
+                level: w.level(i as ObjId).map_or(-1, |l| l as i8),
+                states: o.states,
+                inside_of: o.inside_of,
+            })
+            .collect();
+        items.extend(w.doors.iter().map(|&pos| Item {
+            kind: Kind::Door,
+            colour: Kind::Door.info().colour.index(),
+            pos,
+            level: -1,
+            states: 0,
+            inside_of: None,
+        }));
+        MbState {
+            agent: w.agent,
+            dir: w.dir,
+            carrying: w.carrying,
+            items,
+        }
+    }
+    pub fn front(&self) -> Pos {
+        let d = dir_vec(self.dir);
+        [self.agent[0] + d[0], self.agent[1] + d[1]]
+    }
+    fn carried(&self, o: usize) -> bool {
+        self.items[o].pos == CARRIED
+    }
+    /// `onTop(a, b)` from the items alone: `b` covers `a`'s cell and `a`'s highest slot there is
+    /// above `b`'s.
+    pub fn on_top(&self, a: usize, b: usize) -> bool {
+        let (ia, ib) = (&self.items[a], &self.items[b]);
+        a != b
+            && !self.carried(a)
+            && ia.kind != Kind::Door
+            && ib.kind != Kind::Door
+            && ib.covers(ia.pos)
+            && ia.highest_slot() > ib.highest_slot()
+    }
+    pub fn inside(&self, a: usize, b: usize) -> bool {
+        a != b && self.items[a].inside_of == Some(b as ObjId)
+    }
+    /// `atsamelocation`: shared cells (doors have no footprint, so never).
+    pub fn same_location(&self, a: usize, b: usize) -> bool {
+        let (ia, ib) = (&self.items[a], &self.items[b]);
+        if a == b || ia.kind == Kind::Door || ib.kind == Kind::Door {
+            return false;
+        }
+        let [w, h] = ia.size();
+        (0..w).any(|dx| (0..h).any(|dy| ib.covers([ia.pos[0] + dx, ia.pos[1] + dy])))
+    }
+    /// `nextto`: bounding boxes edge-adjacent; carried objects next to nothing.
+    pub fn next_to(&self, a: usize, b: usize) -> bool {
+        let (ia, ib) = (&self.items[a], &self.items[b]);
+        if a == b || self.carried(a) || self.carried(b) {
+            return false;
+        }
+        let (l1, b1) = (ia.pos[0], ia.pos[1]);
+        let (r1, t1) = (l1 + ia.size()[0] - 1, b1 + ia.size()[1] - 1);
+        let (l2, b2) = (ib.pos[0], ib.pos[1]);
+        let (r2, t2) = (l2 + ib.size()[0] - 1, b2 + ib.size()[1] - 1);
+        (l1 <= r2 && l2 <= r1 && (b2 - t1 == 1 || b1 - t2 == 1))
+            || (t1 >= b2 && t2 >= b1 && (l1 - r2 == 1 || l2 - r1 == 1))
+    }
+    /// The agent faces it: it covers the front cell (and is not carried).
+    pub fn facing(&self, o: usize) -> bool {
+        !self.carried(o) && self.items[o].covers(self.front())
+    }
+    /// The learners' state code: the abilities' values as bits.
+    pub fn code(&self, o: usize) -> [u16; 3] {
+        let i = &self.items[o];
+        [i.kind.info().index as u16, i.colour as u16, i.states as u16]
+    }
+}
+
+/// A domain predicate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pred {
+    /// `is-<type>`: learned from the type part.
+    Type(Kind),
+    /// `is-furniture`.
+    Furniture,
+    /// `is-tool`: a cleaning tool (rag, towel).
+    Tool,
+    /// `is-book`'s reading kin: a book or a hardback (`is-reading`).
+    Reading,
+    /// An ability's value (`is-open`, `is-toggled-on`, …): learned from the state part.
+    State(u8),
+    Facing,
+    Holding,
+    HandsFree,
+    OnTop,
+    Inside,
+    SameLocation,
+    NextTo,
+}
+
+/// The predicate's name in KBs.
+pub fn type_predicate(kind: Kind) -> String {
+    format!("is-{}", kind.name().replace('_', "-"))
+}
+
+const STATE_PREDICATES: [(&str, u8); 7] = [
+    ("is-cooked", ability::COOKED),
+    ("is-dusty", ability::DUSTY),
+    ("is-frozen", ability::FROZEN),
+    ("is-open", ability::OPEN),
+    ("is-sliced", ability::SLICED),
+    ("is-soaked", ability::SOAKED),
+    ("is-stained", ability::STAINED),
+];
+
+/// Every predicate with its spec, in the spec's order.
+pub fn predicates() -> Vec<(Pred, PredicateSpec)> {
+    let ty = vec![true, false, false];
+    let st = vec![false, false, true];
+    let mut v: Vec<(Pred, PredicateSpec)> = Kind::ALL
+        .iter()
+        .filter(|&&k| k != Kind::Wall)
+        .map(|&k| {
+            (
+                Pred::Type(k),
+                PredicateSpec::learned(type_predicate(k), 1, ty.clone()),
+            )
+        })
+        .collect();
+    v.push((
+        Pred::Furniture,
+        PredicateSpec::learned("is-furniture", 1, ty.clone()),
+    ));
+    v.push((Pred::Tool, PredicateSpec::learned("is-tool", 1, ty.clone())));
+    v.push((Pred::Reading, PredicateSpec::learned("is-reading", 1, ty)));
+    for (name, bit) in STATE_PREDICATES {
+        v.push((
+            Pred::State(bit),
+            PredicateSpec::learned(name, 1, st.clone()),
+        ));
+    }
+    v.push((
+        Pred::State(ability::TOGGLED_ON),
+        PredicateSpec::learned("is-toggled-on", 1, st),
+    ));
+    v.push((Pred::Facing, PredicateSpec::given("facing", 1)));
+    v.push((Pred::Holding, PredicateSpec::given("holding", 1)));
+    v.push((Pred::HandsFree, PredicateSpec::given("hands-free", 0)));
+    v.push((Pred::OnTop, PredicateSpec::given("ontop", 2)));
+    v.push((Pred::Inside, PredicateSpec::given("inside", 2)));
+    v.push((Pred::SameLocation, PredicateSpec::given("same-location", 2)));
+    v.push((Pred::NextTo, PredicateSpec::given("nextto", 2)));
+    v
+}
+
+impl Pred {
+    pub fn holds(self, s: &MbState, args: &[usize]) -> bool {
+        let a = |k: usize| args.get(k).copied().filter(|&o| o < s.items.len());
+        let one = |f: &dyn Fn(usize) -> bool| a(0).is_some_and(f);
+        let two = |f: &dyn Fn(usize, usize) -> bool| match (a(0), a(1)) {
+            (Some(x), Some(y)) => f(x, y),
+            _ => false,
+        };
+        match self {
+            Pred::Type(k) => one(&|o| s.items[o].kind == k),
+            Pred::Furniture => one(&|o| s.items[o].kind.is_furniture()),
+            Pred::Tool => one(&|o| s.items[o].kind.info().cleaning_tool),
+            Pred::Reading => one(&|o| matches!(s.items[o].kind, Kind::Book | Kind::Hardback)),
+            Pred::State(bit) => one(&|o| s.items[o].states & bit != 0),
+            Pred::Facing => one(&|o| s.facing(o)),
+            Pred::Holding => one(&|o| s.carrying == Some(o as ObjId)),
+            Pred::HandsFree => s.carrying.is_none(),
+            Pred::OnTop => two(&|x, y| s.on_top(x, y)),
+            Pred::Inside => two(&|x, y| s.inside(x, y)),
+            Pred::SameLocation => two(&|x, y| s.same_location(x, y)),
+            Pred::NextTo => two(&|x, y| s.next_to(x, y)),
+        }
+    }
+}
+
+/// The scene's shape: agent `(x, y, dx, dy)`; objects `(type, colour, states)` and pose
+/// `(x, y, layer, width, height)` (layer −1 for furniture; a carried object at (−1, −1, −1)).
+pub fn scene_spec() -> SceneSpec {
+    SceneSpec {
+        agent_dim: 4,
+        part_values: vec![N_TYPE_INDICES, 14, 256],
+        pose_dim: 5,
+        crop: None,
+    }
+}
+
+pub fn domain_spec() -> DomainSpec {
+    DomainSpec {
+        name: "minibehavior",
+        predicates: predicates().into_iter().map(|(_, s)| s).collect(),
+        sorts: Vec::new(),
+        actions: super::world::Action::ALL.iter().map(|a| a.name()).collect(),
+        scene: scene_spec(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn predicate_names_are_unique() {
+        let p = predicates();
+        for (i, (_, a)) in p.iter().enumerate() {
+            assert!(
+                p[i + 1..].iter().all(|(_, b)| b.name != a.name),
+                "{}",
+                a.name
+            );
+        }
+        assert!(p.iter().any(|(_, s)| s.name == "is-electric-refrigerator"));
+    }
+}
