@@ -31,10 +31,14 @@ enum DemosCommand {
 
 #[derive(Args)]
 struct GenArgs {
-    /// Task name (gotosingle, goto, pickup, open, put, unlock, zeroshot) or `all` for every paper task
-    /// in every variant plus the zero-shot mix.
+    /// The domain: babyai (the BabyAI-style gridworld) or minibehavior (the household world).
+    #[arg(long, default_value = "babyai")]
+    domain: DomainChoice,
+    /// Task name (babyai: gotosingle, goto, pickup, open, put, unlock, zeroshot; minibehavior:
+    /// installing-a-printer, …, see `kbs/minibehavior/manifest.toml`) or `all` for every task in
+    /// every variant.
     #[arg(long, default_value = "all")]
-    task: TaskChoice,
+    task: String,
     /// basic, gen, or both.
     #[arg(long, default_value = "both", value_parser = Choice::<VariantChoice>::new("variant"))]
     variant: VariantChoice,
@@ -46,9 +50,9 @@ struct GenArgs {
     /// Probability that a demo deliberately heads for a wrong object (0.4 for grounding data).
     #[arg(long, default_value_t = 0.0)]
     fail_prob: f64,
-    /// Rule set: abil (the paper's) or minigrid (upstream).
+    /// Rule set: abil (the paper's) or, in babyai, minigrid (upstream).
     #[arg(long, default_value = "abil")]
-    rules: RuleSet,
+    rules: String,
     /// Folder for the datasets, named `<task>-<variant>.abd`.
     #[arg(long, default_value = "runs/demos")]
     out_dir: PathBuf,
@@ -60,21 +64,10 @@ struct GenArgs {
     quiet: bool,
 }
 
-/// `--task`: one task (the library's names and message), or `all`.
-#[derive(Clone, Copy)]
-enum TaskChoice {
-    All,
-    One(Task),
-}
-
-impl std::str::FromStr for TaskChoice {
-    type Err = String;
-    fn from_str(s: &str) -> Result<TaskChoice, String> {
-        match s {
-            "all" => Ok(TaskChoice::All),
-            _ => s.parse().map(TaskChoice::One),
-        }
-    }
+#[derive(Clone, Copy, ValueEnum)]
+enum DomainChoice {
+    Babyai,
+    Minibehavior,
 }
 
 /// `--variant`: one variant, or both.
@@ -87,10 +80,10 @@ enum VariantChoice {
 }
 
 impl VariantChoice {
-    fn variant(self) -> Option<Variant> {
+    fn name(self) -> Option<&'static str> {
         match self {
-            VariantChoice::Basic => Some(Variant::Basic),
-            VariantChoice::Gen => Some(Variant::Gen),
+            VariantChoice::Basic => Some("basic"),
+            VariantChoice::Gen => Some("gen"),
             VariantChoice::Both => None,
         }
     }
@@ -104,21 +97,59 @@ pub fn run(args: &DemosArgs) -> Result<()> {
 }
 
 fn generate(a: &GenArgs) -> Result<()> {
-    let all = matches!(a.task, TaskChoice::All);
-    let tasks: Vec<Task> = match a.task {
-        TaskChoice::All => Task::ALL.to_vec(),
-        TaskChoice::One(t) => vec![t],
-    };
-    let variants_for = |t: Task| -> Vec<Variant> {
-        match a.variant.variant() {
-            None => t.variants().to_vec(),
-            Some(v) if all && !t.variants().contains(&v) => vec![],
-            Some(v) => vec![v],
+    match a.domain {
+        DomainChoice::Babyai => {
+            let rules: RuleSet = a.rules.parse().map_err(anyhow::Error::msg)?;
+            let tasks = match a.task.as_str() {
+                "all" => Task::ALL.to_vec(),
+                t => vec![t.parse::<Task>().map_err(anyhow::Error::msg)?],
+            };
+            let variants = [Variant::Basic, Variant::Gen];
+            generate_in::<abil::babyai::BabyAi>(a, &tasks, &variants, rules)
         }
-    };
+        DomainChoice::Minibehavior => {
+            use abil::envs::minibehavior as mb;
+            if a.rules != "abil" {
+                bail!("unknown rule set `{}` for minibehavior (it has: abil)", a.rules);
+            }
+            let tasks = match a.task.as_str() {
+                "all" => mb::Task::ALL.to_vec(),
+                t => vec![mb::Task::from_name(t).ok_or_else(|| {
+                    let names: Vec<_> = mb::Task::ALL.iter().map(|t| t.name()).collect();
+                    anyhow::anyhow!("unknown task `{t}` (expected one of: {})", names.join(", "))
+                })?],
+            };
+            generate_in::<mb::MiniBehavior>(a, &tasks, &mb::Variant::ALL, mb::Rules::Abil)
+        }
+    }
+}
+
+/// Generates a dataset per task and variant of one domain, and prints their summaries.
+fn generate_in<D: abil::domain::Domain>(
+    a: &GenArgs,
+    tasks: &[D::Task],
+    all_variants: &[D::Variant],
+    rules: D::Rules,
+) -> Result<()> {
+    let all = a.task == "all";
     let mut jobs = Vec::new();
-    for &t in &tasks {
-        for v in variants_for(t) {
+    for &t in tasks {
+        for &v in all_variants {
+            let wanted = a.variant.name().is_none_or(|n| D::variant_name(v) == n);
+            if !wanted {
+                continue;
+            }
+            if !D::variants(t).contains(&v) {
+                if all || a.variant.name().is_none() {
+                    continue;
+                }
+                bail!(
+                    "{} has no {} variant (it has: {})",
+                    D::task_name(t),
+                    D::variant_name(v),
+                    D::variants(t).iter().map(|&v| D::variant_name(v)).collect::<Vec<_>>().join(", ")
+                );
+            }
             jobs.push((t, v));
         }
     }
@@ -131,18 +162,16 @@ fn generate(a: &GenArgs) -> Result<()> {
     let show = show_progress(a.quiet);
     let mut rows = Vec::new();
     for (task, variant) in jobs {
-        let cfg: GenConfig<abil::babyai::BabyAi> = GenConfig {
+        let cfg: GenConfig<D> = GenConfig {
             task,
             variant,
-            rules: a.rules,
+            rules,
             count: a.count,
             seed: a.seed,
             fail_prob: a.fail_prob,
         };
-        let path = a.output.clone().unwrap_or_else(|| {
-            a.out_dir
-                .join(format!("{}-{}.abd", task.name(), variant.name()))
-        });
+        let name = format!("{}-{}", D::task_name(task), D::variant_name(variant));
+        let path = a.output.clone().unwrap_or_else(|| a.out_dir.join(format!("{name}.abd")));
         let bar = progress_bar(show, a.count as u64);
         bar.set_style(
             indicatif::ProgressStyle::with_template(
@@ -151,7 +180,7 @@ fn generate(a: &GenArgs) -> Result<()> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
             .progress_chars("=> "),
         );
-        bar.set_prefix(format!("{}-{}", task.name(), variant.name()));
+        bar.set_prefix(name);
         let t0 = Instant::now();
         let ds = abil::demos::generate(&cfg, &bar)?;
         let gen_s = t0.elapsed().as_secs_f64();
@@ -167,8 +196,8 @@ fn generate(a: &GenArgs) -> Result<()> {
     for (s, path, size, secs) in rows {
         println!(
             "| {} | {} | {} | {:.1}% | {:.2} | {} | {} | {} | {} | {:.0} KiB | {:.1} ms |",
-            s.task.name(),
-            s.variant.name(),
+            D::task_name(s.task),
+            D::variant_name(s.variant),
             s.count,
             100.0 * s.success_rate(),
             s.mean_len,
@@ -186,9 +215,18 @@ fn generate(a: &GenArgs) -> Result<()> {
 fn info(files: &[PathBuf], json: bool) -> Result<()> {
     for f in files {
         let t0 = Instant::now();
-        let ds = <Dataset<abil::babyai::BabyAi>>::load(f)?;
+        // A dataset names its domain in its header; try each.
+        let s = match <Dataset<abil::babyai::BabyAi>>::load(f) {
+            Ok(ds) => {
+                let s = ds.summary();
+                Summary::of(&s, s.rules.name())
+            }
+            Err(e) => match <Dataset<abil::envs::minibehavior::MiniBehavior>>::load(f) {
+                Ok(ds) => Summary::of(&ds.summary(), "abil"),
+                Err(_) => return Err(e.into()),
+            },
+        };
         let load_ms = t0.elapsed().as_secs_f64() * 1e3;
-        let s = ds.summary();
         let size = std::fs::metadata(f).map(|m| m.len()).unwrap_or(0);
         if json {
             println!(
@@ -200,9 +238,7 @@ fn info(files: &[PathBuf], json: bool) -> Result<()> {
         println!("{}", f.display());
         println!(
             "  task      {} ({}), rules {}",
-            s.task.name(),
-            s.variant.name(),
-            s.rules.name()
+            s.task, s.variant, s.rules
         );
         println!(
             "  demos     {} (seed {}, fail probability {})",
@@ -228,4 +264,41 @@ fn info(files: &[PathBuf], json: bool) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A dataset's summary with its domain's names filled in.
+#[derive(serde::Serialize)]
+struct Summary {
+    task: String,
+    variant: String,
+    rules: String,
+    seed: u64,
+    fail_prob: f64,
+    count: usize,
+    successes: usize,
+    mean_len: f64,
+    min_len: usize,
+    max_len: usize,
+    paper_mean_len: Option<f64>,
+}
+
+impl Summary {
+    fn of<D: abil::domain::Domain>(s: &abil::demos::DatasetSummary<D>, rules: &str) -> Summary {
+        Summary {
+            task: D::task_name(s.task).to_string(),
+            variant: D::variant_name(s.variant).to_string(),
+            rules: rules.to_string(),
+            seed: s.seed,
+            fail_prob: s.fail_prob,
+            count: s.count,
+            successes: s.successes,
+            mean_len: s.mean_len,
+            min_len: s.min_len,
+            max_len: s.max_len,
+            paper_mean_len: s.paper_mean_len,
+        }
+    }
+    fn success_rate(&self) -> f64 {
+        self.successes as f64 / self.count.max(1) as f64
+    }
 }
