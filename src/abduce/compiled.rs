@@ -11,10 +11,15 @@ pub(crate) struct CompiledEdge {
     pub actions: Vec<String>,
     /// `(pred, arg slots, value)`: add is true, del is false.
     pub effects: Vec<(u16, Vec<u8>, bool)>,
+    /// Whether taking the edge binds the rebound variable afresh (repetition).
+    pub rebinds: bool,
 }
 
 pub(crate) struct CompiledKb {
     pub n_vars: usize,
+    /// The variable some edges bind afresh (`rebind`), if any: abduction follows its object along
+    /// the demo instead of fixing it.
+    pub rebound: Option<usize>,
     pub node_names: Vec<String>,
     pub nodes: Vec<Expr>,
     pub edges: Vec<CompiledEdge>,
@@ -137,7 +142,26 @@ impl CompiledKb {
                 .ok_or_else(|| format!("unknown variable `{v}`"))
         };
         let mut edges = Vec::new();
+        let mut rebound = None;
         for (i, e) in kb.edges.iter().enumerate() {
+            for (v, loc) in &e.rebind {
+                let v = slot(v).map_err(|m| AbduceError::Effect {
+                    edge: e.label(),
+                    message: m,
+                })? as usize;
+                match rebound {
+                    Some(r) if r != v => {
+                        return Err(AbduceError::Effect {
+                            edge: e.label(),
+                            message: format!(
+                                "at {loc}: abduction follows one rebound variable, and `{}` is rebound elsewhere",
+                                vars[r]
+                            ),
+                        });
+                    }
+                    _ => rebound = Some(v),
+                }
+            }
             let (learned, actions) = match &e.behaviour {
                 Behaviour::Primitive { action, .. } => (false, vec![action.clone()]),
                 Behaviour::Learned { actions, .. } => {
@@ -167,6 +191,7 @@ impl CompiledKb {
                 learned,
                 actions,
                 effects,
+                rebinds: !e.rebind.is_empty(),
             });
         }
         let out: Vec<Vec<usize>> = (0..kb.nodes.len()).map(|n| kb.out_edges(n)).collect();
@@ -224,6 +249,7 @@ impl CompiledKb {
             .collect();
         Ok(CompiledKb {
             n_vars,
+            rebound,
             node_names: kb.nodes.iter().map(|n| n.name.clone()).collect(),
             nodes,
             edges,

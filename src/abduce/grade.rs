@@ -65,11 +65,12 @@ pub fn segmentation<T: Trajectory>(
             let Some(&e) = a.ops.get(t) else { break };
             let edge = &kb.edges[e];
             let terminal = leg.terminal && t + 1 == leg.end as usize;
+            let binding = a.binding_at(t);
             let objects: Vec<usize> = edge
                 .args
                 .iter()
                 .filter_map(|(v, _)| kb.vars.iter().position(|(w, _)| w == v))
-                .map(|i| a.binding[i])
+                .map(|i| binding[i])
                 .collect();
             let ok = match &edge.behaviour {
                 Behaviour::Learned { .. } => !terminal && objects.contains(&(leg.target as usize)),

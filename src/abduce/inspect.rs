@@ -77,6 +77,7 @@ pub fn inspect<T: Trajectory, P: Perception>(
                 goal: vec![],
                 cost: f32::NAN,
                 segmented: false,
+                rebinds: vec![],
             },
             Some(m.to_string()),
         ),

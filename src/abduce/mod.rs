@@ -61,6 +61,29 @@ pub struct Abduction {
     /// False for a failed demo no path short of the goal explains: it then carries its goal labels
     /// only (its node labels would assert what the failure shows to be false).
     pub segmented: bool,
+    /// Where a rebound variable (repetition) takes a new object: from state `t` on, `var` is
+    /// `object`. `binding` holds the objects at t = 0.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub rebinds: Vec<Rebind>,
+}
+
+/// A rebound variable's new object, from state `t` on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Rebind {
+    pub t: usize,
+    pub var: usize,
+    pub object: usize,
+}
+
+impl Abduction {
+    /// The binding in force at state `t` (the t = 0 binding with the rebinds up to `t`).
+    pub fn binding_at(&self, t: usize) -> Vec<usize> {
+        let mut b = self.binding.clone();
+        for r in self.rebinds.iter().take_while(|r| r.t <= t) {
+            b[r.var] = r.object;
+        }
+        b
+    }
 }
 
 /// A demo no path through the KB explains, and why.
@@ -149,7 +172,16 @@ impl<'k> Abductor<'k> {
             perception,
             learned: &ckb.learned,
         };
-        let candidates = self.candidates(ckb, traj)?;
+        let mut candidates = self.candidates(ckb, traj)?;
+        // A rebound variable is followed along the demo by the DP (its lanes), not enumerated.
+        let lanes: Vec<usize> = match ckb.rebound {
+            Some(r) => {
+                let objs: Vec<usize> = candidates[r].iter().copied().filter(|&o| o != UNBOUND).collect();
+                candidates[r] = vec![UNBOUND];
+                objs
+            }
+            None => Vec::new(),
+        };
         let mut best: Option<(f32, Vec<usize>, Path)> = None;
         let mut furthest = (0usize, String::new());
         let mut binding = vec![0usize; ckb.n_vars];
@@ -166,7 +198,7 @@ impl<'k> Abductor<'k> {
                 for i in 0..ckb.n_vars {
                     binding[i] = candidates[i][stack[i]];
                 }
-                match dp(ckb, &scene, &binding) {
+                match dp(ckb, &scene, &binding, &lanes) {
                     Ok(path) => {
                         if best.as_ref().is_none_or(|b| path.cost < b.0) {
                             best = Some((path.cost, binding.clone(), path));
@@ -204,20 +236,39 @@ impl<'k> Abductor<'k> {
                     goal,
                     cost: 0.0,
                     segmented: false,
+                    rebinds: vec![],
                 });
             }
             return Err(Misfit::NoPath { detail: furthest.1 });
         };
-        let labels = self.labels(ckb, &scene, &binding, &path);
-        Ok(Abduction {
+        let mut binding = binding;
+        let mut rebinds = Vec::new();
+        if let Some(r) = ckb.rebound
+            && let Some(&first) = path.lanes.first()
+        {
+            binding[r] = lanes[first];
+            for t in 1..path.lanes.len() {
+                if path.lanes[t] != path.lanes[t - 1] {
+                    rebinds.push(Rebind {
+                        t,
+                        var: r,
+                        object: lanes[path.lanes[t]],
+                    });
+                }
+            }
+        }
+        let mut a = Abduction {
             binding,
-            nodes: path.nodes,
-            ops: path.ops,
-            labels,
+            nodes: path.nodes.clone(),
+            ops: path.ops.clone(),
+            labels: Vec::new(),
             goal,
             cost,
             segmented: true,
-        })
+            rebinds,
+        };
+        a.labels = self.labels(ckb, &scene, &a, &path);
+        Ok(a)
     }
 
     /// Candidate objects per variable: those satisfying one of its given anchors at some step (every
@@ -251,7 +302,7 @@ impl<'k> Abductor<'k> {
         &self,
         ckb: &CompiledKb,
         scene: &Scene<T, P>,
-        binding: &[usize],
+        a: &Abduction,
         path: &Path,
     ) -> Vec<PseudoLabel> {
         let n = scene.traj.n_states();
@@ -278,11 +329,10 @@ impl<'k> Abductor<'k> {
             }
         }
         // 1. What each step's node asserts.
-        let mut slots = binding.to_vec();
         let mut raw = Vec::new();
         for t in 0..n {
             raw.clear();
-            slots.truncate(binding.len());
+            let mut slots = a.binding_at(t);
             scene.labels(&ckb.nodes[path.nodes[t]], &mut slots, t, &mut raw);
             for (pred, args, value) in raw.drain(..) {
                 put(&mut map, t, pred, &args, value);
@@ -290,7 +340,8 @@ impl<'k> Abductor<'k> {
         }
         // 2. Effects: an atom changes where an edge adds or deletes it and keeps its value between.
         let mut changes: BTreeMap<Atom, Vec<(usize, bool)>> = BTreeMap::new();
-        for &(t, e) in &path.effects {
+        for &(t, e, at) in &path.effects {
+            let binding = a.binding_at(at);
             for (pred, args, value) in &ckb.edges[e].effects {
                 let objs: Vec<usize> = args.iter().map(|&s| binding[s as usize]).collect();
                 changes.entry((*pred, objs)).or_default().push((t, *value));
@@ -361,8 +412,11 @@ impl<'k> Abductor<'k> {
 struct Path {
     nodes: Vec<usize>,
     ops: Vec<usize>,
-    /// `(t, edge)`: edges whose effects take hold at state t.
-    effects: Vec<(usize, usize)>,
+    /// `(t, edge, at)`: edges whose effects take hold at state t, with the step whose binding
+    /// their arguments read.
+    effects: Vec<(usize, usize, usize)>,
+    /// The rebound variable's lane at each state (empty when nothing is rebound).
+    lanes: Vec<usize>,
     cost: f32,
 }
 
@@ -370,15 +424,28 @@ fn allows(ckb: &CompiledKb, e: usize, action: &str) -> bool {
     ckb.edges[e].actions.iter().any(|a| a == action)
 }
 
-/// Viterbi over (t, node, next edge) for one binding. `Err((t, why))` says how far it got.
+/// Viterbi over (t, node, next edge, lane) for one binding. A lane is a candidate object of the
+/// KB's rebound variable (one lane when nothing is rebound): it stays along edges and changes only
+/// where an edge that rebinds is entered or has just been taken. `Err((t, why))` says how far it got.
 fn dp<T: Trajectory, P: Perception>(
     ckb: &CompiledKb,
     scene: &Scene<T, P>,
     binding: &[usize],
+    lane_objects: &[usize],
 ) -> Result<Path, (usize, String)> {
     let traj = scene.traj;
     let n = traj.n_states();
     let last = n - 1;
+    let k_lanes = lane_objects.len().max(1);
+    let lane_binding: Vec<Vec<usize>> = (0..k_lanes)
+        .map(|k| {
+            let mut b = binding.to_vec();
+            if let (Some(r), Some(&o)) = (ckb.rebound, lane_objects.get(k)) {
+                b[r] = o;
+            }
+            b
+        })
+        .collect();
     // State space: each node with each of its outgoing edges, and with END.
     let mut states = Vec::new();
     let mut index: Vec<Vec<usize>> = Vec::new();
@@ -396,145 +463,176 @@ fn dp<T: Trajectory, P: Perception>(
         index.push(row);
     }
     let ns = states.len();
-    // Node costs under this binding, per step, computed on first use.
-    let mut node_cost: Vec<Option<Vec<f32>>> = vec![None; ckb.nodes.len()];
-    let mut slots = binding.to_vec();
-    let mut cost_of = |node: usize, t: usize, slots: &mut Vec<usize>| -> f32 {
-        let row = node_cost[node].get_or_insert_with(|| {
+    let at = |t: usize, s: usize, k: usize| (t * ns + s) * k_lanes + k;
+    // Node costs per lane, per step, computed on first use.
+    let mut node_cost: Vec<Option<Vec<f32>>> = vec![None; ckb.nodes.len() * k_lanes];
+    let mut slots = Vec::new();
+    let mut cost_of = |node: usize, k: usize, t: usize, slots: &mut Vec<usize>| -> f32 {
+        let row = node_cost[node * k_lanes + k].get_or_insert_with(|| {
             (0..n)
                 .map(|t| {
-                    slots.truncate(binding.len());
+                    slots.clear();
+                    slots.extend_from_slice(&lane_binding[k]);
                     scene.cost(&ckb.nodes[node], slots, t)
                 })
                 .collect()
         });
         row[t]
     };
-    let mut v = vec![f32::INFINITY; n * ns];
-    // back[t*ns+s] = (previous state at t−1 or NONE, node arrived at before the zero-step closure)
-    let mut back = vec![(NONE, NONE); n * ns];
+    let mut v = vec![f32::INFINITY; n * ns * k_lanes];
+    // back[at(t, s, k)] = (previous state at t−1 or NONE, its lane, node arrived at before the
+    // zero-step closure)
+    let mut back = vec![(NONE, NONE, NONE); n * ns * k_lanes];
+    #[allow(clippy::too_many_arguments)]
     let arrive = |t: usize,
                   m: usize,
                   base: f32,
-                  prev: u32,
+                  prev: (u32, u32),
+                  lane: usize,
+                  rebinding: bool,
                   v: &mut Vec<f32>,
-                  back: &mut Vec<(u32, u32)>,
-                  cost_of: &mut dyn FnMut(usize, usize, &mut Vec<usize>) -> f32,
+                  back: &mut Vec<(u32, u32, u32)>,
+                  cost_of: &mut dyn FnMut(usize, usize, usize, &mut Vec<usize>) -> f32,
                   slots: &mut Vec<usize>| {
-        for (m2, _) in &ckb.closure[m] {
-            let c = cost_of(*m2, t, slots);
-            if c == f32::INFINITY {
-                continue;
-            }
+        for (m2, chain) in &ckb.closure[m] {
+            let fresh = rebinding || chain.iter().any(|&e| ckb.edges[e].rebinds);
             for &s in &index[*m2] {
                 let ok = match states[s].edge {
                     None => t == last,
                     Some(e) => t < last && allows(ckb, e, traj.action(t)),
                 };
-                if ok && base + c < v[t * ns + s] {
-                    v[t * ns + s] = base + c;
-                    back[t * ns + s] = (prev, m as u32);
+                if !ok {
+                    continue;
+                }
+                // The rebound variable may take any object where an edge that rebinds it was
+                // just taken or is about to be; elsewhere the lane stays.
+                let free = fresh || states[s].edge.is_some_and(|e| ckb.edges[e].rebinds);
+                for k in 0..k_lanes {
+                    if !free && k != lane {
+                        continue;
+                    }
+                    let c = cost_of(*m2, k, t, slots);
+                    if c < f32::INFINITY && base + c < v[at(t, s, k)] {
+                        v[at(t, s, k)] = base + c;
+                        back[at(t, s, k)] = (prev.0, prev.1, m as u32);
+                    }
                 }
             }
         }
     };
     for &s0 in &ckb.starts {
-        arrive(
-            0,
-            s0,
-            0.0,
-            NONE,
-            &mut v,
-            &mut back,
-            &mut cost_of,
-            &mut slots,
-        );
-    }
-    for t in 0..last {
-        let mut any = false;
-        for s in 0..ns {
-            let here = v[t * ns + s];
-            if here == f32::INFINITY {
-                continue;
-            }
-            any = true;
-            let Some(e) = states[s].edge else { continue };
-            let edge = &ckb.edges[e];
-            if edge.learned && t + 1 < last && allows(ckb, e, traj.action(t + 1)) {
-                let c = cost_of(states[s].node, t + 1, &mut slots);
-                let i = (t + 1) * ns + s;
-                if here + c < v[i] {
-                    v[i] = here + c;
-                    back[i] = (s as u32, NONE);
-                }
-            }
+        for k in 0..k_lanes {
             arrive(
-                t + 1,
-                edge.target,
-                here,
-                s as u32,
+                0,
+                s0,
+                0.0,
+                (NONE, NONE),
+                k,
+                false,
                 &mut v,
                 &mut back,
                 &mut cost_of,
                 &mut slots,
             );
         }
+    }
+    for t in 0..last {
+        let mut any = false;
+        for s in 0..ns {
+            for k in 0..k_lanes {
+                let here = v[at(t, s, k)];
+                if here == f32::INFINITY {
+                    continue;
+                }
+                any = true;
+                let Some(e) = states[s].edge else { continue };
+                let edge = &ckb.edges[e];
+                if edge.learned && t + 1 < last && allows(ckb, e, traj.action(t + 1)) {
+                    let c = cost_of(states[s].node, k, t + 1, &mut slots);
+                    let i = at(t + 1, s, k);
+                    if here + c < v[i] {
+                        v[i] = here + c;
+                        back[i] = (s as u32, k as u32, NONE);
+                    }
+                }
+                arrive(
+                    t + 1,
+                    edge.target,
+                    here,
+                    (s as u32, k as u32),
+                    k,
+                    edge.rebinds,
+                    &mut v,
+                    &mut back,
+                    &mut cost_of,
+                    &mut slots,
+                );
+            }
+        }
         if !any {
-            return Err((t, stuck(ckb, traj, t, &states, &v[..], ns)));
+            return Err((t, stuck(ckb, traj, t, &states, &v[..], ns, k_lanes)));
         }
     }
     let success = traj.success();
-    let end = (0..ns)
-        .filter(|&s| states[s].edge.is_none() && ckb.goal[states[s].node] == success)
-        .filter(|&s| v[last * ns + s] < f32::INFINITY)
-        .min_by(|&a, &b| v[last * ns + a].total_cmp(&v[last * ns + b]));
-    let Some(mut s) = end else {
-        let why = if (0..ns).any(|s| v[last * ns + s] < f32::INFINITY) {
+    let end = (0..ns * k_lanes)
+        .filter(|&sk| {
+            let s = sk / k_lanes;
+            states[s].edge.is_none() && ckb.goal[states[s].node] == success
+        })
+        .filter(|&sk| v[last * ns * k_lanes + sk] < f32::INFINITY)
+        .min_by(|&a, &b| v[last * ns * k_lanes + a].total_cmp(&v[last * ns * k_lanes + b]));
+    let Some(sk) = end else {
+        let why = if (0..ns * k_lanes).any(|sk| v[last * ns * k_lanes + sk] < f32::INFINITY) {
             if success {
                 "the demo succeeded but no path ends in a goal node whose condition holds at the last step".to_string()
             } else {
                 "the demo failed but every path that explains it ends in a goal node".to_string()
             }
         } else {
-            stuck(ckb, traj, last, &states, &v[..], ns)
+            stuck(ckb, traj, last, &states, &v[..], ns, k_lanes)
         };
         return Err((last, why));
     };
-    let cost = v[last * ns + s];
+    let (mut s, mut k) = (sk / k_lanes, sk % k_lanes);
+    let cost = v[at(last, s, k)];
     let mut nodes = vec![0; n];
+    let mut lanes = vec![0; n];
     let mut ops = vec![0; last];
     let mut effects = Vec::new();
     for t in (0..n).rev() {
         let st = states[s];
         nodes[t] = st.node;
+        lanes[t] = k;
         if let Some(e) = st.edge {
             ops[t] = e;
         }
-        let (prev, via) = back[t * ns + s];
+        let (prev, prev_k, via) = back[at(t, s, k)];
         if via != NONE {
             // Arrived at `via` (an edge's target, or a start) then took zero-step learned edges.
             if prev != NONE
                 && let Some(pe) = states[prev as usize].edge
             {
-                effects.push((t, pe));
+                effects.push((t, pe, t - 1));
             }
             if let Some((_, chain)) = ckb.closure[via as usize]
                 .iter()
                 .find(|(m2, _)| *m2 == st.node)
             {
-                effects.extend(chain.iter().map(|&e| (t, e)));
+                effects.extend(chain.iter().map(|&e| (t, e, t)));
             }
         }
         if prev == NONE {
             break;
         }
         s = prev as usize;
+        k = prev_k as usize;
     }
     effects.reverse();
     Ok(Path {
         nodes,
         ops,
         effects,
+        lanes: if ckb.rebound.is_some() { lanes } else { Vec::new() },
         cost,
     })
 }
@@ -548,10 +646,11 @@ fn stuck<T: Trajectory>(
     states: &[St],
     v: &[f32],
     ns: usize,
+    k_lanes: usize,
 ) -> String {
     let t = dead.saturating_sub(1);
     let mut alive: Vec<usize> = (0..ns)
-        .filter(|&s| v[t * ns + s] < f32::INFINITY)
+        .filter(|&s| (0..k_lanes).any(|k| v[(t * ns + s) * k_lanes + k] < f32::INFINITY))
         .map(|s| states[s].node)
         .collect();
     alive.dedup();
