@@ -426,7 +426,8 @@ fn allows(ckb: &CompiledKb, e: usize, action: &str) -> bool {
 
 /// Viterbi over (t, node, next edge, lane) for one binding. A lane is a candidate object of the
 /// KB's rebound variable (one lane when nothing is rebound): it stays along edges and changes only
-/// where an edge that rebinds is entered or has just been taken. `Err((t, why))` says how far it got.
+/// where an edge that rebinds it is entered (or was taken for zero steps), so the operator that
+/// rebinds already runs with its new object. `Err((t, why))` says how far it got.
 fn dp<T: Trajectory, P: Perception>(
     ckb: &CompiledKb,
     scene: &Scene<T, P>,
@@ -504,8 +505,8 @@ fn dp<T: Trajectory, P: Perception>(
                 if !ok {
                     continue;
                 }
-                // The rebound variable may take any object where an edge that rebinds it was
-                // just taken or is about to be; elsewhere the lane stays.
+                // The rebound variable may take any object where an edge that rebinds it is
+                // entered (or was taken for zero steps); elsewhere the lane stays.
                 let free = fresh || states[s].edge.is_some_and(|e| ckb.edges[e].rebinds);
                 for k in 0..k_lanes {
                     if !free && k != lane {
@@ -561,7 +562,8 @@ fn dp<T: Trajectory, P: Perception>(
                     here,
                     (s as u32, k as u32),
                     k,
-                    edge.rebinds,
+                    // The lane an edge runs in was chosen where it was entered.
+                    false,
                     &mut v,
                     &mut back,
                     &mut cost_of,

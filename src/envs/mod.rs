@@ -10,5 +10,8 @@ use crate::domain::DomainSpec;
 
 /// The spec of every domain this build has, for resolving the `domain` line of a KB.
 pub fn specs() -> Vec<DomainSpec> {
-    vec![babyai::state::domain_spec()]
+    vec![
+        babyai::state::domain_spec(),
+        minibehavior::state::domain_spec(),
+    ]
 }

@@ -225,8 +225,9 @@ fn script(r: &mut Run) -> Option<()> {
                 r.one(Stove)?,
             );
             let at = r.pos(teapot);
+            // Walk to the teapot, open its cabinet there.
             r.go(|_, f| f == at)?;
-            r.act(Action::Open, cabinet, cabinet)?;
+            r.act(Action::Open, teapot, cabinet)?;
             let level = r.w.level(teapot)? as u8;
             r.act(Action::Pickup(level), teapot, teapot)?;
             let cells: Vec<Pos> = r.w.objects[stove as usize].cells().collect();
@@ -236,7 +237,7 @@ fn script(r: &mut Run) -> Option<()> {
             r.fetch(bag)?;
             let at = r.pos(teapot);
             r.go(|w, f| f == at && !w.drop_in_levels(f).is_empty())?;
-            r.act(Action::DropIn, stove, bag)?;
+            r.act(Action::DropIn, teapot, bag)?;
             r.act(Action::Toggle, stove, stove)?;
         }
         Task::MovingBoxesToStorage => {
@@ -391,7 +392,9 @@ fn wood_floors(r: &mut Run) -> Option<()> {
                 && w.drop_levels(f).contains(&0)
                 && w.is_empty(f)
         })?;
-        r.act(Action::Drop(0), anchor, moved)?;
+        // The walk carries the plank to a spot: its leg is about the plank, whichever neighbour
+        // it ends up beside.
+        r.act(Action::Drop(0), moved, moved)?;
     }
     Some(())
 }

@@ -1,0 +1,61 @@
+//! Abduction on the household experts' demos: with the env's truth as perception every demo is
+//! segmented as the expert did it and every pseudo-label is right; with a noisy perception the
+//! labels are more often right than the perception.
+
+use abil::abduce::run::{all, summarise};
+use abil::abduce::Synthetic;
+use abil::demos::{Dataset, GenConfig, generate};
+use abil::envs::minibehavior::{MiniBehavior, Rules, Task, Variant};
+use std::path::Path;
+
+fn kb(task: Task) -> abil::kb::KnowledgeBase {
+    abil::catalogue::load_kb(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("kbs/minibehavior/{}.kb", task.name())),
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", task.name()))
+}
+
+fn demos(task: Task, variant: Variant, n: usize) -> Dataset<MiniBehavior> {
+    let cfg = GenConfig { task, variant, rules: Rules::Abil, count: n, seed: 5, fail_prob: 0.0 };
+    generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap()
+}
+
+const TASKS: [Task; 13] = Task::PAPER;
+
+#[test]
+fn oracle_abduction_is_exact_on_every_task() {
+    for task in TASKS {
+        for variant in [Variant::Basic, Variant::Gen] {
+            let kb = kb(task);
+            let ds = demos(task, variant, 60);
+            let results = all(&kb, &ds, Synthetic::Oracle, &indicatif::ProgressBar::hidden()).unwrap();
+            for r in &results {
+                if let Err(e) = &r.outcome {
+                    panic!("{} {variant:?} demo {}: {e}", task.name(), r.index);
+                }
+            }
+            let s = summarise(&results);
+            assert_eq!(s.misfits, 0, "{}", task.name());
+            assert_eq!(s.segmentation_accuracy, 1.0, "{} {variant:?}: {s:?}", task.name());
+            assert_eq!(s.label_accuracy, 1.0, "{} {variant:?}: {s:?}", task.name());
+            assert!(s.graded_steps > 0 && s.labels > 0);
+        }
+    }
+}
+
+#[test]
+fn noisy_abduction_beats_its_perception() {
+    for task in TASKS {
+        let kb = kb(task);
+        let ds = demos(task, Variant::Basic, 40);
+        let results = all(&kb, &ds, Synthetic::Noisy(0.3), &indicatif::ProgressBar::hidden()).unwrap();
+        let s = summarise(&results);
+        assert!(
+            s.label_accuracy > s.perception_accuracy,
+            "{}: labels {:.3} vs perception {:.3}",
+            task.name(),
+            s.label_accuracy,
+            s.perception_accuracy
+        );
+    }
+}
