@@ -149,8 +149,11 @@ pub enum Pred {
     Furniture,
     /// `is-tool`: a cleaning tool (rag, towel).
     Tool,
-    /// `is-book`'s reading kin: a book or a hardback (`is-reading`).
+    /// `is-reading`: a book or a hardback.
     Reading,
+    /// `is-collect`: the things Collect misplaced items gathers (gym shoe, necklace, notebook,
+    /// sock): a task role, learned like a type.
+    Collect,
     /// An ability's value (`is-open`, `is-toggled-on`, …): learned from the state part.
     State(u8),
     Facing,
@@ -196,7 +199,8 @@ pub fn predicates() -> Vec<(Pred, PredicateSpec)> {
         PredicateSpec::learned("is-furniture", 1, ty.clone()),
     ));
     v.push((Pred::Tool, PredicateSpec::learned("is-tool", 1, ty.clone())));
-    v.push((Pred::Reading, PredicateSpec::learned("is-reading", 1, ty)));
+    v.push((Pred::Reading, PredicateSpec::learned("is-reading", 1, ty.clone())));
+    v.push((Pred::Collect, PredicateSpec::learned("is-collect", 1, ty)));
     for (name, bit) in STATE_PREDICATES {
         v.push((
             Pred::State(bit),
@@ -230,6 +234,12 @@ impl Pred {
             Pred::Furniture => one(&|o| s.items[o].kind.is_furniture()),
             Pred::Tool => one(&|o| s.items[o].kind.info().cleaning_tool),
             Pred::Reading => one(&|o| matches!(s.items[o].kind, Kind::Book | Kind::Hardback)),
+            Pred::Collect => one(&|o| {
+                matches!(
+                    s.items[o].kind,
+                    Kind::GymShoe | Kind::Necklace | Kind::Notebook | Kind::Sock
+                )
+            }),
             Pred::State(bit) => one(&|o| s.items[o].states & bit != 0),
             Pred::Facing => one(&|o| s.facing(o)),
             Pred::Holding => one(&|o| s.carrying == Some(o as ObjId)),
