@@ -171,7 +171,121 @@ pub fn run(seconds: f64) -> Report {
             });
         }
     }
+    household(budget, &mut report);
     report
+}
+
+/// The household domain: env steps per task (random actions), expert demos per task and
+/// variant, and abduction of 200 demos per task, oracle perception, reported per 1000.
+fn household(budget: Duration, report: &mut Report) {
+    use crate::envs::minibehavior::{self as mb, MiniBehavior};
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let stream: Vec<mb::Action> = (0..4096)
+        .map(|_| mb::Action::ALL[rng.random_range(0..15)])
+        .collect();
+    for task in mb::Task::PAPER {
+        let Ok(initial) = mb::generate::generate(task, mb::Variant::Basic, &mut rng) else {
+            continue;
+        };
+        let mut k = 0usize;
+        let (n, secs) = time_loop(budget, || {
+            let mut w = initial.clone();
+            for _ in 0..30 {
+                black_box(w.step(stream[k & 4095]));
+                k += 1;
+            }
+            black_box(&w);
+            30
+        });
+        report.rows.push(Row {
+            what: format!("env steps, {}", task.name()),
+            value: n as f64 / secs,
+            unit: "steps/s",
+            note: "random actions of the 15, a world copy every 30 steps".into(),
+        });
+    }
+    for task in mb::Task::ALL {
+        for &variant in <MiniBehavior as crate::domain::Domain>::variants(task) {
+            let cfg = GenConfig::<MiniBehavior> {
+                task,
+                variant,
+                rules: mb::Rules::Abil,
+                count: 0,
+                seed: 0,
+                fail_prob: 0.0,
+            };
+            let mut planner = mb::expert::Planner::new();
+            let (mut i, mut steps) = (0u64, 0usize);
+            let (n, secs) = time_loop(budget, || {
+                if let Ok(d) = generate_one(&cfg, demo_seed(0, i), &mut planner) {
+                    steps += d.len();
+                }
+                i += 1;
+                1
+            });
+            report.rows.push(Row {
+                what: format!("expert demos, {}-{}", task.name(), variant.name()),
+                value: n as f64 / secs,
+                unit: "demos/s",
+                note: format!(
+                    "mean length {:.2}, layouts redrawn until solvable",
+                    steps as f64 / n as f64
+                ),
+            });
+            // How often a layout is redrawn: the same draws as `generate` makes for seeds 0..200.
+            let dropped: usize = (0..200)
+                .filter_map(|i| {
+                    let mut rng = ChaCha8Rng::seed_from_u64(demo_seed(0, i));
+                    mb::domain::solve(task, variant, &mut rng, &mut planner)
+                        .ok()
+                        .map(|r| r.2)
+                })
+                .sum();
+            report.rows.push(Row {
+                what: format!("layouts redrawn, {}-{}", task.name(), variant.name()),
+                value: dropped as f64 / 200.0,
+                unit: "per demo",
+                note: "already solved, or a target out of reach (200 demos)".into(),
+            });
+        }
+    }
+    for task in mb::Task::PAPER {
+        let cfg = GenConfig::<MiniBehavior> {
+            task,
+            variant: mb::Variant::Basic,
+            rules: mb::Rules::Abil,
+            count: 200,
+            seed: 0,
+            fail_prob: 0.0,
+        };
+        let kb = crate::catalogue::bundled(&format!("kbs/minibehavior/{}.kb", task.name()));
+        let (Ok(ds), Some(kb)) = (
+            crate::demos::generate(&cfg, &indicatif::ProgressBar::hidden()),
+            kb,
+        ) else {
+            continue;
+        };
+        let Ok(mut ab) = crate::abduce::Abductor::new(&kb) else {
+            continue;
+        };
+        let t0 = Instant::now();
+        let ok = (0..ds.demos.len())
+            .filter(|&i| {
+                crate::abduce::run::one(&mut ab, &ds, i, crate::abduce::Synthetic::Oracle)
+                    .outcome
+                    .is_ok()
+            })
+            .count();
+        report.rows.push(Row {
+            what: format!("abduce 1000 {} demos (oracle)", task.name()),
+            value: t0.elapsed().as_secs_f64() * 1000.0 / ds.demos.len() as f64,
+            unit: "s",
+            note: format!(
+                "one core, measured on {} demos ({ok} fitted)",
+                ds.demos.len()
+            ),
+        });
+    }
 }
 
 /// Time per evaluation episode of every agent in a folder of checkpoints (`<task>-seed<k>`

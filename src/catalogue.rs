@@ -13,7 +13,7 @@ pub fn domains() -> Vec<DomainSpec> {
 }
 
 /// The KBs that ship with the program (`kbs/`), by path: the embedded defaults.
-pub const BUNDLED: [(&str, &str); 7] = [
+pub const BUNDLED: [(&str, &str); 20] = [
     (
         "kbs/babyai/gotosingle.kb",
         include_str!("../kbs/babyai/gotosingle.kb"),
@@ -32,6 +32,58 @@ pub const BUNDLED: [(&str, &str); 7] = [
     (
         "kbs/babyai/zeroshot-unlock.kb",
         include_str!("../kbs/babyai/zeroshot-unlock.kb"),
+    ),
+    (
+        "kbs/minibehavior/installing-a-printer.kb",
+        include_str!("../kbs/minibehavior/installing-a-printer.kb"),
+    ),
+    (
+        "kbs/minibehavior/opening-packages.kb",
+        include_str!("../kbs/minibehavior/opening-packages.kb"),
+    ),
+    (
+        "kbs/minibehavior/making-tea.kb",
+        include_str!("../kbs/minibehavior/making-tea.kb"),
+    ),
+    (
+        "kbs/minibehavior/moving-boxes-to-storage.kb",
+        include_str!("../kbs/minibehavior/moving-boxes-to-storage.kb"),
+    ),
+    (
+        "kbs/minibehavior/cleaning-a-car.kb",
+        include_str!("../kbs/minibehavior/cleaning-a-car.kb"),
+    ),
+    (
+        "kbs/minibehavior/throwing-away-leftovers.kb",
+        include_str!("../kbs/minibehavior/throwing-away-leftovers.kb"),
+    ),
+    (
+        "kbs/minibehavior/putting-away-dishes.kb",
+        include_str!("../kbs/minibehavior/putting-away-dishes.kb"),
+    ),
+    (
+        "kbs/minibehavior/sorting-books.kb",
+        include_str!("../kbs/minibehavior/sorting-books.kb"),
+    ),
+    (
+        "kbs/minibehavior/laying-wood-floors.kb",
+        include_str!("../kbs/minibehavior/laying-wood-floors.kb"),
+    ),
+    (
+        "kbs/minibehavior/watering-houseplants.kb",
+        include_str!("../kbs/minibehavior/watering-houseplants.kb"),
+    ),
+    (
+        "kbs/minibehavior/cleaning-shoes.kb",
+        include_str!("../kbs/minibehavior/cleaning-shoes.kb"),
+    ),
+    (
+        "kbs/minibehavior/collect-misplaced-items.kb",
+        include_str!("../kbs/minibehavior/collect-misplaced-items.kb"),
+    ),
+    (
+        "kbs/minibehavior/organizing-file-cabinet.kb",
+        include_str!("../kbs/minibehavior/organizing-file-cabinet.kb"),
     ),
 ];
 
@@ -63,10 +115,16 @@ pub fn kb_file_or_bundled(path: &str) -> Result<KnowledgeBase, KbError> {
 }
 
 /// Each domain's manifest of tasks and experiments, by path: the embedded defaults.
-pub const MANIFESTS: [(&str, &str); 1] = [(
-    "kbs/babyai/manifest.toml",
-    include_str!("../kbs/babyai/manifest.toml"),
-)];
+pub const MANIFESTS: [(&str, &str); 2] = [
+    (
+        "kbs/babyai/manifest.toml",
+        include_str!("../kbs/babyai/manifest.toml"),
+    ),
+    (
+        "kbs/minibehavior/manifest.toml",
+        include_str!("../kbs/minibehavior/manifest.toml"),
+    ),
+];
 
 /// Every domain's manifest: the file at its path when there is one (so an edit takes effect
 /// without a rebuild), else the embedded copy.

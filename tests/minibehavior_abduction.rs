@@ -2,8 +2,8 @@
 //! segmented as the expert did it and every pseudo-label is right; with a noisy perception the
 //! labels are more often right than the perception.
 
-use abil::abduce::run::{all, summarise};
 use abil::abduce::Synthetic;
+use abil::abduce::run::{all, summarise};
 use abil::demos::{Dataset, GenConfig, generate};
 use abil::envs::minibehavior::{MiniBehavior, Rules, Task, Variant};
 use std::path::Path;
@@ -16,7 +16,14 @@ fn kb(task: Task) -> abil::kb::KnowledgeBase {
 }
 
 fn demos(task: Task, variant: Variant, n: usize) -> Dataset<MiniBehavior> {
-    let cfg = GenConfig { task, variant, rules: Rules::Abil, count: n, seed: 5, fail_prob: 0.0 };
+    let cfg = GenConfig {
+        task,
+        variant,
+        rules: Rules::Abil,
+        count: n,
+        seed: 5,
+        fail_prob: 0.0,
+    };
     generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap()
 }
 
@@ -28,7 +35,13 @@ fn oracle_abduction_is_exact_on_every_task() {
         for variant in [Variant::Basic, Variant::Gen] {
             let kb = kb(task);
             let ds = demos(task, variant, 60);
-            let results = all(&kb, &ds, Synthetic::Oracle, &indicatif::ProgressBar::hidden()).unwrap();
+            let results = all(
+                &kb,
+                &ds,
+                Synthetic::Oracle,
+                &indicatif::ProgressBar::hidden(),
+            )
+            .unwrap();
             for r in &results {
                 if let Err(e) = &r.outcome {
                     panic!("{} {variant:?} demo {}: {e}", task.name(), r.index);
@@ -36,7 +49,12 @@ fn oracle_abduction_is_exact_on_every_task() {
             }
             let s = summarise(&results);
             assert_eq!(s.misfits, 0, "{}", task.name());
-            assert_eq!(s.segmentation_accuracy, 1.0, "{} {variant:?}: {s:?}", task.name());
+            assert_eq!(
+                s.segmentation_accuracy,
+                1.0,
+                "{} {variant:?}: {s:?}",
+                task.name()
+            );
             assert_eq!(s.label_accuracy, 1.0, "{} {variant:?}: {s:?}", task.name());
             assert!(s.graded_steps > 0 && s.labels > 0);
         }
@@ -48,7 +66,13 @@ fn noisy_abduction_beats_its_perception() {
     for task in TASKS {
         let kb = kb(task);
         let ds = demos(task, Variant::Basic, 40);
-        let results = all(&kb, &ds, Synthetic::Noisy(0.3), &indicatif::ProgressBar::hidden()).unwrap();
+        let results = all(
+            &kb,
+            &ds,
+            Synthetic::Noisy(0.3),
+            &indicatif::ProgressBar::hidden(),
+        )
+        .unwrap();
         let s = summarise(&results);
         assert!(
             s.label_accuracy > s.perception_accuracy,
@@ -57,5 +81,35 @@ fn noisy_abduction_beats_its_perception() {
             s.label_accuracy,
             s.perception_accuracy
         );
+    }
+}
+
+#[test]
+fn datasets_are_deterministic_and_survive_save_and_load() {
+    let a = demos(Task::SortingBooks, Variant::Gen, 30);
+    let b = demos(Task::SortingBooks, Variant::Gen, 30);
+    assert_eq!(a, b);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("books.abd");
+    a.save(&path).unwrap();
+    let back = Dataset::<MiniBehavior>::load(&path).unwrap();
+    assert_eq!(back, a);
+    // A household file is not a BabyAI one.
+    assert!(Dataset::<abil::babyai::BabyAi>::load(&path).is_err());
+    // Every demo succeeds, and ends at the first step where the goal holds.
+    for d in &a.demos {
+        assert!(d.success);
+        let mut w = d.initial.clone();
+        for (t, &act) in d.actions.iter().enumerate() {
+            assert!(
+                !abil::envs::minibehavior::tasks::success(Task::SortingBooks, &w),
+                "t={t}"
+            );
+            w.step(act);
+        }
+        assert!(abil::envs::minibehavior::tasks::success(
+            Task::SortingBooks,
+            &w
+        ));
     }
 }

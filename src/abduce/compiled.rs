@@ -22,6 +22,8 @@ pub(crate) struct CompiledKb {
     pub rebound: Option<usize>,
     pub node_names: Vec<String>,
     pub nodes: Vec<Expr>,
+    /// The KB variables each node's condition mentions (its cost depends on those alone).
+    pub node_vars: Vec<Vec<usize>>,
     pub edges: Vec<CompiledEdge>,
     pub out: Vec<Vec<usize>>,
     pub starts: Vec<usize>,
@@ -94,6 +96,18 @@ fn expand_groups(e: Expr, groups: &[(ConstraintKind, Vec<u16>)]) -> Expr {
             body: Box::new(expand_groups(*body, groups)),
         },
         other => other,
+    }
+}
+
+/// The KB variables (slots below `n_vars`; quantifiers use the slots above) a condition mentions.
+fn mentioned(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
+    match e {
+        Expr::Const(_) => {}
+        Expr::Lit { args, .. } => {
+            out.extend(args.iter().map(|&a| a as usize).filter(|&a| a < n_vars))
+        }
+        Expr::And(xs) | Expr::Or(xs) => xs.iter().for_each(|x| mentioned(x, n_vars, out)),
+        Expr::Exists { body, .. } | Expr::Forall { body, .. } => mentioned(body, n_vars, out),
     }
 }
 
@@ -247,9 +261,20 @@ impl CompiledKb {
                 list
             })
             .collect();
+        let node_vars = nodes
+            .iter()
+            .map(|e| {
+                let mut v = Vec::new();
+                mentioned(e, n_vars, &mut v);
+                v.sort_unstable();
+                v.dedup();
+                v
+            })
+            .collect();
         Ok(CompiledKb {
             n_vars,
             rebound,
+            node_vars,
             node_names: kb.nodes.iter().map(|n| n.name.clone()).collect(),
             nodes,
             edges,

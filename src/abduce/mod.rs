@@ -128,6 +128,9 @@ const NONE: u32 = u32::MAX;
 /// The binding of a variable the path never needs (no visited node mentions it).
 pub const UNBOUND: usize = usize::MAX;
 
+/// A node's cost at every step, by (node, the objects of the variables it mentions).
+type CostMemo = HashMap<(usize, Vec<usize>), std::rc::Rc<Vec<f32>>>;
+
 /// A DP state: a node and what happens next (an outgoing edge, or the end of the demo).
 #[derive(Clone, Copy, PartialEq, Eq)]
 struct St {
@@ -176,13 +179,20 @@ impl<'k> Abductor<'k> {
         // A rebound variable is followed along the demo by the DP (its lanes), not enumerated.
         let lanes: Vec<usize> = match ckb.rebound {
             Some(r) => {
-                let objs: Vec<usize> = candidates[r].iter().copied().filter(|&o| o != UNBOUND).collect();
+                let objs: Vec<usize> = candidates[r]
+                    .iter()
+                    .copied()
+                    .filter(|&o| o != UNBOUND)
+                    .collect();
                 candidates[r] = vec![UNBOUND];
                 objs
             }
             None => Vec::new(),
         };
         let mut best: Option<(f32, Vec<usize>, Path)> = None;
+        // Node costs by the objects of the variables each node mentions, shared by every
+        // binding tried (most bindings differ in variables a given node does not mention).
+        let mut memo: CostMemo = HashMap::new();
         let mut furthest = (0usize, String::new());
         let mut binding = vec![0usize; ckb.n_vars];
         let mut stack = vec![0usize; ckb.n_vars];
@@ -198,7 +208,7 @@ impl<'k> Abductor<'k> {
                 for i in 0..ckb.n_vars {
                     binding[i] = candidates[i][stack[i]];
                 }
-                match dp(ckb, &scene, &binding, &lanes) {
+                match dp(ckb, &scene, &binding, &lanes, &mut memo) {
                     Ok(path) => {
                         if best.as_ref().is_none_or(|b| path.cost < b.0) {
                             best = Some((path.cost, binding.clone(), path));
@@ -306,10 +316,11 @@ impl<'k> Abductor<'k> {
         path: &Path,
     ) -> Vec<PseudoLabel> {
         let n = scene.traj.n_states();
-        // (t, pred, args) → (value, weight)
-        let mut map: BTreeMap<AtomAt, (bool, f32)> = BTreeMap::new();
+        // (t, pred, args) → (value, weight); hashed for speed, read in key order wherever the
+        // order decides anything, so the result is the same as with an ordered map.
+        let mut map: HashMap<AtomAt, (bool, f32)> = HashMap::new();
         fn put(
-            map: &mut BTreeMap<AtomAt, (bool, f32)>,
+            map: &mut HashMap<AtomAt, (bool, f32)>,
             t: usize,
             pred: u16,
             args: &[usize],
@@ -357,11 +368,12 @@ impl<'k> Abductor<'k> {
             }
         }
         // 3. Static predicates hold at every step once labelled at one.
-        let statics: Vec<(AtomAt, bool)> = map
+        let mut statics: Vec<(AtomAt, bool)> = map
             .iter()
             .filter(|(k, v)| ckb.is_static[k.1 as usize] && v.1 > 0.0)
             .map(|(k, v)| (k.clone(), v.0))
             .collect();
+        statics.sort_unstable_by(|a, b| a.0.cmp(&b.0));
         for ((_, pred, args), value) in statics {
             let objs: Vec<usize> = args.iter().map(|&a| a as usize).collect();
             for t in 0..n {
@@ -377,7 +389,8 @@ impl<'k> Abductor<'k> {
                     per.entry((*t, args[0])).or_default().push((*pred, *value));
                 }
             }
-            for ((t, o), known) in per {
+            for ((t, o), mut known) in per {
+                known.sort_unstable();
                 if let Some(&(p, _)) = known.iter().find(|(_, v)| *v) {
                     for &q in group {
                         if q != p {
@@ -396,7 +409,9 @@ impl<'k> Abductor<'k> {
                 }
             }
         }
-        map.into_iter()
+        let mut all: Vec<(AtomAt, (bool, f32))> = map.into_iter().collect();
+        all.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+        all.into_iter()
             .map(|((t, pred, args), (value, weight))| PseudoLabel {
                 t,
                 pred,
@@ -433,6 +448,7 @@ fn dp<T: Trajectory, P: Perception>(
     scene: &Scene<T, P>,
     binding: &[usize],
     lane_objects: &[usize],
+    memo: &mut CostMemo,
 ) -> Result<Path, (usize, String)> {
     let traj = scene.traj;
     let n = traj.n_states();
@@ -465,18 +481,26 @@ fn dp<T: Trajectory, P: Perception>(
     }
     let ns = states.len();
     let at = |t: usize, s: usize, k: usize| (t * ns + s) * k_lanes + k;
-    // Node costs per lane, per step, computed on first use.
-    let mut node_cost: Vec<Option<Vec<f32>>> = vec![None; ckb.nodes.len() * k_lanes];
+    // Node costs per lane, per step, computed on first use (or found in the memo).
+    let mut node_cost: Vec<Option<std::rc::Rc<Vec<f32>>>> = vec![None; ckb.nodes.len() * k_lanes];
     let mut slots = Vec::new();
     let mut cost_of = |node: usize, k: usize, t: usize, slots: &mut Vec<usize>| -> f32 {
         let row = node_cost[node * k_lanes + k].get_or_insert_with(|| {
-            (0..n)
-                .map(|t| {
-                    slots.clear();
-                    slots.extend_from_slice(&lane_binding[k]);
-                    scene.cost(&ckb.nodes[node], slots, t)
+            let b = &lane_binding[k];
+            let key = (node, ckb.node_vars[node].iter().map(|&v| b[v]).collect());
+            memo.entry(key)
+                .or_insert_with(|| {
+                    std::rc::Rc::new(
+                        (0..n)
+                            .map(|t| {
+                                slots.clear();
+                                slots.extend_from_slice(b);
+                                scene.cost(&ckb.nodes[node], slots, t)
+                            })
+                            .collect(),
+                    )
                 })
-                .collect()
+                .clone()
         });
         row[t]
     };
@@ -634,7 +658,11 @@ fn dp<T: Trajectory, P: Perception>(
         nodes,
         ops,
         effects,
-        lanes: if ckb.rebound.is_some() { lanes } else { Vec::new() },
+        lanes: if ckb.rebound.is_some() {
+            lanes
+        } else {
+            Vec::new()
+        },
         cost,
     })
 }

@@ -31,10 +31,18 @@ pub struct AbduceArgs {
 
 pub fn run(a: &AbduceArgs) -> Result<()> {
     let kb = abil::catalogue::load_kb(&a.kb)?;
-    let ds = <Dataset<abil::babyai::BabyAi>>::load(&a.demos)?;
+    // The KB names its domain; the dataset must be of it.
+    match kb.domain.as_str() {
+        "minibehavior" => run_in::<abil::envs::minibehavior::MiniBehavior>(a, &kb),
+        _ => run_in::<abil::babyai::BabyAi>(a, &kb),
+    }
+}
+
+fn run_in<D: abil::domain::Domain>(a: &AbduceArgs, kb: &abil::kb::KnowledgeBase) -> Result<()> {
+    let ds = <Dataset<D>>::load(&a.demos)?;
     let bar = progress_bar(show_progress(a.quiet), ds.demos.len() as u64);
     let t0 = Instant::now();
-    let results = abil::abduce::run::all(&kb, &ds, a.perception, &bar)?;
+    let results = abil::abduce::run::all(kb, &ds, a.perception, &bar)?;
     let secs = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let s = abil::abduce::run::summarise(&results);

@@ -110,7 +110,10 @@ fn generate(a: &GenArgs) -> Result<()> {
         DomainChoice::Minibehavior => {
             use abil::envs::minibehavior as mb;
             if a.rules != "abil" {
-                bail!("unknown rule set `{}` for minibehavior (it has: abil)", a.rules);
+                bail!(
+                    "unknown rule set `{}` for minibehavior (it has: abil)",
+                    a.rules
+                );
             }
             let tasks = match a.task.as_str() {
                 "all" => mb::Task::ALL.to_vec(),
@@ -147,7 +150,11 @@ fn generate_in<D: abil::domain::Domain>(
                     "{} has no {} variant (it has: {})",
                     D::task_name(t),
                     D::variant_name(v),
-                    D::variants(t).iter().map(|&v| D::variant_name(v)).collect::<Vec<_>>().join(", ")
+                    D::variants(t)
+                        .iter()
+                        .map(|&v| D::variant_name(v))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 );
             }
             jobs.push((t, v));
@@ -171,7 +178,10 @@ fn generate_in<D: abil::domain::Domain>(
             fail_prob: a.fail_prob,
         };
         let name = format!("{}-{}", D::task_name(task), D::variant_name(variant));
-        let path = a.output.clone().unwrap_or_else(|| a.out_dir.join(format!("{name}.abd")));
+        let path = a
+            .output
+            .clone()
+            .unwrap_or_else(|| a.out_dir.join(format!("{name}.abd")));
         let bar = progress_bar(show, a.count as u64);
         bar.set_style(
             indicatif::ProgressStyle::with_template(
@@ -236,10 +246,7 @@ fn info(files: &[PathBuf], json: bool) -> Result<()> {
             continue;
         }
         println!("{}", f.display());
-        println!(
-            "  task      {} ({}), rules {}",
-            s.task, s.variant, s.rules
-        );
+        println!("  task      {} ({}), rules {}", s.task, s.variant, s.rules);
         println!(
             "  demos     {} (seed {}, fail probability {})",
             s.count, s.seed, s.fail_prob

@@ -199,7 +199,10 @@ pub fn predicates() -> Vec<(Pred, PredicateSpec)> {
         PredicateSpec::learned("is-furniture", 1, ty.clone()),
     ));
     v.push((Pred::Tool, PredicateSpec::learned("is-tool", 1, ty.clone())));
-    v.push((Pred::Reading, PredicateSpec::learned("is-reading", 1, ty.clone())));
+    v.push((
+        Pred::Reading,
+        PredicateSpec::learned("is-reading", 1, ty.clone()),
+    ));
     v.push((Pred::Collect, PredicateSpec::learned("is-collect", 1, ty)));
     for (name, bit) in STATE_PREDICATES {
         v.push((

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# The household abduction table: 1000 expert demos of every task (basic), abduced with the env's
+# truth (oracle) and with noisy:0.3 perception, one thread each; the Markdown table goes to
+# assets/reports/minibehavior-abduction.md (and stdout). Usage: scripts/minibehavior-abduction.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=runs/minibehavior-demos
+cargo build --quiet
+bin="${CARGO_TARGET_DIR:-target}/debug/abil"
+"$bin" demos --domain minibehavior --variant basic --count 1000 --out-dir "$out" -q > /dev/null
+report=assets/reports/minibehavior-abduction.md
+tmp="$report.tmp"
+{
+  echo "# Household abduction: 1000 expert demos per task (basic), one thread"
+  echo
+  echo "Made by \`scripts/minibehavior-abduction.sh\` on $(date -u +%Y-%m-%d)."
+  echo
+  echo "| task | perception | segmentation acc | pseudo-label acc | perception acc (same atoms) | labels | misfits | seconds |"
+  echo "|---|---|---:|---:|---:|---:|---:|---:|"
+  for f in "$out"/*-basic.abd; do
+    t=$(basename "$f" -basic.abd)
+    kb="kbs/minibehavior/$t.kb"
+    case $t in
+      opening-packages[13]) kb=kbs/minibehavior/opening-packages.kb ;;
+      throwing-away-leftovers[12]) kb=kbs/minibehavior/throwing-away-leftovers.kb ;;
+    esac
+    for p in oracle noisy:0.3; do
+      start=$(date +%s.%N)
+      json=$(RAYON_NUM_THREADS=1 "$bin" abduce --kb "$kb" --demos "$f" --perception "$p" --json -q)
+      secs=$(echo "$(date +%s.%N) - $start" | bc)
+      echo "$json" | python3 -c "import json,sys; s=json.load(sys.stdin); print(f\"| $t | $p | {s['segmentation_accuracy']:.4f} | {s['label_accuracy']:.4f} | {s['perception_accuracy']:.4f} | {s['labels']} | {s['misfits']} | {float('$secs'):.2f} |\")"
+    done
+  done
+} > "$tmp"
+mv "$tmp" "$report"
+cat "$report"
