@@ -390,3 +390,76 @@ fn generated_layouts_have_the_authors_structure() {
         "{rare} of {lines} objects stacked unlike any trace"
     );
 }
+
+/// Our expert on the authors' own layouts (the traces' `initial`): it solves every one of them
+/// whose targets can be reached, including those the authors' depth-limited expert gave up on,
+/// and where both solve, its demos are not longer on average. Prints the comparison per task
+/// (`cargo test --test minibehavior_traces -- --nocapture experts`).
+#[test]
+fn our_experts_on_the_authors_layouts() {
+    use abil::envs::minibehavior::expert::Planner;
+    let mut planner = Planner::new();
+    let mut by_task =
+        BTreeMap::<(String, String), (usize, usize, usize, usize, usize, usize)>::new();
+    for r in records("traces.jsonl") {
+        let task = Task::from_code_key(&r.task).unwrap();
+        let w = r.initial.level.to_world().unwrap();
+        let e = by_task
+            .entry((r.task.clone(), r.variant.clone()))
+            .or_default();
+        e.0 += 1;
+        let ours = planner.plan(task, &w).map(|p| {
+            // Up to the first step where the goal holds, as a demo is cut.
+            let mut w = w.clone();
+            let mut n = 0;
+            for a in p.actions {
+                w.step(a);
+                n += 1;
+                if tasks::success(task, &w) {
+                    break;
+                }
+            }
+            n
+        });
+        if ours.is_some() {
+            e.1 += 1;
+        }
+        if r.success {
+            e.2 += 1;
+            let n = ours.unwrap_or_else(|| {
+                panic!(
+                    "{} {} seed {}: the authors' expert solves it, ours does not",
+                    r.task, r.variant, r.seed
+                )
+            });
+            e.3 += n;
+            e.4 += r.steps.len();
+            e.5 += 1;
+        }
+    }
+    println!(
+        "| task | variant | layouts | ours solves | theirs solves | mean len ours / theirs (both solve) |"
+    );
+    println!("|---|---|---:|---:|---:|---:|");
+    let (mut ours_total, mut theirs_total) = (0, 0);
+    for ((task, variant), (n, ours, theirs, lo, lt, both)) in &by_task {
+        let mean = |x: usize| {
+            if *both > 0 {
+                format!("{:.1}", x as f64 / *both as f64)
+            } else {
+                "–".into()
+            }
+        };
+        println!(
+            "| {task} | {variant} | {n} | {ours} | {theirs} | {} / {} |",
+            mean(*lo),
+            mean(*lt)
+        );
+        ours_total += lo;
+        theirs_total += lt;
+    }
+    assert!(
+        ours_total <= theirs_total,
+        "ours {ours_total} steps, theirs {theirs_total}"
+    );
+}
