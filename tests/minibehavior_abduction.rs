@@ -113,3 +113,30 @@ fn datasets_are_deterministic_and_survive_save_and_load() {
         ));
     }
 }
+
+#[test]
+fn a_long_household_demo_records_to_rerun_with_its_inspection() {
+    let ds = demos(Task::OrganizingFileCabinet, Variant::Basic, 2);
+    let kb = kb(Task::OrganizingFileCabinet);
+    let demo = &ds.demos[0];
+    let traj = abil::demos::DemoTrajectory::new(demo);
+    let perc = abil::abduce::SyntheticPerception {
+        kind: Synthetic::Oracle,
+        traj: &traj,
+        seed: demo.seed,
+    };
+    let mut ab = abil::abduce::Abductor::new(&kb).unwrap();
+    let ins = abil::abduce::inspect::inspect(&mut ab, &traj, &perc);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("fc.rrd");
+    let rec = abil::record::to_file("abil-test", &path).unwrap();
+    abil::record::demo(&rec, demo, Some(&kb), Some(&ins)).unwrap();
+    rec.flush_blocking().unwrap();
+    drop(rec);
+    let size = std::fs::metadata(&path).unwrap().len();
+    assert!(
+        demo.actions.len() > 40 && size > 10_000,
+        "{} steps, {size} bytes",
+        demo.actions.len()
+    );
+}

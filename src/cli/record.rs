@@ -100,15 +100,44 @@ impl Agent {
     }
 }
 
-fn dataset_kb(
+fn dataset_kb<D: abil::domain::Domain>(
     kb: &Option<String>,
-    ds: &Dataset<abil::babyai::BabyAi>,
+    ds: &Dataset<D>,
 ) -> Result<abil::kb::KnowledgeBase> {
     let path = match kb {
         Some(p) => p.clone(),
-        None => abil::catalogue::task("babyai", ds.header.task.name())?.kb,
+        None => abil::catalogue::task(D::NAME, D::task_name(ds.header.task))?.kb,
     };
     load_kb(&path)
+}
+
+/// `record demo` in the dataset's domain.
+fn record_demo<D: abil::domain::Domain>(
+    src: &RecordSource,
+    ds: &Dataset<D>,
+    i: usize,
+    out: &dyn Fn(&Option<PathBuf>, String) -> PathBuf,
+) -> Result<(PathBuf, rerun::RecordingStream)> {
+    let kb = dataset_kb(&src.kb, ds)?;
+    let demo = ds.demos.get(i).with_context(|| {
+        format!(
+            "{}: no demo {i} (the dataset has {})",
+            src.demos.display(),
+            ds.demos.len()
+        )
+    })?;
+    let path = out(
+        &src.output,
+        format!(
+            "demo-{}-{}-{i}.rrd",
+            D::task_name(ds.header.task),
+            D::variant_name(ds.header.variant)
+        ),
+    );
+    let rec = abil::record::to_file("abil-demo", &path)?;
+    let mut ab = abil::abduce::Abductor::new(&kb)?;
+    record_inspected(&rec, &mut ab, demo, src.perception)?;
+    Ok((path, rec))
 }
 
 pub fn run(cmd: RecordCommand) -> Result<()> {
@@ -119,27 +148,15 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
     };
     let (path, rec) = match cmd {
         RecordCommand::Demo { src, demo: i } => {
-            let ds = <Dataset<abil::babyai::BabyAi>>::load(&src.demos)?;
-            let kb = dataset_kb(&src.kb, &ds)?;
-            let demo = ds.demos.get(i).with_context(|| {
-                format!(
-                    "{}: no demo {i} (the dataset has {})",
-                    src.demos.display(),
-                    ds.demos.len()
-                )
-            })?;
-            let path = out(
-                &src.output,
-                format!(
-                    "demo-{}-{}-{i}.rrd",
-                    ds.header.task.name(),
-                    ds.header.variant.name()
-                ),
-            );
-            let rec = abil::record::to_file("abil-demo", &path)?;
-            let mut ab = Abductor::new(&kb)?;
-            record_inspected(&rec, &mut ab, demo, src.perception)?;
-            (path, rec)
+            // A dataset names its domain in its header.
+            match <Dataset<abil::babyai::BabyAi>>::load(&src.demos) {
+                Ok(ds) => record_demo(&src, &ds, i, &out)?,
+                Err(e) => match <Dataset<abil::envs::minibehavior::MiniBehavior>>::load(&src.demos)
+                {
+                    Ok(ds) => record_demo(&src, &ds, i, &out)?,
+                    Err(_) => return Err(e.into()),
+                },
+            }
         }
         RecordCommand::Abduction { src, count } => {
             let ds = <Dataset<abil::babyai::BabyAi>>::load(&src.demos)?;
@@ -229,13 +246,13 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
 }
 
 /// Logs one demo with its inspection: abduced with `ab` under a synthetic perception.
-fn record_inspected(
+fn record_inspected<D: abil::domain::Domain>(
     rec: &rerun::RecordingStream,
     ab: &mut abil::abduce::Abductor,
-    demo: &abil::demos::Demo<abil::babyai::BabyAi>,
+    demo: &abil::demos::Demo<D>,
     perception: abil::abduce::Synthetic,
 ) -> Result<()> {
-    let traj = abil::BabyAiTrajectory::new(demo);
+    let traj = abil::demos::DemoTrajectory::new(demo);
     let perc = abil::abduce::SyntheticPerception {
         kind: perception,
         traj: &traj,
