@@ -24,6 +24,9 @@ pub(crate) struct CompiledKb {
     pub nodes: Vec<Expr>,
     /// The KB variables each node's condition mentions (its cost depends on those alone).
     pub node_vars: Vec<Vec<usize>>,
+    /// For each quantifier in the node conditions (by address): the slots its body reads besides
+    /// its own, so its cost can be memoised by their objects.
+    pub quantifiers: std::collections::HashMap<usize, Vec<u8>>,
     pub edges: Vec<CompiledEdge>,
     pub out: Vec<Vec<usize>>,
     pub starts: Vec<usize>,
@@ -32,8 +35,9 @@ pub(crate) struct CompiledKb {
     pub learned: Vec<bool>,
     pub is_static: Vec<bool>,
     pub groups: Vec<(ConstraintKind, Vec<u16>)>,
-    /// For each KB variable: positive given unary literals on it in node conditions (for pruning).
-    pub anchors: Vec<Vec<u16>>,
+    /// For each KB variable: positive given unary literals on it in node conditions, with the node
+    /// (for pruning).
+    pub anchors: Vec<Vec<(u16, usize)>>,
     /// `closure[m]`: nodes reachable from `m` by learned edges taken for zero steps, with the edges.
     pub closure: Vec<Vec<(usize, Vec<usize>)>>,
 }
@@ -99,6 +103,77 @@ fn expand_groups(e: Expr, groups: &[(ConstraintKind, Vec<u16>)]) -> Expr {
     }
 }
 
+/// Quantifiers pushed inward where that is exact for the cost (an exists is the cheapest object,
+/// an or the cheapest branch, a forall and an and are sums): `exists x. (P | Q)` becomes
+/// `(exists x. P) | (exists x. Q)` and `forall x. (P & Q)` becomes `(forall x. P) & (forall x. Q)`,
+/// so each part reads fewer variables and is memoised over fewer bindings.
+fn miniscope(e: Expr) -> Expr {
+    match e {
+        Expr::Exists { slot, body } => match miniscope(*body) {
+            Expr::Or(xs) => Expr::Or(
+                xs.into_iter()
+                    .map(|x| {
+                        miniscope(Expr::Exists {
+                            slot,
+                            body: Box::new(x),
+                        })
+                    })
+                    .collect(),
+            ),
+            b => Expr::Exists {
+                slot,
+                body: Box::new(b),
+            },
+        },
+        Expr::Forall { slot, body } => match miniscope(*body) {
+            Expr::And(xs) => Expr::And(
+                xs.into_iter()
+                    .map(|x| {
+                        miniscope(Expr::Forall {
+                            slot,
+                            body: Box::new(x),
+                        })
+                    })
+                    .collect(),
+            ),
+            b => Expr::Forall {
+                slot,
+                body: Box::new(b),
+            },
+        },
+        Expr::And(xs) => Expr::And(xs.into_iter().map(miniscope).collect()),
+        Expr::Or(xs) => Expr::Or(xs.into_iter().map(miniscope).collect()),
+        other => other,
+    }
+}
+
+/// Every slot a condition reads, bound ones included.
+fn slots_read(e: &Expr, out: &mut Vec<u8>) {
+    match e {
+        Expr::Const(_) => {}
+        Expr::Lit { args, .. } => out.extend_from_slice(args),
+        Expr::And(xs) | Expr::Or(xs) => xs.iter().for_each(|x| slots_read(x, out)),
+        Expr::Exists { body, .. } | Expr::Forall { body, .. } => slots_read(body, out),
+    }
+}
+
+/// For each quantifier: the slots its body reads other than its own bound one.
+fn free_slots_of_quantifiers(e: &Expr, out: &mut std::collections::HashMap<usize, Vec<u8>>) {
+    match e {
+        Expr::Const(_) | Expr::Lit { .. } => {}
+        Expr::And(xs) | Expr::Or(xs) => xs.iter().for_each(|x| free_slots_of_quantifiers(x, out)),
+        Expr::Exists { slot, body } | Expr::Forall { slot, body } => {
+            let mut v = Vec::new();
+            slots_read(body, &mut v);
+            v.retain(|s| s != slot);
+            v.sort_unstable();
+            v.dedup();
+            out.insert(e as *const Expr as usize, v);
+            free_slots_of_quantifiers(body, out);
+        }
+    }
+}
+
 /// The KB variables (slots below `n_vars`; quantifiers use the slots above) a condition mentions.
 fn mentioned(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
     match e {
@@ -111,8 +186,15 @@ fn mentioned(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
     }
 }
 
-/// Positive given unary literals on a KB variable at the top-level conjunction.
-fn anchors_of(e: &Expr, n_vars: usize, learned: &[bool], out: &mut [Vec<u16>]) {
+/// Positive given unary literals on a KB variable at the top-level conjunction of node `node`'s
+/// condition, as `(predicate, node)`.
+fn anchors_of(
+    e: &Expr,
+    node: usize,
+    n_vars: usize,
+    learned: &[bool],
+    out: &mut [Vec<(u16, usize)>],
+) {
     match e {
         Expr::Lit {
             pred,
@@ -120,11 +202,13 @@ fn anchors_of(e: &Expr, n_vars: usize, learned: &[bool], out: &mut [Vec<u16>]) {
             neg: false,
         } if args.len() == 1 && (args[0] as usize) < n_vars && !learned[*pred as usize] => {
             let v = &mut out[args[0] as usize];
-            if !v.contains(pred) {
-                v.push(*pred);
+            if !v.contains(&(*pred, node)) {
+                v.push((*pred, node));
             }
         }
-        Expr::And(xs) => xs.iter().for_each(|x| anchors_of(x, n_vars, learned, out)),
+        Expr::And(xs) => xs
+            .iter()
+            .for_each(|x| anchors_of(x, node, n_vars, learned, out)),
         _ => {}
     }
 }
@@ -234,11 +318,11 @@ impl CompiledKb {
         // also asserts `!is-green(x)` …, so all of a group's perception counts as evidence.
         let nodes: Vec<Expr> = nodes
             .into_iter()
-            .map(|e| expand_groups(e, &groups))
+            .map(|e| miniscope(expand_groups(e, &groups)))
             .collect();
         let mut anchors = vec![Vec::new(); n_vars];
-        for e in &nodes {
-            anchors_of(e, n_vars, &learned, &mut anchors);
+        for (node, e) in nodes.iter().enumerate() {
+            anchors_of(e, node, n_vars, &learned, &mut anchors);
         }
         let closure = (0..kb.nodes.len())
             .map(|m| {
@@ -271,10 +355,15 @@ impl CompiledKb {
                 v
             })
             .collect();
+        let mut quantifiers = std::collections::HashMap::new();
+        for e in &nodes {
+            free_slots_of_quantifiers(e, &mut quantifiers);
+        }
         Ok(CompiledKb {
             n_vars,
             rebound,
             node_vars,
+            quantifiers,
             node_names: kb.nodes.iter().map(|n| n.name.clone()).collect(),
             nodes,
             edges,

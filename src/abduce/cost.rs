@@ -6,11 +6,17 @@
 use super::perception::Perception;
 use crate::domain::Trajectory;
 use crate::logic::Expr;
+use std::cell::RefCell;
+use std::collections::HashMap;
 
 pub(crate) struct Scene<'a, T: Trajectory, P: Perception> {
     pub traj: &'a T,
     pub perception: &'a P,
     pub learned: &'a [bool],
+    /// Each quantifier's free slots (by its address), from the compiled KB.
+    pub quantifiers: &'a HashMap<usize, Vec<u8>>,
+    /// Quantifier costs already computed: (address, step, objects of its free slots).
+    pub memo: RefCell<super::FxMap<(usize, u16, [u32; 4]), f32>>,
 }
 
 impl<T: Trajectory, P: Perception> Scene<'_, T, P> {
@@ -55,27 +61,54 @@ impl<T: Trajectory, P: Perception> Scene<'_, T, P> {
                 .map(|x| self.cost(x, slots, t))
                 .fold(f32::INFINITY, f32::min),
             Expr::Exists { slot, body } | Expr::Forall { slot, body } => {
-                let s = *slot as usize;
-                if slots.len() <= s {
-                    slots.resize(s + 1, 0);
+                // A quantifier reads only its free slots' objects: memoise on them.
+                let key = self
+                    .quantifiers
+                    .get(&(e as *const Expr as usize))
+                    .and_then(|free| {
+                        let mut k = [u32::MAX; 4];
+                        (free.len() <= 4).then(|| {
+                            for (i, &f) in free.iter().enumerate() {
+                                k[i] = slots.get(f as usize).map_or(u32::MAX, |&o| o as u32);
+                            }
+                            (e as *const Expr as usize, t as u16, k)
+                        })
+                    });
+                if let Some(k) = &key
+                    && let Some(&c) = self.memo.borrow().get(k)
+                {
+                    return c;
                 }
-                let exists = matches!(e, Expr::Exists { .. });
-                let mut acc = if exists { f32::INFINITY } else { 0.0 };
-                for o in 0..self.traj.n_objects() {
-                    slots[s] = o;
-                    let c = self.cost(body, slots, t);
-                    if exists {
-                        acc = acc.min(c);
-                    } else {
-                        acc += c;
-                        if acc == f32::INFINITY {
-                            break;
-                        }
-                    }
+                let c = self.quantified(e, *slot, body, slots, t);
+                if let Some(k) = key {
+                    self.memo.borrow_mut().insert(k, c);
                 }
-                acc
+                c
             }
         }
+    }
+
+    /// An exists (the cheapest object) or a forall (the sum over objects), computed.
+    fn quantified(&self, e: &Expr, slot: u8, body: &Expr, slots: &mut Vec<usize>, t: usize) -> f32 {
+        let s = slot as usize;
+        if slots.len() <= s {
+            slots.resize(s + 1, 0);
+        }
+        let exists = matches!(e, Expr::Exists { .. });
+        let mut acc = if exists { f32::INFINITY } else { 0.0 };
+        for o in 0..self.traj.n_objects() {
+            slots[s] = o;
+            let c = self.cost(body, slots, t);
+            if exists {
+                acc = acc.min(c);
+            } else {
+                acc += c;
+                if acc == f32::INFINITY {
+                    break;
+                }
+            }
+        }
+        acc
     }
 
     /// The learned literals the cheapest satisfying assignment asserts: `(pred, objects, value)`.

@@ -26,8 +26,71 @@ use cost::Scene;
 use serde::Serialize;
 use std::collections::{BTreeMap, HashMap};
 
+/// A fast, non-cryptographic hasher for the abductor's own maps (keys are small integers; the
+/// output never depends on iteration order, see `labels`): the Fx multiply-rotate of rustc.
+#[derive(Default, Clone, Copy)]
+pub(crate) struct FxHasher(u64);
+
+impl std::hash::Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(w));
+        }
+    }
+    fn write_u8(&mut self, i: u8) {
+        self.add(i as u64);
+    }
+    fn write_u16(&mut self, i: u16) {
+        self.add(i as u64);
+    }
+    fn write_u32(&mut self, i: u32) {
+        self.add(i as u64);
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.add(i);
+    }
+    fn write_usize(&mut self, i: usize) {
+        self.add(i as u64);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+impl FxHasher {
+    fn add(&mut self, w: u64) {
+        self.0 = (self.0.rotate_left(5) ^ w).wrapping_mul(0x51_7cc1_b727_220a_95);
+    }
+}
+
+/// A `HashMap` with [`FxHasher`].
+pub(crate) type FxMap<K, V> = HashMap<K, V, std::hash::BuildHasherDefault<FxHasher>>;
+
 /// `(t, predicate, objects)`: one ground atom at one step.
-type AtomAt = (u16, u16, Vec<u16>);
+type AtomAt = (u16, u16, Args);
+
+/// Up to [`MAX_ARITY`] object indices and how many there are (a fixed-size key: no allocation
+/// per label).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+struct Args([u16; MAX_ARITY], u8);
+
+/// The largest predicate arity abduction labels (every domain's predicates are at most binary).
+const MAX_ARITY: usize = 4;
+
+impl Args {
+    fn of(args: &[usize]) -> Args {
+        let mut a = [0u16; MAX_ARITY];
+        for (i, &o) in args.iter().take(MAX_ARITY).enumerate() {
+            a[i] = o as u16;
+        }
+        Args(a, args.len().min(MAX_ARITY) as u8)
+    }
+    fn as_slice(&self) -> &[u16] {
+        &self.0[..self.1 as usize]
+    }
+}
 /// A ground atom without its step.
 type Atom = (u16, Vec<usize>);
 
@@ -129,7 +192,7 @@ const NONE: u32 = u32::MAX;
 pub const UNBOUND: usize = usize::MAX;
 
 /// A node's cost at every step, by (node, the objects of the variables it mentions).
-type CostMemo = HashMap<(usize, Vec<usize>), std::rc::Rc<Vec<f32>>>;
+type CostMemo = FxMap<(usize, Vec<usize>), std::rc::Rc<Vec<f32>>>;
 
 /// A DP state: a node and what happens next (an outgoing edge, or the end of the demo).
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -147,6 +210,12 @@ impl<'k> Abductor<'k> {
             });
         }
         let domain = kb.spec.clone();
+        if let Some(p) = domain.predicates.iter().find(|p| p.arity > MAX_ARITY) {
+            return Err(AbduceError::Constraint(format!(
+                "predicate `{}` has {} arguments; abduction labels atoms of at most {MAX_ARITY}",
+                p.name, p.arity
+            )));
+        }
         Ok(Abductor {
             kb,
             domain,
@@ -174,6 +243,8 @@ impl<'k> Abductor<'k> {
             traj,
             perception,
             learned: &ckb.learned,
+            quantifiers: &ckb.quantifiers,
+            memo: Default::default(),
         };
         let mut candidates = self.candidates(ckb, traj)?;
         // A rebound variable is followed along the demo by the DP (its lanes), not enumerated.
@@ -192,7 +263,7 @@ impl<'k> Abductor<'k> {
         let mut best: Option<(f32, Vec<usize>, Path)> = None;
         // Node costs by the objects of the variables each node mentions, shared by every
         // binding tried (most bindings differ in variables a given node does not mention).
-        let mut memo: CostMemo = HashMap::new();
+        let mut memo: CostMemo = FxMap::default();
         let mut furthest = (0usize, String::new());
         let mut binding = vec![0usize; ckb.n_vars];
         let mut stack = vec![0usize; ckb.n_vars];
@@ -281,24 +352,39 @@ impl<'k> Abductor<'k> {
         Ok(a)
     }
 
-    /// Candidate objects per variable: those satisfying one of its given anchors at some step (every
-    /// object when the KB gives it no anchor), and [`UNBOUND`] for paths that never mention it.
+    /// Candidate objects per variable: those satisfying one of its given anchors at a step where
+    /// the anchor's node can be occupied (one of its out-edges allows that step's action, or it is
+    /// the last step); every object when the KB gives the variable no anchor; and [`UNBOUND`] for
+    /// paths that never mention it.
     fn candidates<T: Trajectory>(
         &self,
         ckb: &CompiledKb,
         traj: &T,
     ) -> Result<Vec<Vec<usize>>, Misfit> {
+        let n = traj.n_states();
+        let occupiable = |node: usize, t: usize| {
+            t + 1 == n
+                || ckb.out[node]
+                    .iter()
+                    .any(|&e| allows(ckb, e, traj.action(t)))
+        };
         (0..ckb.n_vars)
             .map(|v| {
                 let all: Vec<usize> = (0..traj.n_objects()).collect();
                 let mut c: Vec<usize> = if ckb.anchors[v].is_empty() {
                     all
                 } else {
+                    // The steps each anchoring node can be occupied at, once per variable.
+                    let steps: Vec<Vec<usize>> = ckb.anchors[v]
+                        .iter()
+                        .map(|&(_, node)| (0..n).filter(|&t| occupiable(node, t)).collect())
+                        .collect();
                     all.into_iter()
                         .filter(|&o| {
                             ckb.anchors[v]
                                 .iter()
-                                .any(|&p| (0..traj.n_states()).any(|t| traj.truth(t, p, &[o])))
+                                .zip(&steps)
+                                .any(|(&(p, _), ts)| ts.iter().any(|&t| traj.truth(t, p, &[o])))
                         })
                         .collect()
                 };
@@ -318,25 +404,19 @@ impl<'k> Abductor<'k> {
         let n = scene.traj.n_states();
         // (t, pred, args) → (value, weight); hashed for speed, read in key order wherever the
         // order decides anything, so the result is the same as with an ordered map.
-        let mut map: HashMap<AtomAt, (bool, f32)> = HashMap::new();
+        let mut map: FxMap<AtomAt, (bool, f32)> = FxMap::default();
         fn put(
-            map: &mut HashMap<AtomAt, (bool, f32)>,
+            map: &mut FxMap<AtomAt, (bool, f32)>,
             t: usize,
             pred: u16,
             args: &[usize],
             value: bool,
         ) {
-            let key = (
-                t as u16,
-                pred,
-                args.iter().map(|&a| a as u16).collect::<Vec<_>>(),
-            );
-            match map.get_mut(&key) {
-                None => {
-                    map.insert(key, (value, 1.0));
-                }
-                Some(v) if v.0 != value => v.1 = 0.0,
-                Some(_) => {}
+            let v = map
+                .entry((t as u16, pred, Args::of(args)))
+                .or_insert((value, 1.0));
+            if v.0 != value {
+                v.1 = 0.0;
             }
         }
         // 1. What each step's node asserts.
@@ -375,7 +455,7 @@ impl<'k> Abductor<'k> {
             .collect();
         statics.sort_unstable_by(|a, b| a.0.cmp(&b.0));
         for ((_, pred, args), value) in statics {
-            let objs: Vec<usize> = args.iter().map(|&a| a as usize).collect();
+            let objs: Vec<usize> = args.as_slice().iter().map(|&a| a as usize).collect();
             for t in 0..n {
                 put(&mut map, t, pred, &objs, value);
             }
@@ -385,8 +465,10 @@ impl<'k> Abductor<'k> {
         for (kind, group) in &ckb.groups {
             let mut per: BTreeMap<(u16, u16), Vec<(u16, bool)>> = BTreeMap::new();
             for ((t, pred, args), (value, w)) in &map {
-                if *w > 0.0 && args.len() == 1 && group.contains(pred) {
-                    per.entry((*t, args[0])).or_default().push((*pred, *value));
+                if *w > 0.0 && args.1 == 1 && group.contains(pred) {
+                    per.entry((*t, args.0[0]))
+                        .or_default()
+                        .push((*pred, *value));
                 }
             }
             for ((t, o), mut known) in per {
@@ -415,7 +497,7 @@ impl<'k> Abductor<'k> {
             .map(|((t, pred, args), (value, weight))| PseudoLabel {
                 t,
                 pred,
-                args,
+                args: args.as_slice().to_vec(),
                 value,
                 weight,
             })
