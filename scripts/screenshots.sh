@@ -25,6 +25,13 @@ for tab in kb demos rollouts dashboard; do
   kill "$APP" 2>/dev/null || true
   wait "$APP" 2>/dev/null || true
 done
+# A long household KB in the editor.
+"$BIN" gui --tab kb --kb kbs/minibehavior/cleaning-a-car.kb >/dev/null 2>&1 &
+APP=$!
+sleep "${WAIT:-6}"
+import -window root "$OUT/kb-household.png"
+kill "$APP" 2>/dev/null || true
+wait "$APP" 2>/dev/null || true
 if command -v rerun >/dev/null 2>&1; then
   "$BIN" record demo --demos runs/workbench/pickup-basic-100.abd --demo 0 -o recordings/screenshot-demo.rrd
   rerun --bind 127.0.0.1 --window-size 1400x900 --screenshot-to "$OUT/rerun.png" recordings/screenshot-demo.rrd >/dev/null 2>&1 || true
