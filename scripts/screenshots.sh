@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Screenshots of each workbench panel in a real window under Xvfb, and of the Rerun viewer showing
 # a recording, into assets/screenshots/. Needs scripts/setup.sh (Xvfb, Mesa, ImageMagick) and, for
-# the Rerun one, `pip install rerun-sdk==0.36.3`.
+# the Rerun ones, the viewer (`ABIL_SETUP_VIEWER=1 scripts/setup.sh` installs rerun-sdk 0.36.3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --quiet
@@ -36,5 +36,10 @@ if command -v rerun >/dev/null 2>&1; then
   "$BIN" record demo --demos runs/workbench/pickup-basic-100.abd --demo 0 -o recordings/screenshot-demo.rrd
   rerun --bind 127.0.0.1 --window-size 1400x900 --screenshot-to "$OUT/rerun.png" recordings/screenshot-demo.rrd >/dev/null 2>&1 || true
   test -s "$OUT/rerun.png" && echo "wrote $OUT/rerun.png"
+  # A 100-step household demo (the file cabinet) with its abduction.
+  "$BIN" demos --domain minibehavior --task organizing-file-cabinet --variant basic --count 10 -o runs/workbench/file-cabinet-10.abd -q >/dev/null
+  "$BIN" record demo --demos runs/workbench/file-cabinet-10.abd --demo 3 -o recordings/screenshot-household.rrd
+  rerun --bind 127.0.0.1 --window-size 1400x900 --screenshot-to "$OUT/rerun-household.png" recordings/screenshot-household.rrd >/dev/null 2>&1 || true
+  test -s "$OUT/rerun-household.png" && echo "wrote $OUT/rerun-household.png"
 fi
 ls -la "$OUT"

@@ -9,6 +9,7 @@
 #   time, Xvfb + ImageMagick for headless screenshots (scripts/screenshots.sh), Vulkan on the CPU
 #   (lavapipe) for the Rerun viewer. The build and the tests need none of them, so when apt is not
 #   there (or fails) setup warns and goes on. `ABIL_SETUP_DISPLAY=0` skips them.
+# And, only with `ABIL_SETUP_VIEWER=1`, the Rerun viewer itself from PyPI.
 set -euo pipefail
 
 if ! command -v cargo >/dev/null 2>&1; then
@@ -57,6 +58,18 @@ if [ "${ABIL_SETUP_DISPLAY:-1}" != "0" ]; then
   elif ! apt_install "${DISPLAY_PACKAGES[@]}"; then
     echo "setup: warning: could not install the display packages (${DISPLAY_PACKAGES[*]});" \
          "the build and the tests do not need them" >&2
+  fi
+fi
+
+# The Rerun viewer (optional, `ABIL_SETUP_VIEWER=1`): the `rerun` binary that opens the recordings
+# and takes the viewer's screenshot in scripts/screenshots.sh, from PyPI at the SDK's version.
+if [ "${ABIL_SETUP_VIEWER:-0}" = "1" ] && ! command -v rerun >/dev/null 2>&1; then
+  if command -v python3 >/dev/null 2>&1; then
+    echo "setup: installing the Rerun viewer (rerun-sdk 0.36.3)"
+    python3 -m pip install --quiet "rerun-sdk==0.36.3" \
+      || echo "setup: warning: could not install rerun-sdk; recordings still write, the viewer is missing" >&2
+  else
+    echo "setup: warning: no python3 for the Rerun viewer (pip install rerun-sdk==0.36.3)" >&2
   fi
 fi
 
