@@ -79,7 +79,7 @@ impl Run<'_> {
             }
             // Successors in a fixed order: forward, left, right.
             let mut next = [NONE; 3];
-            if walkable(w, front) && front[1] < height as i16 {
+            if walkable(w, front) {
                 next[0] = enc(front, d);
             }
             next[1] = enc(p, (d + 3) % 4);
@@ -126,7 +126,7 @@ impl Run<'_> {
         out.effective.then_some(())
     }
 
-    /// The object (not furniture) whose cell is `p`, on the lowest layer.
+    /// Where an object is (its top-left cell).
     fn pos(&self, id: ObjId) -> Pos {
         self.w.objects[id as usize].pos
     }
