@@ -9,6 +9,9 @@ use crate::logic::Expr;
 use std::cell::RefCell;
 use std::collections::HashMap;
 
+/// Quantifier costs by (its address, the step, the objects of its free slots).
+pub(crate) type QuantifierMemo = super::FxMap<(usize, u16, [u32; 4]), f32>;
+
 pub(crate) struct Scene<'a, T: Trajectory, P: Perception> {
     pub traj: &'a T,
     pub perception: &'a P,
@@ -16,7 +19,7 @@ pub(crate) struct Scene<'a, T: Trajectory, P: Perception> {
     /// Each quantifier's free slots (by its address), from the compiled KB.
     pub quantifiers: &'a HashMap<usize, Vec<u8>>,
     /// Quantifier costs already computed: (address, step, objects of its free slots).
-    pub memo: RefCell<super::FxMap<(usize, u16, [u32; 4]), f32>>,
+    pub memo: RefCell<QuantifierMemo>,
 }
 
 impl<T: Trajectory, P: Perception> Scene<'_, T, P> {

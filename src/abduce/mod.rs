@@ -61,7 +61,7 @@ impl std::hash::Hasher for FxHasher {
 
 impl FxHasher {
     fn add(&mut self, w: u64) {
-        self.0 = (self.0.rotate_left(5) ^ w).wrapping_mul(0x51_7cc1_b727_220a_95);
+        self.0 = (self.0.rotate_left(5) ^ w).wrapping_mul(0x517c_c1b7_2722_0a95);
     }
 }
 
@@ -190,6 +190,12 @@ pub struct Abductor<'k> {
 const NONE: u32 = u32::MAX;
 /// The binding of a variable the path never needs (no visited node mentions it).
 pub const UNBOUND: usize = usize::MAX;
+
+/// A DP back-pointer: the previous state, its lane, and the node arrived at before the zero-step
+/// closure.
+type Back = (u32, u32, u32);
+/// A node's cost under a lane at a step: `(node, lane, t, slots)`.
+type CostFn<'a> = dyn FnMut(usize, usize, usize, &mut Vec<usize>) -> f32 + 'a;
 
 /// A node's cost at every step, by (node, the objects of the variables it mentions).
 type CostMemo = FxMap<(usize, Vec<usize>), std::rc::Rc<Vec<f32>>>;
@@ -451,9 +457,9 @@ impl<'k> Abductor<'k> {
         let mut statics: Vec<(AtomAt, bool)> = map
             .iter()
             .filter(|(k, v)| ckb.is_static[k.1 as usize] && v.1 > 0.0)
-            .map(|(k, v)| (k.clone(), v.0))
+            .map(|(k, v)| (*k, v.0))
             .collect();
-        statics.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+        statics.sort_unstable_by_key(|a| a.0);
         for ((_, pred, args), value) in statics {
             let objs: Vec<usize> = args.as_slice().iter().map(|&a| a as usize).collect();
             for t in 0..n {
@@ -492,7 +498,7 @@ impl<'k> Abductor<'k> {
             }
         }
         let mut all: Vec<(AtomAt, (bool, f32))> = map.into_iter().collect();
-        all.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+        all.sort_unstable_by_key(|a| a.0);
         all.into_iter()
             .map(|((t, pred, args), (value, weight))| PseudoLabel {
                 t,
@@ -589,7 +595,7 @@ fn dp<T: Trajectory, P: Perception>(
     let mut v = vec![f32::INFINITY; n * ns * k_lanes];
     // back[at(t, s, k)] = (previous state at t−1 or NONE, its lane, node arrived at before the
     // zero-step closure)
-    let mut back = vec![(NONE, NONE, NONE); n * ns * k_lanes];
+    let mut back: Vec<Back> = vec![(NONE, NONE, NONE); n * ns * k_lanes];
     #[allow(clippy::too_many_arguments)]
     let arrive = |t: usize,
                   m: usize,
@@ -598,8 +604,8 @@ fn dp<T: Trajectory, P: Perception>(
                   lane: usize,
                   rebinding: bool,
                   v: &mut Vec<f32>,
-                  back: &mut Vec<(u32, u32, u32)>,
-                  cost_of: &mut dyn FnMut(usize, usize, usize, &mut Vec<usize>) -> f32,
+                  back: &mut Vec<Back>,
+                  cost_of: &mut CostFn,
                   slots: &mut Vec<usize>| {
         for (m2, chain) in &ckb.closure[m] {
             let fresh = rebinding || chain.iter().any(|&e| ckb.edges[e].rebinds);

@@ -86,7 +86,17 @@ pub fn run(cmd: KbCommand) -> Result<()> {
                 }
                 for e in &kb.edges {
                     let how = e.behaviour.describe();
-                    s += &format!("  edge {} -> {}: {} {how}\n", e.from.0, e.to.0, e.label());
+                    let rebind: String = e
+                        .rebind
+                        .iter()
+                        .map(|(v, _)| format!(" rebind {v}"))
+                        .collect();
+                    s += &format!(
+                        "  edge {} -> {}: {} {how}{rebind}\n",
+                        e.from.0,
+                        e.to.0,
+                        e.label()
+                    );
                 }
                 for start in kb.start_indices() {
                     for (i, p) in kb.all_plans(start).iter().enumerate() {

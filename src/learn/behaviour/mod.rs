@@ -164,11 +164,13 @@ fn module_examples<D: Domain>(
                 last = None;
                 continue;
             };
+            // The objects bound at this step (a repeated operator's rebound variable moves on).
+            let binding = a.binding_at(t);
             let ids: Vec<usize> = edge
                 .args
                 .iter()
                 .filter_map(|(v, _)| kb.vars.iter().position(|(w, _)| w == v))
-                .filter_map(|i| a.binding.get(i).copied().filter(|&o| o != UNBOUND))
+                .filter_map(|i| binding.get(i).copied().filter(|&o| o != UNBOUND))
                 .collect();
             let slots = |s: &Scene| -> Vec<usize> {
                 ids.iter()
