@@ -140,3 +140,19 @@ fn a_long_household_demo_records_to_rerun_with_its_inspection() {
         demo.actions.len()
     );
 }
+
+#[test]
+fn a_household_perception_learns_from_abduced_labels_alone() {
+    use abil::learn::perception::{PerceptionConfig, grounding, train};
+    // Installing a printer: the demos carry no predicate labels; the perception is trained from
+    // abduction's and graded on Gen layouts with the unseen basket.
+    let task = Task::InstallingAPrinter;
+    let kb = kb(task);
+    let ds = demos(task, Variant::Basic, 100);
+    let hidden = indicatif::ProgressBar::hidden();
+    let (_, tables, rounds) = train(&kb, &ds, &PerceptionConfig::default(), &hidden).unwrap();
+    assert!(rounds.iter().all(|r| r.demos_fitted == 100), "{rounds:?}");
+    let held_out = demos(task, Variant::Gen, 40);
+    let g = grounding(&tables, &kb, &held_out);
+    assert!(g.checked > 1000 && g.accuracy >= 0.99, "{g:?}");
+}
