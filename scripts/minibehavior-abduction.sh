@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The household abduction table: 1000 expert demos of every task and variant, abduced with the env's
-# truth (oracle) and with noisy:0.3 perception, one thread each; the Markdown table goes to
+# truth (oracle) and with noisy:0.3 perception, one thread each, with the KB the manifest gives
+# each task; the Markdown table goes to
 # assets/reports/minibehavior-abduction.md (and stdout). Usage: scripts/minibehavior-abduction.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,14 +22,9 @@ tmp="$report.tmp"
     name=$(basename "$f" .abd)
     t=${name%-*}
     v=${name##*-}
-    kb="kbs/minibehavior/$t.kb"
-    case $t in
-      opening-packages[13]) kb=kbs/minibehavior/opening-packages.kb ;;
-      throwing-away-leftovers[12]) kb=kbs/minibehavior/throwing-away-leftovers.kb ;;
-    esac
     for p in oracle noisy:0.3; do
       start=$(date +%s.%N)
-      json=$(RAYON_NUM_THREADS=1 "$bin" abduce --kb "$kb" --demos "$f" --perception "$p" --json -q)
+      json=$(RAYON_NUM_THREADS=1 "$bin" abduce --demos "$f" --perception "$p" --json -q)
       secs=$(echo "$(date +%s.%N) - $start" | bc)
       echo "$json" | python3 -c "import json,sys; s=json.load(sys.stdin); print(f\"| $t | $v | $p | {s['segmentation_accuracy']:.4f} | {s['label_accuracy']:.4f} | {s['perception_accuracy']:.4f} | {s['labels']} | {s['misfits']} | {float('$secs'):.2f} |\")"
     done

@@ -48,6 +48,25 @@ fn time_loop(budget: Duration, mut f: impl FnMut() -> u64) -> (u64, f64) {
     (n, t0.elapsed().as_secs_f64())
 }
 
+/// Env steps per second: `stream`'s actions from `initial`, a fresh copy every 30 steps.
+fn steps_per_s<D: crate::domain::Domain>(
+    budget: Duration,
+    initial: &D::World,
+    stream: &[D::Action],
+) -> f64 {
+    let mut k = 0usize;
+    let (n, secs) = time_loop(budget, || {
+        let mut w = initial.clone();
+        for _ in 0..30 {
+            D::step(&mut w, stream[k % stream.len()]);
+            k += 1;
+        }
+        black_box(&w);
+        30
+    });
+    n as f64 / secs
+}
+
 /// Runs every measurement single-threaded, `seconds` each.
 pub fn run(seconds: f64) -> Report {
     let budget = Duration::from_secs_f64(seconds.max(0.01));
@@ -64,19 +83,9 @@ pub fn run(seconds: f64) -> Report {
         (Task::Pickup, RuleSet::Minigrid),
     ] {
         let initial = tasks::generate(task, Variant::Basic, rules, &mut rng).world;
-        let mut k = 0usize;
-        let (n, secs) = time_loop(budget, || {
-            let mut w = initial.clone();
-            for _ in 0..30 {
-                black_box(w.step(stream[k & 4095]));
-                k += 1;
-            }
-            black_box(&w);
-            30
-        });
         report.rows.push(Row {
             what: format!("env steps, {} ({} rules)", task.name(), rules.name()),
-            value: n as f64 / secs,
+            value: steps_per_s::<crate::babyai::BabyAi>(budget, &initial, &stream),
             unit: "steps/s",
             note: "random actions, a world copy every 30 steps".into(),
         });
@@ -178,6 +187,7 @@ pub fn run(seconds: f64) -> Report {
 /// The household domain: env steps per task (random actions), expert demos per task and
 /// variant, and abduction of 200 demos per task, oracle perception, reported per 1000.
 fn household(budget: Duration, report: &mut Report) {
+    use crate::domain::Domain;
     use crate::envs::minibehavior::{self as mb, MiniBehavior};
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let stream: Vec<mb::Action> = (0..4096)
@@ -187,25 +197,15 @@ fn household(budget: Duration, report: &mut Report) {
         let Ok(initial) = mb::generate::generate(task, mb::Variant::Basic, &mut rng) else {
             continue;
         };
-        let mut k = 0usize;
-        let (n, secs) = time_loop(budget, || {
-            let mut w = initial.clone();
-            for _ in 0..30 {
-                black_box(w.step(stream[k & 4095]));
-                k += 1;
-            }
-            black_box(&w);
-            30
-        });
         report.rows.push(Row {
             what: format!("env steps, {}", task.name()),
-            value: n as f64 / secs,
+            value: steps_per_s::<MiniBehavior>(budget, &initial, &stream),
             unit: "steps/s",
             note: "random actions of the 15, a world copy every 30 steps".into(),
         });
     }
     for task in mb::Task::ALL {
-        for &variant in <MiniBehavior as crate::domain::Domain>::variants(task) {
+        for &variant in MiniBehavior::variants(task) {
             let cfg = GenConfig::<MiniBehavior> {
                 task,
                 variant,
@@ -236,9 +236,7 @@ fn household(budget: Duration, report: &mut Report) {
             let dropped: usize = (0..200)
                 .filter_map(|i| {
                     let mut rng = ChaCha8Rng::seed_from_u64(demo_seed(0, i));
-                    mb::domain::solve(task, variant, &mut rng, &mut planner)
-                        .ok()
-                        .map(|r| r.2)
+                    mb::domain::solve(task, variant, &mut rng, &mut planner).map(|r| r.2)
                 })
                 .sum();
             report.rows.push(Row {
@@ -258,7 +256,9 @@ fn household(budget: Duration, report: &mut Report) {
             seed: 0,
             fail_prob: 0.0,
         };
-        let kb = crate::catalogue::bundled(&format!("kbs/minibehavior/{}.kb", task.name()));
+        let kb = crate::catalogue::task(MiniBehavior::NAME, task.name())
+            .ok()
+            .and_then(|t| crate::catalogue::bundled(&t.kb));
         let (Ok(ds), Some(kb)) = (
             crate::demos::generate(&cfg, &indicatif::ProgressBar::hidden()),
             kb,

@@ -10,9 +10,10 @@ use std::time::Instant;
 
 #[derive(Args)]
 pub struct AbduceArgs {
-    /// The KB file.
+    /// The KB (a file, or a bundled path); default: the one the domain's manifest gives the
+    /// dataset's task.
     #[arg(long)]
-    kb: PathBuf,
+    kb: Option<String>,
     /// The dataset file.
     #[arg(long)]
     demos: PathBuf,
@@ -30,19 +31,33 @@ pub struct AbduceArgs {
 }
 
 pub fn run(a: &AbduceArgs) -> Result<()> {
-    let kb = abil::catalogue::load_kb(&a.kb)?;
-    // The KB names its domain; the dataset must be of it.
-    match kb.domain.as_str() {
-        "minibehavior" => run_in::<abil::envs::minibehavior::MiniBehavior>(a, &kb),
-        _ => run_in::<abil::babyai::BabyAi>(a, &kb),
+    // A dataset names its domain in its header.
+    match <Dataset<abil::babyai::BabyAi>>::load(&a.demos) {
+        Ok(ds) => run_in(a, &ds),
+        Err(e) => match <Dataset<abil::envs::minibehavior::MiniBehavior>>::load(&a.demos) {
+            Ok(ds) => run_in(a, &ds),
+            Err(_) => Err(e.into()),
+        },
     }
 }
 
-fn run_in<D: abil::domain::Domain>(a: &AbduceArgs, kb: &abil::kb::KnowledgeBase) -> Result<()> {
-    let ds = <Dataset<D>>::load(&a.demos)?;
+fn run_in<D: abil::domain::Domain>(a: &AbduceArgs, ds: &Dataset<D>) -> Result<()> {
+    let kb_path = match &a.kb {
+        Some(p) => p.clone(),
+        None => abil::catalogue::task(D::NAME, D::task_name(ds.header.task))?.kb,
+    };
+    let kb = &super::load_kb(&kb_path)?;
+    if kb.domain != D::NAME {
+        anyhow::bail!(
+            "{kb_path} is a `{}` KB, but {} holds `{}` demos",
+            kb.domain,
+            a.demos.display(),
+            D::NAME
+        );
+    }
     let bar = progress_bar(show_progress(a.quiet), ds.demos.len() as u64);
     let t0 = Instant::now();
-    let results = abil::abduce::run::all(kb, &ds, a.perception, &bar)?;
+    let results = abil::abduce::run::all(kb, ds, a.perception, &bar)?;
     let secs = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let s = abil::abduce::run::summarise(&results);
@@ -52,7 +67,7 @@ fn run_in<D: abil::domain::Domain>(a: &AbduceArgs, kb: &abil::kb::KnowledgeBase)
              is no segmentation or label to check",
             s.misfits,
             s.demos,
-            a.kb.display()
+            kb_path
         )
     };
     if a.json {
@@ -65,7 +80,7 @@ fn run_in<D: abil::domain::Domain>(a: &AbduceArgs, kb: &abil::kb::KnowledgeBase)
     println!(
         "abduction of {} with {} ({} demos, perception {}), {:.2} s",
         a.demos.display(),
-        a.kb.display(),
+        kb_path,
         s.demos,
         a.perception,
         secs

@@ -44,22 +44,13 @@ pub fn solve(
     variant: Variant,
     rng: &mut ChaCha8Rng,
     planner: &mut Planner,
-) -> Result<(World, super::expert::Plan, usize), GenError> {
-    for tries in 0..MAX_LAYOUTS {
-        let Ok(w) = super::generate::generate(task, variant, rng) else {
-            continue;
-        };
+) -> Option<(World, super::expert::Plan, usize)> {
+    (0..MAX_LAYOUTS).find_map(|tries| {
+        let w = super::generate::generate(task, variant, rng).ok()?;
         if tasks::success(task, &w) {
-            continue;
+            return None;
         }
-        if let Some(plan) = planner.plan(task, &w) {
-            return Ok((w, plan, tries));
-        }
-    }
-    Err(GenError::Unsolvable {
-        task: task.name(),
-        seed: 0,
-        tries: MAX_LAYOUTS,
+        planner.plan(task, &w).map(|plan| (w, plan, tries))
     })
 }
 
@@ -209,7 +200,7 @@ impl Domain for MiniBehavior {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let fail = fail_prob > 0.0 && rng.random_bool(fail_prob);
         let (initial, plan, _) =
-            solve(task, variant, &mut rng, planner).map_err(|_| GenError::Unsolvable {
+            solve(task, variant, &mut rng, planner).ok_or(GenError::Unsolvable {
                 task: task.name(),
                 seed,
                 tries: MAX_LAYOUTS,

@@ -6,7 +6,7 @@
 
 use super::catalogue::{Kind, ability};
 use super::tasks::{self, Task, of};
-use super::world::{Action, ObjId, Pos, Slot, World};
+use super::world::{Action, ObjId, Pos, World};
 use crate::domain::LegTruth;
 use std::collections::VecDeque;
 
@@ -32,18 +32,6 @@ struct Run<'p> {
     plan: Plan,
     planner: &'p mut Planner,
     task: Task,
-}
-
-/// Whether the agent may stand on `p`.
-fn walkable(w: &World, p: Pos) -> bool {
-    w.in_bounds(p)
-        && w.cell(p).iter().all(|l| {
-            [l.furniture, l.object].into_iter().all(|s| match s {
-                Slot::Empty | Slot::Door => true,
-                Slot::Wall => false,
-                Slot::Obj(id) => w.objects[id as usize].kind.info().walkable,
-            })
-        })
 }
 
 impl Run<'_> {
@@ -79,7 +67,7 @@ impl Run<'_> {
             }
             // Successors in a fixed order: forward, left, right.
             let mut next = [NONE; 3];
-            if walkable(w, front) {
+            if w.walkable(front) {
                 next[0] = enc(front, d);
             }
             next[1] = enc(p, (d + 3) % 4);

@@ -122,13 +122,9 @@ impl MbState {
         if a == b || self.carried(a) || self.carried(b) {
             return false;
         }
-        let (l1, b1) = (ia.pos[0], ia.pos[1]);
-        let (r1, t1) = (l1 + ia.size()[0] - 1, b1 + ia.size()[1] - 1);
-        let (l2, b2) = (ib.pos[0], ib.pos[1]);
-        let (r2, t2) = (l2 + ib.size()[0] - 1, b2 + ib.size()[1] - 1);
-        (l1 <= r2 && l2 <= r1 && (b2 - t1 == 1 || b1 - t2 == 1))
-            || (t1 >= b2 && t2 >= b1 && (l1 - r2 == 1 || l2 - r1 == 1))
+        super::world::boxes_touch(ia.pos, ia.size(), ib.pos, ib.size())
     }
+
     /// The agent faces it: it covers the front cell (and is not carried).
     pub fn facing(&self, o: usize) -> bool {
         !self.carried(o) && self.items[o].covers(self.front())

@@ -54,6 +54,15 @@ pub fn dir_vec(dir: u8) -> [i16; 2] {
     [[1, 0], [0, 1], [-1, 0], [0, -1]][(dir & 3) as usize]
 }
 
+/// `nextto`'s geometry: two boxes (top-left cell and size) are edge-adjacent, a gap of exactly
+/// one along one axis while overlapping on the other.
+pub fn boxes_touch(p1: Pos, s1: [i16; 2], p2: Pos, s2: [i16; 2]) -> bool {
+    let (l1, b1, r1, t1) = (p1[0], p1[1], p1[0] + s1[0] - 1, p1[1] + s1[1] - 1);
+    let (l2, b2, r2, t2) = (p2[0], p2[1], p2[0] + s2[0] - 1, p2[1] + s2[1] - 1);
+    (l1 <= r2 && l2 <= r1 && (b2 - t1 == 1 || b1 - t2 == 1))
+        || (t1 >= b2 && t2 >= b1 && (l1 - r2 == 1 || l2 - r1 == 1))
+}
+
 /// One object instance (the env's `obj_instances`, in their order).
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Obj {
@@ -260,6 +269,19 @@ impl World {
             l.furniture = s;
         }
     }
+    /// Whether the agent may step onto `p`: every slot of it empty, an open door, or walkable
+    /// furniture (a bed); walls and every other furniture or object block.
+    pub fn walkable(&self, p: Pos) -> bool {
+        self.in_bounds(p)
+            && self.cell(p).iter().all(|l| {
+                [l.furniture, l.object].into_iter().all(|s| match s {
+                    Slot::Empty | Slot::Door => true,
+                    Slot::Wall => false,
+                    Slot::Obj(id) => self.objects[id as usize].kind.info().walkable,
+                })
+            })
+    }
+
     /// Whether nothing at all is in the cell (no furniture, object, wall or door on any layer).
     pub fn is_empty(&self, p: Pos) -> bool {
         self.cell(p)
@@ -401,16 +423,8 @@ impl World {
     /// `nextto(a, b)`: their bounding boxes (from `pos`, as the authors compute them, carried
     /// objects at (-1, -1)) touch along an edge with a gap of exactly one cell.
     pub fn next_to(&self, a: ObjId, b: ObjId) -> bool {
-        if a == b {
-            return false;
-        }
         let (oa, ob) = (&self.objects[a as usize], &self.objects[b as usize]);
-        let (l1, b1) = (oa.pos[0], oa.pos[1]);
-        let (r1, t1) = (l1 + oa.size()[0] - 1, b1 + oa.size()[1] - 1);
-        let (l2, b2) = (ob.pos[0], ob.pos[1]);
-        let (r2, t2) = (l2 + ob.size()[0] - 1, b2 + ob.size()[1] - 1);
-        (l1 <= r2 && l2 <= r1 && (b2 - t1 == 1 || b1 - t2 == 1))
-            || (t1 >= b2 && t2 >= b1 && (l1 - r2 == 1 || l2 - r1 == 1))
+        a != b && boxes_touch(oa.pos, oa.size(), ob.pos, ob.size())
     }
 
     /// `freezable`: inside an electric refrigerator.
@@ -526,17 +540,11 @@ impl World {
                 true
             }
             Action::Forward => {
-                let blocked = self.cell(front).iter().any(|l| {
-                    [l.furniture, l.object].into_iter().any(|s| match s {
-                        Slot::Empty | Slot::Door => false,
-                        Slot::Wall => true,
-                        Slot::Obj(id) => !self.objects[id as usize].kind.info().walkable,
-                    })
-                });
-                if !blocked && self.in_bounds(front) {
+                let ok = self.walkable(front);
+                if ok {
                     self.agent = front;
                 }
-                !blocked
+                ok
             }
             Action::Pickup(k) => {
                 let k = k.min(2) as usize;
