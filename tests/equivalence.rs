@@ -20,12 +20,13 @@ fn fixture(name: &str) -> std::path::PathBuf {
         .join(name)
 }
 
-/// The report without wall-clock timings (every key that names seconds).
+/// The report without wall-clock timings (every key that names seconds) and without the paper's
+/// numbers (the manifest's data, added to the cells after the saved runs).
 fn without_timings(v: serde_json::Value) -> serde_json::Value {
     match v {
         serde_json::Value::Object(m) => serde_json::Value::Object(
             m.into_iter()
-                .filter(|(k, _)| !k.contains("seconds"))
+                .filter(|(k, _)| !k.contains("seconds") && k != "paper")
                 .map(|(k, v)| (k, without_timings(v)))
                 .collect(),
         ),

@@ -28,7 +28,7 @@ enum Rule {
 
 /// Known violations still to remove (rule, file under `src/`). Shrinks; never grows.
 /// `eval::table` is the BabyAI tables' orchestrator (paper numbers, tasks).
-const DEBT: &[(Rule, &str)] = &[(Rule::DomainInGenericCode, "eval/table.rs")];
+const DEBT: &[(Rule, &str)] = &[];
 
 /// Files (relative to `src/`, `/`-separated) of the composition roots.
 fn is_root(rel: &str) -> bool {

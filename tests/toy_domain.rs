@@ -105,6 +105,9 @@ impl Domain for Corridor {
             },
         }
     }
+    fn tasks() -> &'static [Task] {
+        &[Task::Reach, Task::Unlock]
+    }
     fn task_name(t: Task) -> &'static str {
         match t {
             Task::Reach => "reach",

@@ -3,7 +3,6 @@
 //! grounding; writes Markdown, CSV and JSON.
 
 use super::{Choice, load_kb, progress_bar, show_progress};
-use abil::babyai::Task;
 use anyhow::Result;
 use clap::builder::{PossibleValue, TypedValueParser};
 use clap::{Args, ValueEnum};
@@ -12,16 +11,17 @@ use std::time::Instant;
 
 #[derive(Args)]
 pub struct TableArgs {
-    /// Which experiment of the domains' manifests (`kbs/<domain>/manifest.toml`): babyai (Table 1)
-    /// or babyai-zeroshot (Table 4, BabyAI part).
+    /// Which experiment of the domains' manifests (`kbs/<domain>/manifest.toml`): babyai (Table 1),
+    /// babyai-zeroshot (Table 4, BabyAI part), minibehavior (Table 2), minibehavior-zeroshot
+    /// (Table 4, household part), minibehavior-packages-zeroshot (Table 6).
     #[arg(value_parser = ExperimentName)]
     which: String,
     /// Fewer demos, episodes and seeds (for tests and CI).
     #[arg(long)]
     quick: bool,
-    /// Only these tasks (comma-separated).
+    /// Only these of the experiment's tasks (comma-separated).
     #[arg(long, value_delimiter = ',')]
-    tasks: Vec<Task>,
+    tasks: Vec<String>,
     /// Override the number of training demos.
     #[arg(long)]
     demos: Option<usize>,
@@ -174,8 +174,7 @@ impl abil::pipeline::Observer for Console {
     fn done(&mut self, r: &abil::eval::table::TaskReport, demos: usize) {
         eprintln!(
             "{} ({demos} demos): trained and evaluated in {:.0} s",
-            r.task.name(),
-            r.train_seconds
+            r.task, r.train_seconds
         );
     }
 }
@@ -235,19 +234,30 @@ pub fn run(a: &TableArgs) -> Result<()> {
     } else {
         a.budgets.clone()
     };
-    let only: Vec<String> = a.tasks.iter().map(|t| t.name().to_string()).collect();
     let t0 = Instant::now();
-    let doc = abil::pipeline::run(
-        &manifest,
-        &experiment,
-        &cfg,
-        &only,
-        &budgets,
-        &|p| load_kb(p).map_err(|e| format!("{e:#}")),
-        &mut Console {
-            show: show_progress(a.quiet),
-        },
-    )?;
+    let load = |p: &str| load_kb(p).map_err(|e| format!("{e:#}"));
+    let mut console = Console {
+        show: show_progress(a.quiet),
+    };
+    let doc = match manifest.domain.as_str() {
+        "babyai" => abil::pipeline::run::<abil::babyai::BabyAi>(
+            &manifest,
+            &experiment,
+            &cfg,
+            &budgets,
+            &load,
+            &mut console,
+        )?,
+        "minibehavior" => abil::pipeline::run::<abil::envs::minibehavior::MiniBehavior>(
+            &manifest,
+            &experiment,
+            &cfg,
+            &budgets,
+            &load,
+            &mut console,
+        )?,
+        other => anyhow::bail!("{}: no learner for domain `{other}`", manifest.file),
+    };
     let md = doc.to_markdown();
     print!("{md}");
     println!("total wall time: {:.0} s", t0.elapsed().as_secs_f64());

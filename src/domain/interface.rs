@@ -93,7 +93,23 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
 
     /// What a KB may refer to: predicates, parameter sorts, actions.
     fn spec() -> DomainSpec;
+    /// Every task the domain's generator has (a manifest's task names resolve against these).
+    fn tasks() -> &'static [Self::Task];
     fn task_name(task: Self::Task) -> &'static str;
+    /// The task of that name ([`Domain::task_name`]'s inverse).
+    fn task_from_name(name: &str) -> Option<Self::Task> {
+        Self::tasks()
+            .iter()
+            .copied()
+            .find(|&t| Self::task_name(t) == name)
+    }
+    /// The variant of that name, among the variants of any task.
+    fn variant_from_name(name: &str) -> Option<Self::Variant> {
+        Self::tasks()
+            .iter()
+            .flat_map(|&t| Self::variants(t).iter().copied())
+            .find(|&v| Self::variant_name(v) == name)
+    }
     fn variant_name(variant: Self::Variant) -> &'static str;
     /// The variants a task is trained and evaluated in.
     fn variants(task: Self::Task) -> &'static [Self::Variant];

@@ -17,8 +17,21 @@ pub struct ManifestError {
     pub message: String,
 }
 
+/// The paper's numbers for one row, in the method columns BC, DT, PDSketch, ABIL-BC, ABIL-DT
+/// (`nan` where the paper reports none).
+pub type PaperRow = [f64; 5];
+
+/// The paper's row for a task's variant at a forced grounding accuracy (the imperfect-grounding
+/// study).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PaperAtAccuracy {
+    pub accuracy: f64,
+    pub variant: String,
+    pub row: PaperRow,
+}
+
 /// One task of a domain.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct TaskEntry {
     /// The domain's generator of that name.
     pub name: String,
@@ -27,20 +40,44 @@ pub struct TaskEntry {
     pub variants: Vec<String>,
     /// The evaluation episode's action limit.
     pub eval_cap: usize,
+    /// The paper's numbers per variant (`paper = { basic = [...], gen = [...] }`).
+    pub paper: Vec<(String, PaperRow)>,
+    /// The paper's numbers at forced grounding accuracies (`[[task.paper_at_accuracy]]`).
+    pub paper_at_accuracy: Vec<PaperAtAccuracy>,
 }
 
 /// One evaluation of a transfer study: a task's variant, run with a KB.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct EvalEntry {
     pub task: String,
     pub variant: String,
     /// The KB the policy runs (the task's own unless the manifest says another).
     pub kb: String,
     pub eval_cap: usize,
+    /// The paper's numbers for this evaluation (a transfer entry's `paper`, else the task's row
+    /// for the variant).
+    pub paper: Option<PaperRow>,
+    /// The paper's numbers for it at forced grounding accuracies.
+    pub paper_at_accuracy: Vec<(f64, PaperRow)>,
+}
+
+impl EvalEntry {
+    /// The paper's row to compare with: at `accuracy` when the grounding is forced (none when the
+    /// paper did not run that accuracy), else the plain row.
+    pub fn paper_row(&self, accuracy: Option<f64>) -> Option<PaperRow> {
+        match accuracy {
+            None => self.paper,
+            Some(a) => self
+                .paper_at_accuracy
+                .iter()
+                .find(|(x, _)| (x - a).abs() < 1e-9)
+                .map(|(_, r)| *r),
+        }
+    }
 }
 
 /// What an experiment trains and evaluates.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Design {
     /// Each task trained on its own demos, evaluated on its own variants with its own KB.
     Each(Vec<String>),
@@ -48,7 +85,7 @@ pub enum Design {
     Transfer { train: String, eval: Vec<EvalEntry> },
 }
 
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Experiment {
     pub name: String,
     pub about: String,
@@ -56,7 +93,7 @@ pub struct Experiment {
 }
 
 /// A domain's manifest.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Manifest {
     /// Where it was read from (for messages).
     pub file: String,
@@ -66,7 +103,7 @@ pub struct Manifest {
 }
 
 /// One training run of an experiment: a task with its KB, and what it is evaluated on.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Job {
     pub train: String,
     pub train_kb: String,
@@ -90,6 +127,17 @@ struct RawTask {
     kb: String,
     variants: Vec<Spanned<String>>,
     eval_cap: Spanned<usize>,
+    #[serde(default)]
+    paper: std::collections::BTreeMap<String, Spanned<Vec<f64>>>,
+    #[serde(default)]
+    paper_at_accuracy: Vec<RawAtAccuracy>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAtAccuracy {
+    accuracy: Spanned<f64>,
+    paper: std::collections::BTreeMap<String, Spanned<Vec<f64>>>,
 }
 
 #[derive(Deserialize)]
@@ -109,6 +157,17 @@ struct RawEval {
     task: Spanned<String>,
     variant: Spanned<String>,
     kb: Option<String>,
+    paper: Option<Spanned<Vec<f64>>>,
+}
+
+/// A row of the paper's numbers: five values in the method columns.
+fn paper_row(r: &Spanned<Vec<f64>>) -> Result<PaperRow, String> {
+    <PaperRow>::try_from(r.get_ref().as_slice()).map_err(|_| {
+        format!(
+            "paper numbers need 5 values (BC, DT, PDSketch, ABIL-BC, ABIL-DT; nan for none), not {}",
+            r.get_ref().len()
+        )
+    })
 }
 
 /// 1-based line and column of byte `offset` in `text`.
@@ -165,11 +224,50 @@ impl Manifest {
                     format!("task `{}` has no variants", t.name.get_ref()),
                 ));
             }
+            let variants: Vec<String> = t.variants.iter().map(|v| v.get_ref().clone()).collect();
+            let rows_of = |rows: &std::collections::BTreeMap<String, Spanned<Vec<f64>>>| {
+                rows.iter()
+                    .map(|(v, r)| {
+                        if !variants.contains(v) {
+                            return Err(err(
+                                r.span(),
+                                format!(
+                                    "paper numbers for `{v}`, a variant task `{}` does not have \
+                                     (it has: {})",
+                                    t.name.get_ref(),
+                                    variants.join(", ")
+                                ),
+                            ));
+                        }
+                        Ok((v.clone(), paper_row(r).map_err(|m| err(r.span(), m))?))
+                    })
+                    .collect::<Result<Vec<_>, _>>()
+            };
+            let paper = rows_of(&t.paper)?;
+            let mut paper_at_accuracy = Vec::new();
+            for a in &t.paper_at_accuracy {
+                let acc = *a.accuracy.get_ref();
+                if !(0.0..=1.0).contains(&acc) {
+                    return Err(err(
+                        a.accuracy.span(),
+                        format!("accuracy {acc} is not within [0, 1]"),
+                    ));
+                }
+                for (variant, row) in rows_of(&a.paper)? {
+                    paper_at_accuracy.push(PaperAtAccuracy {
+                        accuracy: acc,
+                        variant,
+                        row,
+                    });
+                }
+            }
             tasks.push(TaskEntry {
                 name: t.name.get_ref().clone(),
                 kb: path(&t.kb),
-                variants: t.variants.iter().map(|v| v.get_ref().clone()).collect(),
+                variants,
                 eval_cap: *t.eval_cap.get_ref(),
+                paper,
+                paper_at_accuracy,
             });
         }
         let known = |name: &Spanned<String>| -> Result<&TaskEntry, ManifestError> {
@@ -220,11 +318,17 @@ impl Manifest {
                                 ),
                             ));
                         }
+                        let paper = match &e.paper {
+                            Some(r) => Some(paper_row(r).map_err(|m| err(r.span(), m))?),
+                            None => None,
+                        };
                         out.push(EvalEntry {
                             task: task.name.clone(),
                             variant: e.variant.get_ref().clone(),
                             kb: e.kb.as_deref().map_or_else(|| task.kb.clone(), path),
                             eval_cap: task.eval_cap,
+                            paper,
+                            paper_at_accuracy: Vec::new(),
                         });
                     }
                     Design::Transfer {
@@ -282,6 +386,13 @@ impl Manifest {
                     variant: v.clone(),
                     kb: t.kb.clone(),
                     eval_cap: t.eval_cap,
+                    paper: t.paper.iter().find(|(x, _)| x == v).map(|(_, r)| *r),
+                    paper_at_accuracy: t
+                        .paper_at_accuracy
+                        .iter()
+                        .filter(|p| p.variant == *v)
+                        .map(|p| (p.accuracy, p.row))
+                        .collect(),
                 })
                 .collect()
         })
@@ -409,5 +520,38 @@ eval = [{ task = "fetch", variant = "basic", kb = "other.kb" }]
                 .message
                 .contains("colour")
         );
+    }
+
+    #[test]
+    fn the_papers_numbers_reach_the_evaluations() {
+        let with = OK.replace(
+            "eval_cap = 12\n",
+            "eval_cap = 12\npaper = { gen = [0.5, nan, nan, 0.75, 0.8] }\n\
+             [[task.paper_at_accuracy]]\naccuracy = 0.9\npaper = { gen = [nan, nan, nan, 0.6, 0.7] }\n",
+        )
+        .replace(
+            r#"kb = "other.kb" }"#,
+            r#"kb = "other.kb", paper = [0.1, 0.2, 0.3, 0.4, 0.5] }"#,
+        );
+        let m = Manifest::parse(&with, "m.toml").unwrap();
+        let own = m.jobs(m.experiment("toy").unwrap(), &[]).unwrap();
+        // `walk` is trained by the transfer study, so its evaluations are the study's.
+        assert_eq!(own[0].evals[0].paper_row(None).unwrap()[4], 0.5);
+        let evals = m.task("walk").unwrap();
+        assert_eq!(evals.paper[0].0, "gen");
+        assert_eq!(evals.paper_at_accuracy[0].row[3], 0.6);
+        let e = Manifest::parse(&with.replace("0.5, nan, nan, 0.75, 0.8", "0.5"), "m.toml")
+            .unwrap_err();
+        assert!(e.message.contains("need 5 values"), "{e}");
+        assert_eq!(e.line, 8, "{e}");
+        let e = Manifest::parse(&with.replace("paper = { gen", "paper = { hard"), "m.toml")
+            .unwrap_err();
+        assert!(
+            e.message.contains("variant task `walk` does not have"),
+            "{e}"
+        );
+        let e = Manifest::parse(&with.replace("accuracy = 0.9", "accuracy = 9.0"), "m.toml")
+            .unwrap_err();
+        assert!(e.message.contains("not within [0, 1]"), "{e}");
     }
 }

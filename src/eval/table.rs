@@ -1,11 +1,12 @@
-//! `abil table babyai`: the paper's Table 1 end to end — demos, perception by abduction, behaviour
-//! modules, the BC and DT baselines, evaluation — for every task, seed and variant.
+//! One training run of a table, in any domain: demos, perception by abduction, behaviour modules,
+//! the BC and DT baselines, evaluation — for every seed and evaluated variant; and the Markdown
+//! table beside the paper's numbers (which come from the domain's manifest).
 
 use super::{EvalResult, evaluate, mean_std};
-use crate::BabyAiTrajectory;
 use crate::abduce::Abductor;
-use crate::demos::{GenConfig, generate};
-use crate::envs::babyai::{BabyAi, Task, Variant};
+use crate::demos::{DemoTrajectory, GenConfig, generate};
+use crate::domain::Domain;
+use crate::domain::manifest::PaperRow;
 use crate::kb::KnowledgeBase;
 use crate::learn::behaviour::{
     BcJob, BehaviourConfig, HeadKind, Module, ModuleJob, fit_bc, fit_module, fit_modules,
@@ -36,7 +37,8 @@ pub struct TableConfig {
     pub seeds: Vec<u64>,
     pub perception: PerceptionConfig,
     pub behaviour: BehaviourConfig,
-    pub tasks: Vec<Task>,
+    /// Only these of the experiment's tasks (empty: all of them).
+    pub tasks: Vec<String>,
     /// Force the perception's accuracy to this value before abduction and acting.
     pub forced_grounding: Option<f64>,
     /// How a forced accuracy is applied.
@@ -57,7 +59,7 @@ impl TableConfig {
             seeds: vec![0, 1, 2],
             perception: PerceptionConfig::default(),
             behaviour: BehaviourConfig::default(),
-            tasks: Task::PAPER.to_vec(),
+            tasks: Vec::new(),
             forced_grounding: None,
             grounding_noise: GroundingNoise::Reading,
             grounding_noise_in: NoiseScope::Both,
@@ -82,7 +84,7 @@ impl TableConfig {
                 abil_dt_epochs: 25,
                 ..BehaviourConfig::default()
             },
-            tasks: Task::PAPER.to_vec(),
+            tasks: Vec::new(),
             forced_grounding: None,
             grounding_noise: GroundingNoise::Reading,
             grounding_noise_in: NoiseScope::Both,
@@ -94,18 +96,22 @@ impl TableConfig {
 /// One method on one task and variant over the seeds.
 #[derive(Clone, Debug, Serialize)]
 pub struct Cell {
-    pub task: Task,
-    pub variant: Variant,
+    pub task: String,
+    pub variant: String,
     pub method: Method,
     pub mean: f64,
     pub std: f64,
     pub seconds_per_episode: f64,
     pub per_seed: Vec<f64>,
+    /// The paper's number for this cell, from the manifest (at the forced accuracy when the
+    /// grounding is forced); `None` where it reports none.
+    pub paper: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize)]
 pub struct TaskReport {
-    pub task: Task,
+    /// The training task.
+    pub task: String,
     pub cells: Vec<Cell>,
     /// Grounding accuracy per seed on held-out demos.
     pub grounding: Vec<f64>,
@@ -129,59 +135,52 @@ pub struct PhaseSeconds {
     pub evaluation: f64,
 }
 
-/// The paper's Table 5 (imperfect grounding, Pickup only): ABIL-BC and ABIL-DT at a forced
-/// accuracy of 0.9, 0.75 or 0.5, in [`paper`]'s columns (the others NaN: not reported).
-pub fn paper_forced(task: Task, variant: Variant, accuracy: f64) -> Option<[f64; 5]> {
-    let (bc, dt) = match (task, variant) {
-        (Task::Pickup, Variant::Basic) => ([0.787, 0.763, 0.717], [0.860, 0.800, 0.733]),
-        (Task::Pickup, Variant::Gen) => ([0.667, 0.653, 0.560], [0.740, 0.597, 0.563]),
-        _ => return None,
-    };
-    let k = [0.9, 0.75, 0.5]
-        .iter()
-        .position(|&a| (a - accuracy).abs() < 1e-9)?;
-    Some([f64::NAN, f64::NAN, f64::NAN, bc[k], dt[k]])
-}
-
-/// Paper Table 1 values: (task, variant) → (BC, DT, PDSketch, ABIL-BC, ABIL-DT).
-pub fn paper(task: Task, variant: Variant) -> Option<[f64; 5]> {
-    use Task::*;
-    use Variant::*;
-    Some(match (task, variant) {
-        (GotoSingle, Basic) => [1.00, 0.893, 1.00, 1.00, 0.963],
-        (Goto, Basic) => [0.843, 0.720, 1.00, 0.900, 0.900],
-        (Goto, Gen) => [0.743, 0.583, 1.00, 0.777, 0.793],
-        (Pickup, Basic) => [0.723, 0.490, 0.990, 0.847, 0.845],
-        (Pickup, Gen) => [0.533, 0.320, 0.973, 0.730, 0.763],
-        (Open, Basic) => [0.933, 0.493, 1.00, 0.963, 0.923],
-        (Open, Gen) => [0.877, 0.440, 1.00, 0.927, 0.857],
-        (Put, Basic) => [0.950, 0.910, 0.697, 0.940, 0.953],
-        (Put, Gen) => [0.260, 0.380, 0.417, 0.637, 0.593],
-        (Unlock, Basic) => [0.957, 0.990, 0.293, 0.967, 0.993],
-        (Unlock, Gen) => [0.910, 0.990, 0.247, 0.963, 0.993],
-        _ => return None,
-    })
-}
-
 /// What to train on and what to evaluate: usually one task and its KB; for zero-shot, the training
-/// mix with its KB and Unlock with Unlock's KB (the modules are shared by operator name).
-pub struct Protocol<'k> {
-    pub train_task: Task,
+/// task with its KB and the evaluated tasks with theirs (the modules are shared by operator name).
+pub struct Protocol<'k, D: Domain> {
+    pub train_task: D::Task,
     pub train_kb: &'k KnowledgeBase,
-    /// `(task, variant, KB the ABIL policy runs, evaluation action cap)`.
-    pub evals: Vec<(Task, Variant, &'k KnowledgeBase, usize)>,
+    pub evals: Vec<EvalSpec<'k, D>>,
 }
 
-impl<'k> Protocol<'k> {
+/// One evaluation of a [`Protocol`].
+pub struct EvalSpec<'k, D: Domain> {
+    pub task: D::Task,
+    pub variant: D::Variant,
+    /// The KB the ABIL policy runs.
+    pub kb: &'k KnowledgeBase,
+    /// The evaluation episode's action limit.
+    pub cap: usize,
+    /// The paper's numbers to print beside the cells.
+    pub paper: Option<PaperRow>,
+}
+
+impl<'k, D: Domain> Protocol<'k, D> {
     /// A manifest's job with its KBs loaded: `kbs[0]` the training KB, `kbs[1 + k]` the KB of
-    /// evaluation `k`. A task or variant name the domain does not have is an error naming it.
+    /// evaluation `k`; the paper's rows at `accuracy` when the grounding is forced. A task or
+    /// variant name the domain does not have is an error naming it.
     pub fn of_job(
         job: &crate::domain::manifest::Job,
         kbs: &'k [KnowledgeBase],
-    ) -> Result<Protocol<'k>, String> {
-        let task = |n: &str| n.parse::<Task>();
-        let variant =
-            |n: &str| Variant::from_name(n).ok_or_else(|| format!("unknown variant `{n}`"));
+        accuracy: Option<f64>,
+    ) -> Result<Protocol<'k, D>, String> {
+        let task = |n: &str| {
+            D::task_from_name(n).ok_or_else(|| {
+                let names: Vec<_> = D::tasks().iter().map(|&t| D::task_name(t)).collect();
+                format!(
+                    "{} has no task `{n}` (it has: {})",
+                    D::NAME,
+                    names.join(", ")
+                )
+            })
+        };
+        let variant = |t: D::Task, n: &str| {
+            D::variants(t)
+                .iter()
+                .copied()
+                .find(|&v| D::variant_name(v) == n)
+                .ok_or_else(|| format!("{} has no variant `{n}`", D::task_name(t)))
+        };
         Ok(Protocol {
             train_task: task(&job.train)?,
             train_kb: &kbs[0],
@@ -189,7 +188,16 @@ impl<'k> Protocol<'k> {
                 .evals
                 .iter()
                 .zip(&kbs[1..])
-                .map(|(e, kb)| Ok((task(&e.task)?, variant(&e.variant)?, kb, e.eval_cap)))
+                .map(|(e, kb)| {
+                    let t = task(&e.task)?;
+                    Ok(EvalSpec {
+                        task: t,
+                        variant: variant(t, &e.variant)?,
+                        kb,
+                        cap: e.eval_cap,
+                        paper: e.paper_row(accuracy),
+                    })
+                })
                 .collect::<Result<_, String>>()?,
         })
     }
@@ -375,8 +383,8 @@ fn fit_queued(
     (out_abil_bc, out_bc, out_abil_dt, out_dt)
 }
 
-pub fn run(
-    proto: &Protocol,
+pub fn run<D: Domain>(
+    proto: &Protocol<D>,
     cfg: &TableConfig,
     progress: &indicatif::ProgressBar,
 ) -> Result<TaskReport, TableError> {
@@ -394,14 +402,13 @@ pub fn run(
     for &seed in &cfg.seeds {
         let mut lap_t = std::time::Instant::now();
         let hidden = indicatif::ProgressBar::hidden();
-        let ds = generate(
-            &GenConfig::new(task, Variant::Basic, cfg.demos, seed),
-            &hidden,
-        )?;
-        let held_out = generate(
-            &GenConfig::new(task, Variant::Basic, 100, seed + 1000),
-            &hidden,
-        )?;
+        // Demos come from the task's first variant (the training one), in the default rules.
+        let train_variant = D::variants(task)[0];
+        let demos_of = |count, seed| {
+            GenConfig::<D>::with_rules(task, train_variant, D::Rules::default(), count, seed)
+        };
+        let ds = generate(&demos_of(cfg.demos, seed), &hidden)?;
+        let held_out = generate(&demos_of(100, seed + 1000), &hidden)?;
         phases.demos += lap(&mut lap_t);
         let pcfg = PerceptionConfig {
             seed,
@@ -424,7 +431,7 @@ pub fn run(
             ds.demos
                 .iter()
                 .map(|d| {
-                    let traj = BabyAiTrajectory::new(d);
+                    let traj = DemoTrajectory::new(d);
                     ab.abduce(
                         &traj,
                         &TablePerception {
@@ -484,7 +491,7 @@ pub fn run(
             .cloned()
             .collect();
         if let Some(dir) = &cfg.checkpoints {
-            let dir = dir.join(format!("{}-seed{seed}", task.name()));
+            let dir = dir.join(format!("{}-seed{seed}", D::task_name(task)));
             use burn::module::Module as _;
             let baselines: Vec<_> = bc.iter().chain(dt.iter()).map(|(n, _)| n).collect();
             crate::agent::checkpoint::save(
@@ -511,24 +518,25 @@ pub fn run(
             net.map(|(net, actions)| BcPolicy::new(kb, net, actions))
         };
         let (mut bc_policy, mut dt_policy) = (baseline(bc), baseline(dt));
-        for (k, &(etask, variant, ekb, cap)) in proto.evals.iter().enumerate() {
+        for (k, e) in proto.evals.iter().enumerate() {
+            let (etask, variant, ekb, cap) = (e.task, e.variant, e.kb, e.cap);
             for (mi, m) in Method::ALL.into_iter().enumerate() {
                 let abil_policy = |mods: &Option<Vec<crate::agent::modules::Module>>| {
                     mods.as_ref()
                         .map(|mods| AbilPolicy::new(ekb, act_tables.clone(), mods.clone()))
                 };
                 let r = match m {
-                    Method::Bc => bc_policy.as_mut().map(|p| {
-                        evaluate::<BabyAi>(p, etask, variant, cfg.episodes, seed + 1, cap)
-                    }),
-                    Method::Dt => dt_policy.as_mut().map(|p| {
-                        evaluate::<BabyAi>(p, etask, variant, cfg.episodes, seed + 1, cap)
-                    }),
+                    Method::Bc => bc_policy
+                        .as_mut()
+                        .map(|p| evaluate::<D>(p, etask, variant, cfg.episodes, seed + 1, cap)),
+                    Method::Dt => dt_policy
+                        .as_mut()
+                        .map(|p| evaluate::<D>(p, etask, variant, cfg.episodes, seed + 1, cap)),
                     Method::AbilBc => abil_policy(&abil_bc).map(|mut p| {
-                        evaluate::<BabyAi>(&mut p, etask, variant, cfg.episodes, seed + 1, cap)
+                        evaluate::<D>(&mut p, etask, variant, cfg.episodes, seed + 1, cap)
                     }),
                     Method::AbilDt => abil_policy(&abil_dt).map(|mut p| {
-                        evaluate::<BabyAi>(&mut p, etask, variant, cfg.episodes, seed + 1, cap)
+                        evaluate::<D>(&mut p, etask, variant, cfg.episodes, seed + 1, cap)
                     }),
                 };
                 if let Some(r) = r {
@@ -540,7 +548,7 @@ pub fn run(
         phases.evaluation += lap(&mut lap_t);
     }
     let mut cells = Vec::new();
-    for (k, &(etask, variant, _, _)) in proto.evals.iter().enumerate() {
+    for (k, e) in proto.evals.iter().enumerate() {
         for (mi, method) in Method::ALL.into_iter().enumerate() {
             let res = &results[k][mi];
             if res.is_empty() {
@@ -550,18 +558,22 @@ pub fn run(
             let (mean, std) = mean_std(&rates);
             let secs = res.iter().map(|r| r.seconds_per_episode).sum::<f64>() / res.len() as f64;
             cells.push(Cell {
-                task: etask,
-                variant,
+                task: D::task_name(e.task).to_string(),
+                variant: D::variant_name(e.variant).to_string(),
                 method,
                 mean,
                 std,
                 seconds_per_episode: secs,
                 per_seed: rates,
+                paper: e
+                    .paper
+                    .map(|p| p[paper_column(method)])
+                    .filter(|v| v.is_finite()),
             });
         }
     }
     Ok(TaskReport {
-        task,
+        task: D::task_name(task).to_string(),
         cells,
         grounding: ground,
         grounding_per_predicate: ground_per,
@@ -571,9 +583,8 @@ pub fn run(
     })
 }
 
-/// The report as a Markdown table, the paper's numbers in brackets (Table 5's where
-/// `forced_grounding` is one of its accuracies, none at another).
-pub fn markdown(reports: &[TaskReport], forced_grounding: Option<f64>) -> String {
+/// The report as a Markdown table, the paper's numbers (the cells' `paper`) in brackets.
+pub fn markdown(reports: &[TaskReport]) -> String {
     let methods: Vec<Method> = Method::ALL
         .into_iter()
         .filter(|m| {
@@ -597,38 +608,30 @@ pub fn markdown(reports: &[TaskReport], forced_grounding: Option<f64>) -> String
     s += "\n";
     for r in reports {
         let (g, _) = mean_std(&r.grounding);
-        let mut seen = Vec::new();
+        let mut seen: Vec<(&str, &str)> = Vec::new();
         for c in &r.cells {
-            if seen.contains(&(c.task, c.variant)) {
+            if seen.contains(&(&c.task, &c.variant)) {
                 continue;
             }
-            seen.push((c.task, c.variant));
+            seen.push((&c.task, &c.variant));
             let cell = |m: Method| {
                 r.cells
                     .iter()
                     .find(|x| x.task == c.task && x.variant == c.variant && x.method == m)
             };
-            let p = if let Some(acc) = forced_grounding {
-                paper_forced(c.task, c.variant, acc)
-            } else if r.task == c.task {
-                paper(c.task, c.variant)
-            } else {
-                paper_zeroshot(c.task)
-            };
             let label = if r.task == c.task {
-                c.task.name().to_string()
+                c.task.clone()
             } else {
-                format!("{} (trained on {})", c.task.name(), r.task.name())
+                format!("{} (trained on {})", c.task, r.task)
             };
-            s += &format!("| {label} | {} |", c.variant.name());
+            s += &format!("| {label} | {} |", c.variant);
             for &m in &methods {
-                let paper = p
-                    .map(|p| p[paper_column(m)])
-                    .filter(|v| v.is_finite())
-                    .map_or("–".into(), |v| format!("{v:.3}"));
                 s += &match cell(m) {
-                    Some(x) => format!(" {:.3} ± {:.3} ({paper}) |", x.mean, x.std),
-                    None => format!(" – ({paper}) |"),
+                    Some(x) => {
+                        let paper = x.paper.map_or("–".into(), |v| format!("{v:.3}"));
+                        format!(" {:.3} ± {:.3} ({paper}) |", x.mean, x.std)
+                    }
+                    None => " – |".to_string(),
                 };
             }
             let ms: Vec<String> = methods
@@ -643,12 +646,4 @@ pub fn markdown(reports: &[TaskReport], forced_grounding: Option<f64>) -> String
         }
     }
     s
-}
-
-/// Paper Table 4, BabyAI zero-shot Unlock: (BC, DT, PDSketch, ABIL-BC, ABIL-DT).
-pub fn paper_zeroshot(task: Task) -> Option<[f64; 5]> {
-    match task {
-        Task::Unlock => Some([0.120, 0.057, 0.127, 0.980, 0.993]),
-        _ => None,
-    }
 }

@@ -2,6 +2,7 @@
 //! study) run for each data budget, and the typed report written as Markdown, CSV and JSON from
 //! one struct. `abil table <experiment>` is a thin layer over [`run`].
 
+use crate::domain::Domain;
 use crate::domain::manifest::{Experiment, Manifest};
 use crate::eval::table::{Protocol, TableConfig, TaskReport};
 use crate::kb::KnowledgeBase;
@@ -96,19 +97,27 @@ pub trait Observer {
     fn done(&mut self, report: &TaskReport, demos: usize);
 }
 
-/// Runs experiment `x` of `m` for each budget (demos per task); `only` keeps those of its tasks
-/// (empty: all). `load_kb` reads a KB by path (a file, or the bundled one).
-pub fn run(
+/// Runs experiment `x` of `m` (a manifest of domain `D`) for each budget (demos per task);
+/// `cfg.tasks` keeps those of its tasks (empty: all). `load_kb` reads a KB by path (a file, or the
+/// bundled one).
+pub fn run<D: Domain>(
     m: &Manifest,
     x: &Experiment,
     cfg: &TableConfig,
-    only: &[String],
     budgets: &[usize],
     load_kb: &dyn Fn(&str) -> Result<KnowledgeBase, String>,
     observer: &mut dyn Observer,
 ) -> Result<TableDoc, PipelineError> {
     cfg.validate()?;
-    let jobs = m.jobs(x, only).map_err(PipelineError::Config)?;
+    if m.domain != D::NAME {
+        return Err(PipelineError::Config(format!(
+            "{}: the manifest is for domain `{}`, not `{}`",
+            m.file,
+            m.domain,
+            D::NAME
+        )));
+    }
+    let jobs = m.jobs(x, &cfg.tasks).map_err(PipelineError::Config)?;
     let mut cfg = cfg.clone();
     let mut runs = Vec::new();
     for &budget in budgets {
@@ -120,10 +129,13 @@ pub fn run(
                 .map(|p| load_kb(p))
                 .collect::<Result<_, _>>()
                 .map_err(PipelineError::Kb)?;
-            let proto = Protocol::of_job(job, &kbs).map_err(|message| PipelineError::Protocol {
-                task: job.train.clone(),
-                message,
-            })?;
+            let proto =
+                Protocol::<D>::of_job(job, &kbs, cfg.forced_grounding).map_err(|message| {
+                    PipelineError::Protocol {
+                        task: job.train.clone(),
+                        message,
+                    }
+                })?;
             let bar = observer.bar(progress_steps(&kbs[0], job.evals.len(), &cfg));
             let r = crate::eval::table::run(&proto, &cfg, &bar).map_err(|error| {
                 PipelineError::Run {
@@ -162,7 +174,7 @@ impl TableDoc {
             if self.runs.len() > 1 {
                 md += &format!("\n### {} demos\n\n", run.demos);
             }
-            md += &crate::eval::table::markdown(&run.reports, self.config.forced_grounding);
+            md += &crate::eval::table::markdown(&run.reports);
         }
         md
     }

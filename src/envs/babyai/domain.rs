@@ -168,6 +168,9 @@ impl Domain for BabyAi {
     fn spec() -> DomainSpec {
         super::state::domain_spec()
     }
+    fn tasks() -> &'static [Task] {
+        &Task::ALL
+    }
     fn task_name(task: Task) -> &'static str {
         task.name()
     }

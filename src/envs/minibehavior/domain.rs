@@ -68,6 +68,9 @@ impl Domain for MiniBehavior {
     fn spec() -> DomainSpec {
         domain_spec()
     }
+    fn tasks() -> &'static [Task] {
+        &Task::ALL
+    }
     fn task_name(task: Task) -> &'static str {
         task.name()
     }
