@@ -102,6 +102,7 @@ impl Domain for Corridor {
                 part_values: vec![2, 2],
                 pose_dim: 1,
                 crop: None,
+                part_encoding: Vec::new(),
             },
         }
     }

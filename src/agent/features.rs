@@ -1,29 +1,18 @@
 //! Network inputs from a domain's `Scene`: the agent vector, one row per object (its discrete
 //! parts as floats, then its pose; the authors do not normalise).
 
-use crate::domain::Scene;
+use crate::domain::{Scene, SceneSpec};
 
-/// Appends the rows of `s`'s objects `objs` (discrete parts, then pose; padded to `n` by
-/// repeating the first; zeros of width `item_dim` where there is none) to `out`.
-pub fn push_scene_items(s: &Scene, objs: &[usize], n: usize, item_dim: usize, out: &mut Vec<f32>) {
+/// Appends the rows of `s`'s objects `objs` (discrete parts encoded as `spec` says, then pose;
+/// padded to `n` by repeating the first; zeros of `spec`'s row width where there is none) to `out`.
+pub fn push_scene_items(s: &Scene, objs: &[usize], n: usize, spec: &SceneSpec, out: &mut Vec<f32>) {
     for k in 0..n {
         let i = objs.get(k).or(objs.first()).copied().unwrap_or(0);
         match s.objects.get(i) {
-            Some(o) => {
-                out.extend(o.parts.iter().map(|&p| p as f32));
-                out.extend_from_slice(&o.pose);
-            }
-            None => out.extend(std::iter::repeat_n(0.0, item_dim)),
+            Some(o) => spec.push_row(o, out),
+            None => out.extend(std::iter::repeat_n(0.0, spec.item_dim())),
         }
     }
-}
-
-/// Width of an object row in `scenes` (0 when no scene has an object).
-pub fn item_dim(scenes: &[&Scene]) -> usize {
-    scenes
-        .iter()
-        .find_map(|s| s.objects.first())
-        .map_or(0, |o| o.parts.len() + o.pose.len())
 }
 
 /// The slot of object id `id` in a scene.
@@ -46,7 +35,7 @@ pub fn behaviour_objects(s: &Scene) -> Vec<usize> {
 
 #[cfg(test)]
 mod tests {
-    use crate::domain::{Scene, SceneObject};
+    use crate::domain::{Scene, SceneObject, SceneSpec};
 
     #[test]
     fn rows_are_parts_then_pose_padded_by_repeating_the_first_object() {
@@ -67,9 +56,16 @@ mod tests {
         };
         assert_eq!(super::behaviour_objects(&scene), vec![1, 2]);
         assert_eq!(super::scene_slot_of(&scene, 9), Some(2));
-        assert_eq!(super::item_dim(&[&scene]), 3);
+        let spec = SceneSpec {
+            agent_dim: 1,
+            part_values: vec![3, 5],
+            pose_dim: 1,
+            crop: None,
+            part_encoding: Vec::new(),
+        };
+        assert_eq!(spec.item_dim(), 3);
         let mut rows = Vec::new();
-        super::push_scene_items(&scene, &[1, 2], 3, 3, &mut rows);
+        super::push_scene_items(&scene, &[1, 2], 3, &spec, &mut rows);
         assert_eq!(rows, vec![1.0, 4.0, 2.0, 0.0, 1.0, -1.0, 1.0, 4.0, 2.0]);
     }
 }

@@ -9,7 +9,7 @@ pub mod manifest;
 mod scene;
 
 pub use interface::{Domain, Episode, GenError, Generated, LegTruth, Overlay};
-pub use scene::{Scene, SceneError, SceneObject, SceneSpec};
+pub use scene::{PartEncoding, Scene, SceneError, SceneObject, SceneSpec};
 
 use serde::{Deserialize, Serialize};
 

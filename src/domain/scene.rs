@@ -16,6 +16,45 @@ pub struct SceneSpec {
     pub pose_dim: usize,
     /// Width and height of each object's crop, when the domain perceives objects as images.
     pub crop: Option<(u32, u32)>,
+    /// How the behaviour networks read each discrete part (empty: every part as its raw value, as
+    /// the BabyAI authors feed theirs).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub part_encoding: Vec<PartEncoding>,
+}
+
+/// How a discrete part enters a behaviour network's object row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PartEncoding {
+    /// The value as one number.
+    Raw,
+    /// One indicator per value (a category: an object type, a colour).
+    OneHot,
+    /// The value's bits, lowest first (a set of flags: an object's states).
+    Bits,
+}
+
+impl PartEncoding {
+    /// How many numbers a part of `values` values takes.
+    pub fn width(self, values: usize) -> usize {
+        match self {
+            PartEncoding::Raw => 1,
+            PartEncoding::OneHot => values,
+            PartEncoding::Bits => (usize::BITS - values.saturating_sub(1).leading_zeros()) as usize,
+        }
+    }
+    /// Appends `value`'s encoding (a part of `values` values) to `out`.
+    pub fn push(self, value: u16, values: usize, out: &mut Vec<f32>) {
+        match self {
+            PartEncoding::Raw => out.push(value as f32),
+            PartEncoding::OneHot => {
+                out.extend((0..values).map(|v| if v == value as usize { 1.0 } else { 0.0 }))
+            }
+            PartEncoding::Bits => {
+                out.extend((0..self.width(values)).map(|b| ((value >> b) & 1) as f32))
+            }
+        }
+    }
 }
 
 /// One object of a scene.
@@ -60,9 +99,28 @@ pub enum SceneError {
 }
 
 impl SceneSpec {
-    /// Width of one object's feature row: its discrete parts, then its pose.
+    /// Width of one object's feature row for the behaviour networks: its discrete parts, each as
+    /// its encoding says, then its pose.
     pub fn item_dim(&self) -> usize {
-        self.part_values.len() + self.pose_dim
+        (0..self.part_values.len())
+            .map(|i| self.encoding(i).width(self.part_values[i]))
+            .sum::<usize>()
+            + self.pose_dim
+    }
+    /// The encoding of part `i`.
+    pub fn encoding(&self, i: usize) -> PartEncoding {
+        self.part_encoding
+            .get(i)
+            .copied()
+            .unwrap_or(PartEncoding::Raw)
+    }
+    /// Appends `o`'s feature row (its parts encoded, then its pose) to `out`.
+    pub fn push_row(&self, o: &SceneObject, out: &mut Vec<f32>) {
+        for (i, &p) in o.parts.iter().enumerate() {
+            let values = self.part_values.get(i).copied().unwrap_or(0);
+            self.encoding(i).push(p, values, out);
+        }
+        out.extend_from_slice(&o.pose);
     }
     /// Checks that `scene` has this spec's shape.
     pub fn validate(&self, scene: &Scene) -> Result<(), SceneError> {
@@ -119,7 +177,27 @@ mod tests {
             part_values: vec![3, 2],
             pose_dim: 1,
             crop: None,
+            part_encoding: Vec::new(),
         }
+    }
+
+    #[test]
+    fn parts_are_encoded_as_the_spec_says() {
+        let mut sp = SceneSpec {
+            part_values: vec![3, 6],
+            part_encoding: vec![PartEncoding::OneHot, PartEncoding::Bits],
+            ..spec()
+        };
+        assert_eq!(sp.item_dim(), 3 + 3 + 1);
+        let mut row = Vec::new();
+        sp.push_row(&obj(1, vec![2, 5], vec![7.0]), &mut row);
+        assert_eq!(row, vec![0.0, 0.0, 1.0, 1.0, 0.0, 1.0, 7.0]);
+        sp.part_encoding.clear();
+        row.clear();
+        sp.push_row(&obj(1, vec![2, 5], vec![7.0]), &mut row);
+        assert_eq!((row, sp.item_dim()), (vec![2.0, 5.0, 7.0], 3));
+        assert_eq!(PartEncoding::Bits.width(256), 8);
+        assert_eq!(PartEncoding::Bits.width(257), 9);
     }
 
     fn obj(id: u32, parts: Vec<u16>, pose: Vec<f32>) -> SceneObject {

@@ -6,7 +6,7 @@
 use crate::agent::features;
 use crate::agent::modules::{BaselineHead, HeadKind, Module, ModuleHead, goal_tokens};
 use crate::agent::tables::Tables;
-use crate::domain::{Domain, Scene};
+use crate::domain::{Domain, Scene, SceneSpec};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::logic::{AtomValues, Expr, compile, eval};
 use crate::nn::policy::{SceneBatch, scene_batch};
@@ -135,6 +135,7 @@ pub trait Policy<D: Domain> {
 fn window_tensors(
     states: &[&Scene],
     bound: &[Vec<usize>],
+    spec: &SceneSpec,
     device: &Device,
 ) -> (SceneBatch, Tensor<3>) {
     let scenes: Vec<Vec<usize>> = states
@@ -143,13 +144,13 @@ fn window_tensors(
         .collect();
     let n = scenes.iter().map(Vec::len).max().unwrap_or(1).max(1);
     let k = bound.iter().map(Vec::len).max().unwrap_or(1).max(1);
-    let dim = features::item_dim(states);
+    let dim = spec.item_dim();
     let (mut robot, mut items, mut objs) = (Vec::new(), Vec::new(), Vec::new());
     for ((s, all), b) in states.iter().zip(&scenes).zip(bound) {
         robot.extend_from_slice(&s.agent);
-        features::push_scene_items(s, all, n, dim, &mut items);
+        features::push_scene_items(s, all, n, spec, &mut items);
         let these = if b.is_empty() { all } else { b };
-        features::push_scene_items(s, these, k, dim, &mut objs);
+        features::push_scene_items(s, these, k, spec, &mut objs);
     }
     let t = states.len();
     (
@@ -218,7 +219,8 @@ impl<D: Domain> Policy<D> for BcPolicy<'_> {
             None => (vec![&now], None),
         };
         let t = states.len();
-        let (scene, _) = window_tensors(&states, &vec![vec![]; t], &self.device);
+        let (scene, _) =
+            window_tensors(&states, &vec![vec![]; t], &self.kb.spec.scene, &self.device);
         let goal = goal_tokens(self.kb, &D::mission_params(mission));
         let width = goal.len();
         let goal = Tensor::from_data(TensorData::new(goal.repeat(t), [t, width]), &self.device);
@@ -485,8 +487,12 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             Behaviour::Learned { .. } => self.modules.iter().find(|m| m.op == e.op).and_then(|m| {
                 let logits = match &m.net {
                     ModuleHead::Bc(net) => {
-                        let (scene, bound) =
-                            window_tensors(&[&now], std::slice::from_ref(&objects), &self.device);
+                        let (scene, bound) = window_tensors(
+                            &[&now],
+                            std::slice::from_ref(&objects),
+                            &self.kb.spec.scene,
+                            &self.device,
+                        );
                         net.forward(scene, bound)
                     }
                     ModuleHead::Dt(net) => {
@@ -502,7 +508,8 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                             None => (vec![&now], None),
                         };
                         let bound: Vec<Vec<usize>> = scenes.iter().map(|st| slots(st)).collect();
-                        let (scene, bound) = window_tensors(&scenes, &bound, &self.device);
+                        let (scene, bound) =
+                            window_tensors(&scenes, &bound, &self.kb.spec.scene, &self.device);
                         net.forward(scene, bound, window_prev(pa, &self.device))
                     }
                 };

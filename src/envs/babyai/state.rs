@@ -237,6 +237,7 @@ pub fn domain_spec() -> crate::domain::DomainSpec {
             part_values: vec![11, 6, 3],
             pose_dim: 2,
             crop: None,
+            part_encoding: Vec::new(),
         },
     }
 }

@@ -5,7 +5,7 @@
 
 use super::catalogue::{Kind, N_TYPE_INDICES, ability};
 use super::world::{CARRIED, ObjId, Pos, World, dir_vec};
-use crate::domain::{DomainSpec, PredicateSpec, SceneSpec};
+use crate::domain::{DomainSpec, PartEncoding, PredicateSpec, SceneSpec};
 
 /// One object as the learners' state holds it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -259,6 +259,12 @@ pub fn scene_spec() -> SceneSpec {
         part_values: vec![N_TYPE_INDICES, 14, 256],
         pose_dim: 5,
         crop: None,
+        // Types and colours as categories, states as flags (the authors embed all three).
+        part_encoding: vec![
+            PartEncoding::OneHot,
+            PartEncoding::OneHot,
+            PartEncoding::Bits,
+        ],
     }
 }
 

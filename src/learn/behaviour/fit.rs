@@ -5,7 +5,7 @@ use super::{
     BaselineHead, BcJob, BehaviourConfig, Example, HeadKind, Module, ModuleHead, ModuleJob, Trainer,
 };
 use crate::agent::features;
-use crate::domain::Scene;
+use crate::domain::{Scene, SceneSpec};
 use crate::nn::fused::{AdamW, Batch, Caches, FusedNet, NetKind, Params};
 use crate::nn::policy::{BehaviourNetConfig, SceneBatch, scene_batch};
 use burn::nn::loss::CrossEntropyLossConfig;
@@ -27,7 +27,7 @@ pub(super) struct BatchTensors {
 
 /// One batch of examples as flat rows. `windows`: give each example its previous step too (all
 /// examples of a DT batch have one, or none have).
-fn batch_rows(ex: &[&Example], windows: bool) -> Batch {
+fn batch_rows(ex: &[&Example], windows: bool, spec: &SceneSpec) -> Batch {
     let with_prev = windows && ex.first().is_some_and(|e| e.prev.is_some());
     // (state, bound slots, goal) per row.
     let mut rows: Vec<(&Scene, &[usize], &[i64])> = Vec::new();
@@ -52,7 +52,7 @@ fn batch_rows(ex: &[&Example], windows: bool) -> Batch {
         .collect();
     let n = scenes.iter().map(Vec::len).max().unwrap_or(1).max(1);
     let k = rows.iter().map(|r| r.1.len()).max().unwrap_or(1).max(1);
-    let dim = features::item_dim(&rows.iter().map(|r| r.0).collect::<Vec<_>>());
+    let dim = spec.item_dim();
     let mut robot = Vec::with_capacity(b * rows.first().map_or(0, |r| r.0.agent.len()));
     let mut items = Vec::with_capacity(b * n * dim);
     let mut bound = Vec::with_capacity(b * k * dim);
@@ -60,9 +60,9 @@ fn batch_rows(ex: &[&Example], windows: bool) -> Batch {
     let mut goal = Vec::with_capacity(b * width);
     for ((state, slots, g), all) in rows.iter().zip(&scenes) {
         robot.extend_from_slice(&state.agent);
-        features::push_scene_items(state, all, n, dim, &mut items);
+        features::push_scene_items(state, all, n, spec, &mut items);
         let objs = if slots.is_empty() { all } else { *slots };
-        features::push_scene_items(state, objs, k, dim, &mut bound);
+        features::push_scene_items(state, objs, k, spec, &mut bound);
         goal.extend(g.iter().map(|&t| t.max(0) as usize));
     }
     Batch {
@@ -145,7 +145,7 @@ pub struct FitStats {
 /// Stops after `limit` optimiser steps when given.
 fn fit_limited<M: burn::module::Module>(
     net: M,
-    examples: &[Example],
+    (examples, spec): (&[Example], &SceneSpec),
     (head, abil): (HeadKind, bool),
     (cfg, (kind, config)): (&BehaviourConfig, (NetKind, &BehaviourNetConfig)),
     progress: &indicatif::ProgressBar,
@@ -161,7 +161,7 @@ fn fit_limited<M: burn::module::Module>(
             let params = fit_fused(
                 &fused,
                 params,
-                examples,
+                (examples, spec),
                 (head, abil),
                 cfg,
                 progress,
@@ -192,7 +192,7 @@ fn fit_limited<M: burn::module::Module>(
                 ),
                 &device,
             );
-            let rows = batch_rows(&ex, windows);
+            let rows = batch_rows(&ex, windows, spec);
             let loss = ce.forward(logits(&net, batch_tensors(&rows, &device)), target);
             let grads = GradientsParams::from_grads(loss.backward(), &net);
             net = optim.step(cfg.lr, net, grads);
@@ -209,7 +209,7 @@ fn fit_limited<M: burn::module::Module>(
 fn fit_fused(
     net: &FusedNet,
     mut params: Params,
-    examples: &[Example],
+    (examples, spec): (&[Example], &SceneSpec),
     (head, abil): (HeadKind, bool),
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
@@ -226,7 +226,7 @@ fn fit_fused(
                 break 'epochs;
             }
             let ex: Vec<&Example> = chunk.iter().map(|&i| &examples[i]).collect();
-            let rows = batch_rows(&ex, windows);
+            let rows = batch_rows(&ex, windows, spec);
             grads.fill_zero();
             if stats.steps == 0 {
                 let (_, log) = crate::nn::fused::logging_products(|| {
@@ -258,12 +258,13 @@ pub(super) fn fit_module_limited(
         examples,
         net,
         config,
+        scene,
     } = job;
     let (net, stats) = match net {
         ModuleHead::Bc(net) => {
             let (net, stats) = fit_limited(
                 net,
-                &examples,
+                (&examples, &scene),
                 (HeadKind::Bc, true),
                 (cfg, (NetKind::Module, &config)),
                 progress,
@@ -275,7 +276,7 @@ pub(super) fn fit_module_limited(
         ModuleHead::Dt(net) => {
             let (net, stats) = fit_limited(
                 net,
-                &examples,
+                (&examples, &scene),
                 (HeadKind::Dt, true),
                 (cfg, (NetKind::ModuleDt, &config)),
                 progress,
@@ -300,12 +301,13 @@ pub(super) fn fit_bc_limited(
         examples,
         net,
         config,
+        scene,
     } = job;
     let (net, stats) = match net {
         BaselineHead::Bc(net) => {
             let (net, stats) = fit_limited(
                 net,
-                &examples,
+                (&examples, &scene),
                 (HeadKind::Bc, false),
                 (cfg, (NetKind::Bc, &config)),
                 progress,
@@ -317,7 +319,7 @@ pub(super) fn fit_bc_limited(
         BaselineHead::Dt(net) => {
             let (net, stats) = fit_limited(
                 net,
-                &examples,
+                (&examples, &scene),
                 (HeadKind::Dt, false),
                 (cfg, (NetKind::Dt, &config)),
                 progress,

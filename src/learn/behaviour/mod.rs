@@ -211,6 +211,8 @@ pub struct ModuleJob {
     examples: Vec<Example>,
     net: ModuleHead,
     config: BehaviourNetConfig,
+    /// How the examples' scenes become network rows.
+    scene: crate::domain::SceneSpec,
 }
 
 pub fn prepare_modules<D: Domain>(
@@ -241,6 +243,7 @@ pub fn prepare_modules<D: Domain>(
                 examples,
                 net,
                 config: c,
+                scene: kb.spec.scene.clone(),
             }
         })
         .collect())
@@ -300,6 +303,8 @@ pub struct BcJob {
     examples: Vec<Example>,
     net: BaselineHead,
     config: BehaviourNetConfig,
+    /// How the examples' scenes become network rows.
+    scene: crate::domain::SceneSpec,
 }
 
 impl BcJob {
@@ -363,6 +368,7 @@ pub fn prepare_bc<D: Domain>(
         examples,
         net,
         config: c,
+        scene: kb.spec.scene.clone(),
     }
 }
 
