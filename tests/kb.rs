@@ -207,6 +207,23 @@ fn repetition_unrolls_the_loop_once_per_further_object() {
             "throw(h)"
         ]
     );
+    // As often as it takes (acting): the shortest way to a goal, rebinding edges included.
+    assert_eq!(
+        kb.plan(0, 0).unwrap().operators(&kb),
+        ["fetch(h)", "throw(h)"]
+    );
+    let mb = abil::catalogue::load_kb(std::path::Path::new("kbs/minibehavior/sorting-books.kb"))
+        .unwrap();
+    assert!(kb_plan_is_none_without_repetition(&mb));
+    assert_eq!(
+        mb.plan(mb.start_index(), 0).unwrap().operators(&mb),
+        ["goto(b)", "pick-floor(b)", "goto(s)", "shelve(b, s)"]
+    );
+}
+
+/// A KB whose start leaves only by a rebinding edge has no plan with the loop done once.
+fn kb_plan_is_none_without_repetition(kb: &abil::kb::KnowledgeBase) -> bool {
+    kb.plan(kb.start_index(), 1).is_none()
 }
 
 #[test]

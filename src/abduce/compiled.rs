@@ -316,9 +316,14 @@ impl CompiledKb {
             .collect::<Result<Vec<_>, AbduceError>>()?;
         // Integrity constraints take part in the cost, not only in the labels: asserting `is-red(x)`
         // also asserts `!is-green(x)` …, so all of a group's perception counts as evidence.
+        let per_object: Vec<(ConstraintKind, Vec<u16>)> = groups
+            .iter()
+            .filter(|(k, _)| k.per_object())
+            .cloned()
+            .collect();
         let nodes: Vec<Expr> = nodes
             .into_iter()
-            .map(|e| miniscope(expand_groups(e, &groups)))
+            .map(|e| miniscope(expand_groups(e, &per_object)))
             .collect();
         let mut anchors = vec![Vec::new(); n_vars];
         for (node, e) in nodes.iter().enumerate() {

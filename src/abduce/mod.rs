@@ -468,7 +468,7 @@ impl<'k> Abductor<'k> {
         }
         // 4. Integrity constraints: one member true makes the others false; exactly-one with all
         //    others false makes the last true.
-        for (kind, group) in &ckb.groups {
+        for (kind, group) in ckb.groups.iter().filter(|(k, _)| k.per_object()) {
             let mut per: BTreeMap<(u16, u16), Vec<(u16, bool)>> = BTreeMap::new();
             for ((t, pred, args), (value, w)) in &map {
                 if *w > 0.0 && args.1 == 1 && group.contains(pred) {
@@ -494,6 +494,20 @@ impl<'k> Abductor<'k> {
                     if unknown.len() == 1 {
                         put(&mut map, t as usize, unknown[0], &[o as usize], true);
                     }
+                }
+            }
+        }
+        // 5. Unique predicates: true of one object at a step makes them false of every other.
+        for (_, group) in ckb.groups.iter().filter(|(k, _)| !k.per_object()) {
+            let mut holders: Vec<(u16, u16, u16)> = map
+                .iter()
+                .filter(|((_, p, args), (v, w))| *v && *w > 0.0 && args.1 == 1 && group.contains(p))
+                .map(|((t, p, args), _)| (*t, *p, args.0[0]))
+                .collect();
+            holders.sort_unstable();
+            for (t, p, o) in holders {
+                for other in (0..scene.traj.n_objects()).filter(|&x| x != o as usize) {
+                    put(&mut map, t as usize, p, &[other], false);
                 }
             }
         }

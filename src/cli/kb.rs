@@ -45,7 +45,7 @@ pub fn run(cmd: KbCommand) -> Result<()> {
                         f.display(),
                         kb.nodes.len(),
                         kb.edges.len(),
-                        kb.plan(kb.start_index(), 1)
+                        kb.plan(kb.start_index(), 0)
                             .map_or("none".into(), |p| p.operators(&kb).join(" → "))
                     ),
                     Err(e) => {

@@ -56,6 +56,10 @@ pub struct TableArgs {
     /// `autodiff` (burn's tape, the path before them; kept for the speed comparison).
     #[arg(long, value_parser = Choice::<Trainer>::new("trainer"))]
     trainer: Option<Trainer>,
+    /// Merge these reports (`table.json` of runs of this experiment, e.g. one task or seed per
+    /// process) into one, pooling each task's seeds, instead of training.
+    #[arg(long, num_args = 1.., value_name = "TABLE_JSON")]
+    merge: Vec<PathBuf>,
     /// Save the trained weights (burnpack) under OUT_DIR/checkpoints.
     #[arg(long)]
     checkpoints: bool,
@@ -179,13 +183,57 @@ impl abil::pipeline::Observer for Console {
     }
 }
 
+/// Writes `doc` as Markdown, CSV and JSON under `out_dir`.
+fn write(doc: &abil::pipeline::TableDoc, out_dir: &std::path::Path) -> Result<()> {
+    abil::fsio_write(&out_dir.join("table.md"), doc.to_markdown().as_bytes())?;
+    abil::fsio_write(&out_dir.join("table.csv"), doc.to_csv().as_bytes())?;
+    abil::fsio_write(&out_dir.join("table.json"), doc.to_json()?.as_bytes())?;
+    eprintln!("wrote {}/table.{{md,csv,json}}", out_dir.display());
+    Ok(())
+}
+
+/// `--merge`: the reports read, pooled and written in the experiment's task order.
+fn merge(a: &TableArgs, experiment: &abil::domain::manifest::Experiment) -> Result<()> {
+    use anyhow::Context;
+    let docs = a
+        .merge
+        .iter()
+        .map(|p| -> Result<abil::pipeline::TableDoc> {
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            serde_json::from_str(&text)
+                .with_context(|| format!("{}: not a report `abil table` wrote", p.display()))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let order: Vec<String> = match &experiment.design {
+        abil::domain::manifest::Design::Each(tasks) => tasks.clone(),
+        abil::domain::manifest::Design::Transfer { train, .. } => vec![train.clone()],
+    };
+    let doc = abil::pipeline::TableDoc::merge(docs, &order)?;
+    print!("{}", doc.to_markdown());
+    let out_dir = a
+        .out_dir
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("runs/table-{}", a.which)));
+    write(&doc, &out_dir)
+}
+
 pub fn run(a: &TableArgs) -> Result<()> {
     use abil::eval::table::TableConfig;
     let (manifest, experiment) = abil::catalogue::experiment(&a.which)?;
+    if !a.merge.is_empty() {
+        return merge(a, &experiment);
+    }
     let mut cfg = if a.quick {
         TableConfig::quick()
     } else {
-        TableConfig::full()
+        let mut c = TableConfig::full();
+        let t = &manifest.training;
+        let b = &mut c.behaviour;
+        b.epochs = t.epochs.unwrap_or(b.epochs);
+        b.dt_epochs = t.dt_epochs.unwrap_or(b.dt_epochs);
+        b.abil_dt_epochs = t.abil_dt_epochs.unwrap_or(b.abil_dt_epochs);
+        c
     };
     if !a.tasks.is_empty() {
         cfg.tasks = a.tasks.clone();
@@ -261,9 +309,5 @@ pub fn run(a: &TableArgs) -> Result<()> {
     let md = doc.to_markdown();
     print!("{md}");
     println!("total wall time: {:.0} s", t0.elapsed().as_secs_f64());
-    abil::fsio_write(&out_dir.join("table.md"), md.as_bytes())?;
-    abil::fsio_write(&out_dir.join("table.csv"), doc.to_csv().as_bytes())?;
-    abil::fsio_write(&out_dir.join("table.json"), doc.to_json()?.as_bytes())?;
-    eprintln!("wrote {}/table.{{md,csv,json}}", out_dir.display());
-    Ok(())
+    write(&doc, &out_dir)
 }

@@ -92,12 +92,27 @@ pub struct Experiment {
     pub design: Design,
 }
 
+/// The domain's training protocol where it differs from the defaults (the authors train
+/// Mini-BEHAVIOR's networks for 50 epochs, BabyAI's for 80).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Training {
+    /// Epochs of BC and ABIL-BC.
+    pub epochs: Option<usize>,
+    /// Epochs of the DT baseline.
+    pub dt_epochs: Option<usize>,
+    /// Epochs of ABIL-DT.
+    pub abil_dt_epochs: Option<usize>,
+}
+
 /// A domain's manifest.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Manifest {
     /// Where it was read from (for messages).
     pub file: String,
     pub domain: String,
+    /// The full protocol's training settings (`[training]`).
+    pub training: Training,
     pub tasks: Vec<TaskEntry>,
     pub experiments: Vec<Experiment>,
 }
@@ -114,6 +129,8 @@ pub struct Job {
 #[serde(deny_unknown_fields)]
 struct RawManifest {
     domain: String,
+    #[serde(default)]
+    training: Training,
     #[serde(default, rename = "task")]
     tasks: Vec<RawTask>,
     #[serde(default, rename = "experiment")]
@@ -352,9 +369,24 @@ impl Manifest {
                 design,
             });
         }
+        if let Some(bad) = [
+            raw.training.epochs,
+            raw.training.dt_epochs,
+            raw.training.abil_dt_epochs,
+        ]
+        .into_iter()
+        .flatten()
+        .find(|&e| e == 0)
+        {
+            return Err(err(
+                0..0,
+                format!("[training]: epochs must be at least 1, not {bad}"),
+            ));
+        }
         Ok(Manifest {
             file: file.to_string(),
             domain: raw.domain,
+            training: raw.training,
             tasks,
             experiments,
         })

@@ -28,7 +28,7 @@ fn paper_column(m: Method) -> usize {
     }
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct TableConfig {
     /// Which methods to train and evaluate.
     pub methods: Vec<Method>,
@@ -94,7 +94,7 @@ impl TableConfig {
 }
 
 /// One method on one task and variant over the seeds.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Cell {
     pub task: String,
     pub variant: String,
@@ -108,7 +108,7 @@ pub struct Cell {
     pub paper: Option<f64>,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct TaskReport {
     /// The training task.
     pub task: String,
@@ -126,7 +126,7 @@ pub struct TaskReport {
     pub phase_seconds: PhaseSeconds,
 }
 
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize, serde::Deserialize)]
 pub struct PhaseSeconds {
     pub demos: f64,
     pub perception: f64,
@@ -218,7 +218,7 @@ pub enum TableError {
 
 /// How `--grounding-acc A` makes the perception wrong (the paper does not say how it injected
 /// its errors).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub enum GroundingNoise {
     /// Each reading of a learned atom in a state is wrong with probability 1 − A, independently
     /// per state and atom ([`ReadingNoise`](crate::learn::perception::ReadingNoise)).
@@ -230,7 +230,7 @@ pub enum GroundingNoise {
 
 /// Where forced grounding errors act: on the segmentation the behaviour modules learn from, on
 /// the operator selection and binding at run time, or on both.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub enum NoiseScope {
     Learning,
     Acting,

@@ -51,6 +51,23 @@ pub enum ConstraintKind {
     ExactlyOne,
     /// At most one holds.
     AtMostOne,
+    /// Each of the predicates holds for at most one object (the one shelf of the room): where
+    /// abduction finds it true of one object, it is false of every other.
+    Unique,
+}
+
+impl ConstraintKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            ConstraintKind::ExactlyOne => "exactly-one",
+            ConstraintKind::AtMostOne => "at-most-one",
+            ConstraintKind::Unique => "unique",
+        }
+    }
+    /// Whether it relates an object's predicates to each other (not objects to each other).
+    pub fn per_object(self) -> bool {
+        self != ConstraintKind::Unique
+    }
 }
 
 /// A named sub-task condition.

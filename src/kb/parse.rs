@@ -10,6 +10,7 @@
 //! predicate is-{red, green, blue, purple, yellow, grey}/1 learned static
 //! predicate facing/1 given
 //! constraint exactly-one(is-red, is-green, is-blue, is-purple, is-yellow, is-grey)
+//! constraint unique(is-shelf)
 //! node at-key : hands-free & facing(k) & is-key(k) & is-?C(k)   @ (160, 0)
 //! edge start -> at-key : goto(k) learned [forward, left, right]
 //! edge at-door -> goal : toggle(d) primitive toggle  add is-open(d)
@@ -157,14 +158,17 @@ pub fn parse(text: &str) -> Result<KnowledgeBase, Diagnostic> {
                 }
             }
             "constraint" => {
-                let (k, kloc) = c.word("`exactly-one` or `at-most-one`").map_err(syntax)?;
+                let (k, kloc) = c
+                    .word("`exactly-one`, `at-most-one` or `unique`")
+                    .map_err(syntax)?;
                 let kind = match k.as_str() {
                     "exactly-one" => ConstraintKind::ExactlyOne,
                     "at-most-one" => ConstraintKind::AtMostOne,
+                    "unique" => ConstraintKind::Unique,
                     _ => {
                         return Err(err(
                             kloc,
-                            format!("unknown constraint `{k}` (exactly-one, at-most-one)"),
+                            format!("unknown constraint `{k}` (exactly-one, at-most-one, unique)"),
                         ));
                     }
                 };

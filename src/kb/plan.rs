@@ -44,10 +44,13 @@ impl Plan {
 
 impl KnowledgeBase {
     /// The shortest plan from `from` with the repetition done `repeat` times in all (1 = no loop
-    /// back). Ties go to the edge written first. `None` if no goal is reachable.
+    /// back; 0 = as often as it takes: a rebinding edge counts as any other, what acting wants,
+    /// where the node the agent perceives says how many objects are left). Ties go to the edge
+    /// written first. `None` if no goal is reachable.
     pub fn plan(&self, from: usize, repeat: usize) -> Option<Plan> {
         let loops = self.edges.iter().any(|e| !e.rebind.is_empty());
-        let need = if loops { repeat.max(1) - 1 } else { 0 };
+        let free = repeat == 0;
+        let need = if loops && !free { repeat - 1 } else { 0 };
         let n = self.nodes.len();
         let id = |node: usize, taken: usize| taken * n + node;
         let mut parent: Vec<Option<(usize, usize)>> = vec![None; n * (need + 1)];
@@ -70,7 +73,11 @@ impl KnowledgeBase {
                 return Some(Plan { steps, goal: node });
             }
             for e in self.out_edges(node) {
-                let t = taken + usize::from(!self.edges[e].rebind.is_empty());
+                let t = if free {
+                    0
+                } else {
+                    taken + usize::from(!self.edges[e].rebind.is_empty())
+                };
                 if t > need {
                     continue;
                 }

@@ -1,6 +1,6 @@
 //! Printing a KB back to its source syntax (for editors that save) and to Graphviz DOT.
 
-use super::{Behaviour, ConstraintKind, KnowledgeBase};
+use super::{Behaviour, KnowledgeBase};
 use crate::domain::PredicateKind;
 use crate::logic::{AtomExpr, Formula};
 
@@ -36,11 +36,7 @@ impl KnowledgeBase {
             s += &format!("predicate {}/{} {kind}{st}\n", p.name, p.arity);
         }
         for c in &self.constraints {
-            let k = if c.kind == ConstraintKind::ExactlyOne {
-                "exactly-one"
-            } else {
-                "at-most-one"
-            };
+            let k = c.kind.name();
             let ps: Vec<&str> = c.preds.iter().map(|(p, _)| p.as_str()).collect();
             s += &format!("constraint {k}({})\n", ps.join(", "));
         }

@@ -51,7 +51,7 @@ impl Default for PerceptionConfig {
 }
 
 /// What one round did.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct RoundReport {
     pub round: usize,
     pub demos_fitted: usize,

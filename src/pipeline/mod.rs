@@ -27,14 +27,14 @@ pub enum PipelineError {
 }
 
 /// One data budget's reports.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct BudgetRun {
     pub demos: usize,
     pub reports: Vec<TaskReport>,
 }
 
 /// What `abil table` writes: the configuration and every budget's reports.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct TableDoc {
     pub config: TableConfig,
     pub runs: Vec<BudgetRun>,
@@ -208,4 +208,89 @@ impl TableDoc {
     pub fn to_json(&self) -> serde_json::Result<String> {
         serde_json::to_string_pretty(self)
     }
+}
+
+impl TableDoc {
+    /// Documents of one experiment run in several processes (a task or a seed each) as one: the
+    /// reports of each budget and training task pooled over their seeds (each cell's mean and
+    /// spread recomputed from the pooled per-seed rates), in the order of `order` (training task
+    /// names; others after them). The runs must share methods, episodes and the forced grounding.
+    pub fn merge(docs: Vec<TableDoc>, order: &[String]) -> Result<TableDoc, PipelineError> {
+        let mut it = docs.into_iter();
+        let mut out = it
+            .next()
+            .ok_or_else(|| PipelineError::Config("nothing to merge".into()))?;
+        for doc in it {
+            let (a, b) = (&out.config, &doc.config);
+            if a.methods != b.methods
+                || a.episodes != b.episodes
+                || a.forced_grounding != b.forced_grounding
+            {
+                return Err(PipelineError::Config(
+                    "the reports differ in methods, episodes or forced grounding".into(),
+                ));
+            }
+            for s in &doc.config.seeds {
+                if !out.config.seeds.contains(s) {
+                    out.config.seeds.push(*s);
+                }
+            }
+            for t in &doc.config.tasks {
+                if !out.config.tasks.contains(t) {
+                    out.config.tasks.push(t.clone());
+                }
+            }
+            for run in doc.runs {
+                match out.runs.iter_mut().find(|r| r.demos == run.demos) {
+                    None => out.runs.push(run),
+                    Some(into) => {
+                        for r in run.reports {
+                            match into.reports.iter_mut().find(|x| x.task == r.task) {
+                                None => into.reports.push(r),
+                                Some(x) => pool(x, r),
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out.config.seeds.sort_unstable();
+        out.runs.sort_by_key(|r| r.demos);
+        let rank = |t: &str| order.iter().position(|o| o == t).unwrap_or(order.len());
+        for run in &mut out.runs {
+            run.reports.sort_by_key(|r| rank(&r.task));
+        }
+        Ok(out)
+    }
+}
+
+/// `r`'s seeds added to `into` (the same training task).
+fn pool(into: &mut TaskReport, r: TaskReport) {
+    for c in r.cells {
+        match into
+            .cells
+            .iter_mut()
+            .find(|x| x.task == c.task && x.variant == c.variant && x.method == c.method)
+        {
+            None => into.cells.push(c),
+            Some(x) => {
+                let (n, m) = (x.per_seed.len() as f64, c.per_seed.len() as f64);
+                x.seconds_per_episode =
+                    (x.seconds_per_episode * n + c.seconds_per_episode * m) / (n + m).max(1.0);
+                x.per_seed.extend(c.per_seed);
+                (x.mean, x.std) = crate::eval::mean_std(&x.per_seed);
+            }
+        }
+    }
+    into.grounding.extend(r.grounding);
+    into.grounding_per_predicate
+        .extend(r.grounding_per_predicate);
+    into.weights.extend(r.weights);
+    into.train_seconds += r.train_seconds;
+    let (p, q) = (&mut into.phase_seconds, r.phase_seconds);
+    p.demos += q.demos;
+    p.perception += q.perception;
+    p.segmentation += q.segmentation;
+    p.behaviour += q.behaviour;
+    p.evaluation += q.evaluation;
 }

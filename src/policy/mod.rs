@@ -14,7 +14,7 @@ use burn::prelude::*;
 use serde::Serialize;
 
 /// The learned policies of Table 1 (PDSketch aside).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub enum Method {
     #[serde(rename = "BC")]
     Bc,
@@ -242,14 +242,12 @@ impl<D: Domain> Policy<D> for BcPolicy<'_> {
 }
 
 /// Atom values on one state (`scene` its scene; arguments are slots): learned atoms from the
-/// perception tables, given ones exact (or, when `relax_given`, true: "as it will be once the
-/// operator has run").
+/// perception tables, given ones exact.
 struct OneState<'a, D: Domain> {
     state: &'a D::State,
     scene: &'a Scene,
     tables: &'a Tables,
     learned: &'a [bool],
-    relax_given: bool,
 }
 
 impl<D: Domain> AtomValues<f32> for OneState<'_, D> {
@@ -259,8 +257,6 @@ impl<D: Domain> AtomValues<f32> for OneState<'_, D> {
     fn atom(&self, pred: u16, args: &[usize]) -> f32 {
         if self.learned[pred as usize] {
             self.tables.prob::<D>(self.state, self.scene, pred, args)
-        } else if self.relax_given {
-            1.0
         } else {
             D::truth(self.state, pred, args) as u8 as f32
         }
@@ -297,9 +293,10 @@ impl<'k> AbilPolicy<'k> {
         // zero-shot mix's KB ends at `has-obj` or at `opened`): from there, go on to the next.
         let plans = (0..kb.nodes.len())
             .map(|n| {
-                kb.plan(n, 1)
+                // Repetition as often as it takes: the nodes perceived say what is left.
+                kb.plan(n, 0)
                     .filter(|p| !p.steps.is_empty())
-                    .or_else(|| kb.plan_onward(n, 1))
+                    .or_else(|| kb.plan_onward(n, 0))
                     .and_then(|p| p.steps.first().map(|s| (p.steps.len(), s.edge)))
             })
             .collect();
@@ -338,30 +335,25 @@ impl<'k> AbilPolicy<'k> {
     }
 
     /// The best binding of `vars` (others fixed in `slots`) over the candidate objects `cands`, for
-    /// the conjunction (fuzzy min) of `terms`, each `(condition, relax_given)`; returns its value.
+    /// the conjunction (fuzzy min) of `terms`; returns its value.
     fn bind<D: Domain>(
         &self,
-        terms: &[(&Expr, bool)],
+        terms: &[&Expr],
         (s, scene): (&D::State, &Scene),
         slots: &mut Vec<usize>,
         vars: &[usize],
         cands: &[usize],
     ) -> f32 {
-        let views: Vec<OneState<D>> = terms
-            .iter()
-            .map(|&(_, relax)| OneState {
-                state: s,
-                scene,
-                tables: &self.tables,
-                learned: &self.learned,
-                relax_given: relax,
-            })
-            .collect();
+        let view: OneState<D> = OneState {
+            state: s,
+            scene,
+            tables: &self.tables,
+            learned: &self.learned,
+        };
         let value = |sl: &mut Vec<usize>| {
             terms
                 .iter()
-                .zip(&views)
-                .map(|((e, _), v)| eval(e, sl, v))
+                .map(|e| eval(e, sl, &view))
                 .fold(f32::MAX, f32::min)
         };
         if vars.is_empty() || cands.is_empty() {
@@ -391,6 +383,35 @@ impl<'k> AbilPolicy<'k> {
                 k += 1;
             }
         }
+    }
+}
+
+/// `e` with its positive given literals made true: the condition as an operator that brings them
+/// about will leave it (negative ones keep their current truth).
+fn relax_positive_given(e: &Expr, learned: &[bool]) -> Expr {
+    match e {
+        Expr::Lit {
+            pred, neg: false, ..
+        } if !learned.get(*pred as usize).copied().unwrap_or(false) => Expr::Const(true),
+        Expr::Const(_) | Expr::Lit { .. } => e.clone(),
+        Expr::And(xs) => Expr::And(
+            xs.iter()
+                .map(|x| relax_positive_given(x, learned))
+                .collect(),
+        ),
+        Expr::Or(xs) => Expr::Or(
+            xs.iter()
+                .map(|x| relax_positive_given(x, learned))
+                .collect(),
+        ),
+        Expr::Exists { slot, body } => Expr::Exists {
+            slot: *slot,
+            body: Box::new(relax_positive_given(body, learned)),
+        },
+        Expr::Forall { slot, body } => Expr::Forall {
+            slot: *slot,
+            body: Box::new(relax_positive_given(body, learned)),
+        },
     }
 }
 
@@ -435,7 +456,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             let mut vars = Vec::new();
             vars_in(e, n_vars, &mut vars);
             let mut slots = vec![cands[0]; n_vars];
-            let v = self.bind::<D>(&[(e, false)], (s, &now), &mut slots, &vars, &cands);
+            let v = self.bind::<D>(&[e], (s, &now), &mut slots, &vars, &cands);
             if v > self.kb.threshold {
                 choice = Some((remaining, n, slots));
             }
@@ -467,8 +488,12 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                     vars.push(v);
                 }
             }
+            // The target as the operator will leave it: what it must make true of the given atoms
+            // (facing the object) relaxed, what must stay false (the book not yet on the shelf)
+            // read as it is now.
+            let relaxed = relax_positive_given(&exprs[target], &self.learned);
             self.bind::<D>(
-                &[(&exprs[node], false), (&exprs[target], true)],
+                &[&exprs[node], &relaxed],
                 (s, &now),
                 &mut slots,
                 &vars,

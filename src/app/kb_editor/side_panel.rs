@@ -136,7 +136,7 @@ impl KbEditor {
                 "No problems: the KB is valid.",
             );
             if let Some(kb) = &self.kb
-                && let Some(plan) = kb.plan(kb.start_index(), 1)
+                && let Some(plan) = kb.plan(kb.start_index(), 0)
             {
                 ui.label(format!("Plan from the start: {}", plan.describe(kb)));
             }

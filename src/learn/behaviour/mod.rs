@@ -27,7 +27,7 @@ mod fit;
 pub use fit::{FitStats, time_bc, time_module};
 
 /// How a behaviour network is fitted.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Trainer {
     /// Hand-written forward and backward passes over flat buffers (`nn::fused`): the same
@@ -47,7 +47,7 @@ impl Trainer {
     }
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct BehaviourConfig {
     /// Epochs of BC and ABIL-BC (the authors' 80).
     pub epochs: usize,
