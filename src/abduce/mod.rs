@@ -12,6 +12,7 @@ mod compiled;
 mod cost;
 pub mod grade;
 pub mod inspect;
+mod labels;
 pub mod perception;
 pub mod run;
 
@@ -20,11 +21,11 @@ pub(crate) use compiled::resolver;
 pub use perception::{Perception, Synthetic, SyntheticPerception};
 
 use crate::domain::{DomainSpec, Trajectory};
-use crate::kb::{ConstraintKind, KnowledgeBase};
+use crate::kb::KnowledgeBase;
 use compiled::CompiledKb;
 use cost::Scene;
 use serde::Serialize;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 
 /// A fast, non-cryptographic hasher for the abductor's own maps (keys are small integers; the
 /// output never depends on iteration order, see `labels`): the Fx multiply-rotate of rustc.
@@ -396,130 +397,6 @@ impl<'k> Abductor<'k> {
                 };
                 c.push(UNBOUND);
                 Ok(c)
-            })
-            .collect()
-    }
-
-    fn labels<T: Trajectory, P: Perception>(
-        &self,
-        ckb: &CompiledKb,
-        scene: &Scene<T, P>,
-        a: &Abduction,
-        path: &Path,
-    ) -> Vec<PseudoLabel> {
-        let n = scene.traj.n_states();
-        // (t, pred, args) → (value, weight); hashed for speed, read in key order wherever the
-        // order decides anything, so the result is the same as with an ordered map.
-        let mut map: FxMap<AtomAt, (bool, f32)> = FxMap::default();
-        fn put(
-            map: &mut FxMap<AtomAt, (bool, f32)>,
-            t: usize,
-            pred: u16,
-            args: &[usize],
-            value: bool,
-        ) {
-            let v = map
-                .entry((t as u16, pred, Args::of(args)))
-                .or_insert((value, 1.0));
-            if v.0 != value {
-                v.1 = 0.0;
-            }
-        }
-        // 1. What each step's node asserts.
-        let mut raw = Vec::new();
-        for t in 0..n {
-            raw.clear();
-            let mut slots = a.binding_at(t);
-            scene.labels(&ckb.nodes[path.nodes[t]], &mut slots, t, &mut raw);
-            for (pred, args, value) in raw.drain(..) {
-                put(&mut map, t, pred, &args, value);
-            }
-        }
-        // 2. Effects: an atom changes where an edge adds or deletes it and keeps its value between.
-        let mut changes: BTreeMap<Atom, Vec<(usize, bool)>> = BTreeMap::new();
-        for &(t, e, at) in &path.effects {
-            let binding = a.binding_at(at);
-            for (pred, args, value) in &ckb.edges[e].effects {
-                let objs: Vec<usize> = args.iter().map(|&s| binding[s as usize]).collect();
-                changes.entry((*pred, objs)).or_default().push((t, *value));
-            }
-        }
-        for ((pred, objs), list) in &changes {
-            for t in 0..n {
-                let value = match list.iter().rev().find(|(at, _)| *at <= t) {
-                    Some(&(_, v)) => v,
-                    None => !list[0].1,
-                };
-                put(&mut map, t, *pred, objs, value);
-            }
-        }
-        // 3. Static predicates hold at every step once labelled at one.
-        let mut statics: Vec<(AtomAt, bool)> = map
-            .iter()
-            .filter(|(k, v)| ckb.is_static[k.1 as usize] && v.1 > 0.0)
-            .map(|(k, v)| (*k, v.0))
-            .collect();
-        statics.sort_unstable_by_key(|a| a.0);
-        for ((_, pred, args), value) in statics {
-            let objs: Vec<usize> = args.as_slice().iter().map(|&a| a as usize).collect();
-            for t in 0..n {
-                put(&mut map, t, pred, &objs, value);
-            }
-        }
-        // 4. Integrity constraints: one member true makes the others false; exactly-one with all
-        //    others false makes the last true.
-        for (kind, group) in ckb.groups.iter().filter(|(k, _)| k.per_object()) {
-            let mut per: BTreeMap<(u16, u16), Vec<(u16, bool)>> = BTreeMap::new();
-            for ((t, pred, args), (value, w)) in &map {
-                if *w > 0.0 && args.1 == 1 && group.contains(pred) {
-                    per.entry((*t, args.0[0]))
-                        .or_default()
-                        .push((*pred, *value));
-                }
-            }
-            for ((t, o), mut known) in per {
-                known.sort_unstable();
-                if let Some(&(p, _)) = known.iter().find(|(_, v)| *v) {
-                    for &q in group {
-                        if q != p {
-                            put(&mut map, t as usize, q, &[o as usize], false);
-                        }
-                    }
-                } else if *kind == ConstraintKind::ExactlyOne {
-                    let unknown: Vec<u16> = group
-                        .iter()
-                        .copied()
-                        .filter(|q| !known.iter().any(|(p, _)| p == q))
-                        .collect();
-                    if unknown.len() == 1 {
-                        put(&mut map, t as usize, unknown[0], &[o as usize], true);
-                    }
-                }
-            }
-        }
-        // 5. Unique predicates: true of one object at a step makes them false of every other.
-        for (_, group) in ckb.groups.iter().filter(|(k, _)| !k.per_object()) {
-            let mut holders: Vec<(u16, u16, u16)> = map
-                .iter()
-                .filter(|((_, p, args), (v, w))| *v && *w > 0.0 && args.1 == 1 && group.contains(p))
-                .map(|((t, p, args), _)| (*t, *p, args.0[0]))
-                .collect();
-            holders.sort_unstable();
-            for (t, p, o) in holders {
-                for other in (0..scene.traj.n_objects()).filter(|&x| x != o as usize) {
-                    put(&mut map, t as usize, p, &[other], false);
-                }
-            }
-        }
-        let mut all: Vec<(AtomAt, (bool, f32))> = map.into_iter().collect();
-        all.sort_unstable_by_key(|a| a.0);
-        all.into_iter()
-            .map(|((t, pred, args), (value, weight))| PseudoLabel {
-                t,
-                pred,
-                args: args.as_slice().to_vec(),
-                value,
-                weight,
             })
             .collect()
     }

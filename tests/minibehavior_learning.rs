@@ -1,0 +1,100 @@
+//! The household domain learned end to end through `abil table` (perception from abduced labels,
+//! behaviour modules, the BC baseline), and its checkpoint replaying the report's cells.
+
+use abil::envs::minibehavior::{MiniBehavior, Task, Variant};
+use std::path::Path;
+use std::process::Command;
+
+fn cell(doc: &serde_json::Value, variant: &str, method: &str) -> f64 {
+    doc["runs"][0]["reports"][0]["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["variant"] == variant && c["method"] == method)
+        .unwrap_or_else(|| panic!("no {method} cell for {variant}"))["mean"]
+        .as_f64()
+        .unwrap()
+}
+
+#[test]
+fn quick_training_on_the_printer_reaches_its_stated_success_and_its_checkpoint_replays_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args([
+            "table",
+            "minibehavior",
+            "--quick",
+            "--tasks",
+            "installing-a-printer",
+            "--demos",
+            "200",
+            "--episodes",
+            "20",
+            "--methods",
+            "bc,abil-bc",
+            "--checkpoints",
+            "-q",
+            "--out-dir",
+        ])
+        .arg(dir.path())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("table.json")).unwrap())
+            .unwrap();
+    let grounding = doc["runs"][0]["reports"][0]["grounding"][0]
+        .as_f64()
+        .unwrap();
+    assert!(grounding >= 0.95, "grounding accuracy {grounding}");
+    let (abil_basic, abil_gen) = (cell(&doc, "basic", "ABIL-BC"), cell(&doc, "gen", "ABIL-BC"));
+    let bc_gen = cell(&doc, "gen", "BC");
+    assert!(abil_basic >= 0.6, "ABIL-BC basic {abil_basic}");
+    // The unseen distractor (a basket) throws BC off; the KB's binding keeps ABIL on the printer.
+    assert!(
+        abil_gen >= bc_gen + 0.2,
+        "ABIL-BC gen {abil_gen} vs BC gen {bc_gen}"
+    );
+    // The paper's numbers come from the manifest.
+    let paper = doc["runs"][0]["reports"][0]["cells"][0]["paper"].as_f64();
+    assert!(paper.is_some_and(|p| p > 0.5), "{paper:?}");
+
+    // The checkpoint, loaded with the task's KB, replays the report's evaluation episodes.
+    let kb = abil::catalogue::bundled("kbs/minibehavior/installing-a-printer.kb").unwrap();
+    let ckpt = dir.path().join("checkpoints/installing-a-printer-seed0");
+    let trained = abil::agent::checkpoint::load(&ckpt, &kb).unwrap();
+    for variant in [Variant::Basic, Variant::Gen] {
+        let mut abil_policy = abil::policy::AbilPolicy::new(
+            &kb,
+            trained.tables.clone(),
+            trained.modules.clone().unwrap(),
+        );
+        let r = abil::eval::evaluate::<MiniBehavior>(
+            &mut abil_policy,
+            Task::InstallingAPrinter,
+            variant,
+            20,
+            1,
+            30,
+        );
+        let expected = (cell(&doc, variant.name(), "ABIL-BC") * 20.0).round() as usize;
+        assert_eq!(r.successes, expected, "ABIL-BC {variant:?}");
+        let mut bc = abil::policy::BcPolicy::new(
+            &kb,
+            trained.bc.clone().unwrap(),
+            trained.bc_actions.clone(),
+        );
+        let r = abil::eval::evaluate::<MiniBehavior>(
+            &mut bc,
+            Task::InstallingAPrinter,
+            variant,
+            20,
+            1,
+            30,
+        );
+        let expected = (cell(&doc, variant.name(), "BC") * 20.0).round() as usize;
+        assert_eq!(r.successes, expected, "BC {variant:?}");
+    }
+    assert!(Path::new(&ckpt).join("checkpoint.json").exists());
+}
