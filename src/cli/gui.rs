@@ -13,6 +13,10 @@ pub struct GuiArgs {
     /// The panel to show first: kb, demos, rollouts or dashboard.
     #[arg(long, default_value = "kb", value_parser = Choice::<Tab>::new("tab"))]
     tab: Tab,
+    /// The folder the dashboard reads reports from (`table.csv` up to two levels down)
+    /// [default: runs].
+    #[arg(long)]
+    runs: Option<PathBuf>,
 }
 
 /// `--tab`: the workbench's panels.
@@ -39,5 +43,8 @@ impl From<Tab> for abil::app::Tab {
 pub fn run(a: &GuiArgs) -> Result<()> {
     let mut opts = abil::app::Options::from_env();
     opts.kb = a.kb.clone();
+    if let Some(r) = &a.runs {
+        opts.runs_dir = r.clone();
+    }
     abil::app::run(opts, a.tab.into()).map_err(anyhow::Error::msg)
 }

@@ -176,7 +176,34 @@ impl TableDoc {
             }
             md += &crate::eval::table::markdown(&run.reports);
         }
+        md += &self.episode_times();
         md
+    }
+
+    /// Mean time per evaluation episode of each method over every cell, one line.
+    fn episode_times(&self) -> String {
+        let mut parts = Vec::new();
+        for m in crate::policy::Method::ALL {
+            let secs: Vec<f64> = self
+                .runs
+                .iter()
+                .flat_map(|r| &r.reports)
+                .flat_map(|r| &r.cells)
+                .filter(|c| c.method == m)
+                .map(|c| c.seconds_per_episode)
+                .collect();
+            if !secs.is_empty() {
+                let mean = secs.iter().sum::<f64>() / secs.len() as f64;
+                parts.push(format!("{} {:.2} ms", m.name(), mean * 1e3));
+            }
+        }
+        if parts.is_empty() {
+            return String::new();
+        }
+        format!(
+            "\nTime per evaluation episode, mean over the cells: {}.\n",
+            parts.join(", ")
+        )
     }
 
     /// One row per budget, training task, evaluated task, variant and method.
@@ -293,4 +320,68 @@ fn pool(into: &mut TaskReport, r: TaskReport) {
     p.segmentation += q.segmentation;
     p.behaviour += q.behaviour;
     p.evaluation += q.evaluation;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::table::{Cell, PhaseSeconds};
+    use crate::policy::Method;
+
+    fn doc(task: &str, seed: u64, rate: f64) -> TableDoc {
+        let mut config = TableConfig::quick();
+        config.seeds = vec![seed];
+        let cell = Cell {
+            task: task.into(),
+            variant: "basic".into(),
+            method: Method::AbilBc,
+            mean: rate,
+            std: 0.0,
+            seconds_per_episode: 0.002,
+            per_seed: vec![rate],
+            paper: Some(0.9),
+        };
+        TableDoc {
+            config,
+            runs: vec![BudgetRun {
+                demos: 500,
+                reports: vec![TaskReport {
+                    task: task.into(),
+                    cells: vec![cell],
+                    grounding: vec![1.0],
+                    grounding_per_predicate: vec![Vec::new()],
+                    weights: vec![vec![seed]],
+                    train_seconds: 10.0,
+                    phase_seconds: PhaseSeconds::default(),
+                }],
+            }],
+        }
+    }
+
+    #[test]
+    fn merged_reports_pool_each_tasks_seeds_in_the_experiments_order() {
+        let order = ["walk".to_string(), "fetch".to_string()];
+        let docs = vec![
+            doc("fetch", 0, 0.5),
+            doc("walk", 0, 0.2),
+            doc("fetch", 1, 1.0),
+        ];
+        let m = TableDoc::merge(docs, &order).unwrap();
+        assert_eq!(m.config.seeds, vec![0, 1]);
+        let reports = &m.runs[0].reports;
+        assert_eq!(reports[0].task, "walk");
+        let fetch = &reports[1];
+        assert_eq!(fetch.cells[0].per_seed, vec![0.5, 1.0]);
+        assert!((fetch.cells[0].mean - 0.75).abs() < 1e-12);
+        assert!((fetch.cells[0].std - 0.25).abs() < 1e-12);
+        assert_eq!(fetch.weights.len(), 2);
+        assert!((fetch.train_seconds - 20.0).abs() < 1e-12);
+        // Round trip through the JSON `abil table` writes.
+        let back: TableDoc = serde_json::from_str(&m.to_json().unwrap()).unwrap();
+        assert_eq!(back.runs[0].reports[1].cells[0].per_seed, vec![0.5, 1.0]);
+        assert!(m.to_markdown().contains("ABIL-BC 2.00 ms"));
+        let mut other = doc("walk", 2, 0.1);
+        other.config.episodes += 1;
+        assert!(TableDoc::merge(vec![doc("walk", 0, 0.2), other], &order).is_err());
+    }
 }
