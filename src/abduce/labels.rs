@@ -107,7 +107,11 @@ impl Abductor<'_> {
             }
         }
         // 5. Unique predicates: true of one object at a step makes them false of every other.
-        for (_, group) in ckb.groups.iter().filter(|(k, _)| !k.per_object()) {
+        for (_, group) in ckb
+            .groups
+            .iter()
+            .filter(|(k, _)| *k == ConstraintKind::Unique)
+        {
             let mut holders: Vec<(u16, u16, u16)> = map
                 .iter()
                 .filter(|((_, p, args), (v, w))| *v && *w > 0.0 && args.1 == 1 && group.contains(p))
@@ -117,6 +121,30 @@ impl Abductor<'_> {
             for (t, p, o) in holders {
                 for other in (0..scene.traj.n_objects()).filter(|&x| x != o as usize) {
                     put(&mut map, t as usize, p, &[other], false);
+                }
+            }
+        }
+        // 6. Closed predicates: false of every object no variable is bound to along the demo.
+        let closed: Vec<u16> = ckb
+            .groups
+            .iter()
+            .filter(|(k, _)| *k == ConstraintKind::Closed)
+            .flat_map(|(_, g)| g.iter().copied())
+            .collect();
+        if !closed.is_empty() {
+            let mut bound = vec![false; scene.traj.n_objects()];
+            for t in 0..n {
+                for o in a.binding_at(t) {
+                    if let Some(b) = bound.get_mut(o) {
+                        *b = true;
+                    }
+                }
+            }
+            for t in 0..n {
+                for (o, _) in bound.iter().enumerate().filter(|(_, b)| !**b) {
+                    for &p in &closed {
+                        put(&mut map, t, p, &[o], false);
+                    }
                 }
             }
         }

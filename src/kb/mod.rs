@@ -54,6 +54,9 @@ pub enum ConstraintKind {
     /// Each of the predicates holds for at most one object (the one shelf of the room): where
     /// abduction finds it true of one object, it is false of every other.
     Unique,
+    /// The predicates hold only of objects the KB's variables are bound to (both cartons are
+    /// moved): abduction labels every object no variable binds along a demo false.
+    Closed,
 }
 
 impl ConstraintKind {
@@ -62,11 +65,12 @@ impl ConstraintKind {
             ConstraintKind::ExactlyOne => "exactly-one",
             ConstraintKind::AtMostOne => "at-most-one",
             ConstraintKind::Unique => "unique",
+            ConstraintKind::Closed => "closed",
         }
     }
     /// Whether it relates an object's predicates to each other (not objects to each other).
     pub fn per_object(self) -> bool {
-        self != ConstraintKind::Unique
+        !matches!(self, ConstraintKind::Unique | ConstraintKind::Closed)
     }
 }
 

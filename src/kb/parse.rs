@@ -11,6 +11,7 @@
 //! predicate facing/1 given
 //! constraint exactly-one(is-red, is-green, is-blue, is-purple, is-yellow, is-grey)
 //! constraint unique(is-shelf)
+//! constraint closed(is-carton)
 //! node at-key : hands-free & facing(k) & is-key(k) & is-?C(k)   @ (160, 0)
 //! edge start -> at-key : goto(k) learned [forward, left, right]
 //! edge at-door -> goal : toggle(d) primitive toggle  add is-open(d)
@@ -159,16 +160,19 @@ pub fn parse(text: &str) -> Result<KnowledgeBase, Diagnostic> {
             }
             "constraint" => {
                 let (k, kloc) = c
-                    .word("`exactly-one`, `at-most-one` or `unique`")
+                    .word("`exactly-one`, `at-most-one`, `unique` or `closed`")
                     .map_err(syntax)?;
                 let kind = match k.as_str() {
                     "exactly-one" => ConstraintKind::ExactlyOne,
                     "at-most-one" => ConstraintKind::AtMostOne,
                     "unique" => ConstraintKind::Unique,
+                    "closed" => ConstraintKind::Closed,
                     _ => {
                         return Err(err(
                             kloc,
-                            format!("unknown constraint `{k}` (exactly-one, at-most-one, unique)"),
+                            format!(
+                                "unknown constraint `{k}` (exactly-one, at-most-one, unique, closed)"
+                            ),
                         ));
                     }
                 };
