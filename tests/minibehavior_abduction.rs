@@ -156,3 +156,58 @@ fn a_household_perception_learns_from_abduced_labels_alone() {
     let g = grounding(&tables, &kb, &held_out);
     assert!(g.checked > 1000 && g.accuracy >= 0.99, "{g:?}");
 }
+
+#[test]
+fn unique_and_closed_constraints_label_the_other_objects_false() {
+    // Without them nothing says the table is no shelf, or the shelf no carton.
+    for (task, pred, constraint) in [
+        (
+            Task::SortingBooks,
+            "is-shelf",
+            "constraint unique(is-shelf)",
+        ),
+        (
+            Task::MovingBoxesToStorage,
+            "is-carton",
+            "constraint closed(is-carton)",
+        ),
+    ] {
+        let with = kb(task);
+        let text = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(format!("kbs/minibehavior/{}.kb", task.name())),
+        )
+        .unwrap();
+        assert!(text.contains(constraint), "{}", task.name());
+        let without =
+            abil::catalogue::parse_kb(&text.replace(constraint, ""), "without.kb").unwrap();
+        let ds = demos(task, Variant::Basic, 5);
+        let negatives = |kb: &abil::kb::KnowledgeBase| -> usize {
+            let p = kb.spec.predicate(pred).unwrap().0 as u16;
+            all(
+                kb,
+                &ds,
+                Synthetic::Oracle,
+                &indicatif::ProgressBar::hidden(),
+            )
+            .unwrap()
+            .iter()
+            .map(|r| {
+                r.outcome
+                    .as_ref()
+                    .unwrap()
+                    .labels
+                    .iter()
+                    .filter(|l| l.pred == p && !l.value && l.weight > 0.0)
+                    .count()
+            })
+            .sum()
+        };
+        let (n_with, n_without) = (negatives(&with), negatives(&without));
+        assert!(
+            n_with > n_without,
+            "{}: {n_with} negative `{pred}` labels with the constraint, {n_without} without",
+            task.name()
+        );
+    }
+}
