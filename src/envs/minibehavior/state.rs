@@ -159,6 +159,9 @@ pub enum Pred {
     Inside,
     SameLocation,
     NextTo,
+    /// The cell in front of the agent is next to the object: what dropping there would make the
+    /// dropped object (`nextto` after `drop_0`).
+    FrontNextTo,
 }
 
 /// The predicate's name in KBs.
@@ -217,6 +220,7 @@ pub fn predicates() -> Vec<(Pred, PredicateSpec)> {
     v.push((Pred::Inside, PredicateSpec::given("inside", 2)));
     v.push((Pred::SameLocation, PredicateSpec::given("same-location", 2)));
     v.push((Pred::NextTo, PredicateSpec::given("nextto", 2)));
+    v.push((Pred::FrontNextTo, PredicateSpec::given("front-nextto", 1)));
     v
 }
 
@@ -247,6 +251,16 @@ impl Pred {
             Pred::Inside => two(&|x, y| s.inside(x, y)),
             Pred::SameLocation => two(&|x, y| s.same_location(x, y)),
             Pred::NextTo => two(&|x, y| s.next_to(x, y)),
+            Pred::FrontNextTo => one(&|o| {
+                !s.carried(o)
+                    && s.items[o].kind != Kind::Door
+                    && super::world::boxes_touch(
+                        s.front(),
+                        [1, 1],
+                        s.items[o].pos,
+                        s.items[o].size(),
+                    )
+            }),
         }
     }
 }
