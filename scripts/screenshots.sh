@@ -32,6 +32,15 @@ sleep "${WAIT:-6}"
 import -window root "$OUT/kb-household.png"
 kill "$APP" 2>/dev/null || true
 wait "$APP" 2>/dev/null || true
+# The household data budgets (success and grounding against demos) on the dashboard.
+if [ -d assets/reports/budgets-minibehavior ]; then
+  "$BIN" gui --tab dashboard --runs assets/reports/budgets-minibehavior >/dev/null 2>&1 &
+  APP=$!
+  sleep "${WAIT:-6}"
+  import -window root "$OUT/budgets-household.png"
+  kill "$APP" 2>/dev/null || true
+  wait "$APP" 2>/dev/null || true
+fi
 if command -v rerun >/dev/null 2>&1; then
   "$BIN" record demo --demos runs/workbench/pickup-basic-100.abd --demo 0 -o recordings/screenshot-demo.rrd
   rerun --bind 127.0.0.1 --window-size 1400x900 --screenshot-to "$OUT/rerun.png" recordings/screenshot-demo.rrd >/dev/null 2>&1 || true
