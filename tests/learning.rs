@@ -16,16 +16,8 @@ fn table(args: &[&str], out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("table.json")).unwrap()).unwrap()
 }
 
-fn cell(doc: &serde_json::Value, variant: &str, method: &str) -> f64 {
-    doc["runs"][0]["reports"][0]["cells"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["variant"] == variant && c["method"] == method)
-        .unwrap()["mean"]
-        .as_f64()
-        .unwrap()
-}
+mod common;
+use common::cell;
 
 #[test]
 fn quick_training_on_pickup_reaches_its_stated_success_and_grounding() {

@@ -5,16 +5,8 @@ use abil::envs::minibehavior::{MiniBehavior, Task, Variant};
 use std::path::Path;
 use std::process::Command;
 
-fn cell(doc: &serde_json::Value, variant: &str, method: &str) -> f64 {
-    doc["runs"][0]["reports"][0]["cells"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["variant"] == variant && c["method"] == method)
-        .unwrap_or_else(|| panic!("no {method} cell for {variant}"))["mean"]
-        .as_f64()
-        .unwrap()
-}
+mod common;
+use common::cell;
 
 #[test]
 fn quick_training_on_the_printer_reaches_its_stated_success_and_its_checkpoint_replays_it() {
@@ -65,36 +57,36 @@ fn quick_training_on_the_printer_reaches_its_stated_success_and_its_checkpoint_r
     let ckpt = dir.path().join("checkpoints/installing-a-printer-seed0");
     let trained = abil::agent::checkpoint::load(&ckpt, &kb).unwrap();
     for variant in [Variant::Basic, Variant::Gen] {
-        let mut abil_policy = abil::policy::AbilPolicy::new(
-            &kb,
-            trained.tables.clone(),
-            trained.modules.clone().unwrap(),
-        );
-        let r = abil::eval::evaluate::<MiniBehavior>(
-            &mut abil_policy,
-            Task::InstallingAPrinter,
-            variant,
-            20,
-            1,
-            30,
-        );
-        let expected = (cell(&doc, variant.name(), "ABIL-BC") * 20.0).round() as usize;
-        assert_eq!(r.successes, expected, "ABIL-BC {variant:?}");
-        let mut bc = abil::policy::BcPolicy::new(
-            &kb,
-            trained.bc.clone().unwrap(),
-            trained.bc_actions.clone(),
-        );
-        let r = abil::eval::evaluate::<MiniBehavior>(
-            &mut bc,
-            Task::InstallingAPrinter,
-            variant,
-            20,
-            1,
-            30,
-        );
-        let expected = (cell(&doc, variant.name(), "BC") * 20.0).round() as usize;
-        assert_eq!(r.successes, expected, "BC {variant:?}");
+        let policies: Vec<(&str, Box<dyn abil::policy::Policy<MiniBehavior> + '_>)> = vec![
+            (
+                "ABIL-BC",
+                Box::new(abil::policy::AbilPolicy::new(
+                    &kb,
+                    trained.tables.clone(),
+                    trained.modules.clone().unwrap(),
+                )),
+            ),
+            (
+                "BC",
+                Box::new(abil::policy::BcPolicy::new(
+                    &kb,
+                    trained.bc.clone().unwrap(),
+                    trained.bc_actions.clone(),
+                )),
+            ),
+        ];
+        for (method, mut policy) in policies {
+            let r = abil::eval::evaluate::<MiniBehavior>(
+                policy.as_mut(),
+                Task::InstallingAPrinter,
+                variant,
+                20,
+                1,
+                30,
+            );
+            let expected = (cell(&doc, variant.name(), method) * 20.0).round() as usize;
+            assert_eq!(r.successes, expected, "{method} {variant:?}");
+        }
     }
     assert!(Path::new(&ckpt).join("checkpoint.json").exists());
 }

@@ -183,6 +183,24 @@ impl abil::pipeline::Observer for Console {
     }
 }
 
+type RunArgs<'a> = (
+    &'a abil::domain::manifest::Manifest,
+    &'a abil::domain::manifest::Experiment,
+    &'a abil::eval::table::TableConfig,
+    &'a [usize],
+    &'a dyn Fn(&str) -> std::result::Result<abil::kb::KnowledgeBase, String>,
+);
+
+/// The experiment run in domain `D`.
+fn run_in<D: abil::domain::Domain>(
+    (manifest, experiment, cfg, budgets, load): RunArgs,
+    console: &mut Console,
+) -> Result<abil::pipeline::TableDoc> {
+    Ok(abil::pipeline::run::<D>(
+        manifest, experiment, cfg, budgets, load, console,
+    )?)
+}
+
 /// Writes `doc` as Markdown, CSV and JSON under `out_dir`.
 fn write(doc: &abil::pipeline::TableDoc, out_dir: &std::path::Path) -> Result<()> {
     abil::fsio_write(&out_dir.join("table.md"), doc.to_markdown().as_bytes())?;
@@ -287,23 +305,11 @@ pub fn run(a: &TableArgs) -> Result<()> {
     let mut console = Console {
         show: show_progress(a.quiet),
     };
+    // The one place the pipeline is given a domain type: the manifest names it.
+    let args: RunArgs = (&manifest, &experiment, &cfg, &budgets[..], &load);
     let doc = match manifest.domain.as_str() {
-        "babyai" => abil::pipeline::run::<abil::babyai::BabyAi>(
-            &manifest,
-            &experiment,
-            &cfg,
-            &budgets,
-            &load,
-            &mut console,
-        )?,
-        "minibehavior" => abil::pipeline::run::<abil::envs::minibehavior::MiniBehavior>(
-            &manifest,
-            &experiment,
-            &cfg,
-            &budgets,
-            &load,
-            &mut console,
-        )?,
+        "babyai" => run_in::<abil::babyai::BabyAi>(args, &mut console)?,
+        "minibehavior" => run_in::<abil::envs::minibehavior::MiniBehavior>(args, &mut console)?,
         other => anyhow::bail!("{}: no learner for domain `{other}`", manifest.file),
     };
     let md = doc.to_markdown();

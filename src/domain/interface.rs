@@ -103,13 +103,6 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
             .copied()
             .find(|&t| Self::task_name(t) == name)
     }
-    /// The variant of that name, among the variants of any task.
-    fn variant_from_name(name: &str) -> Option<Self::Variant> {
-        Self::tasks()
-            .iter()
-            .flat_map(|&t| Self::variants(t).iter().copied())
-            .find(|&v| Self::variant_name(v) == name)
-    }
     fn variant_name(variant: Self::Variant) -> &'static str;
     /// The variants a task is trained and evaluated in.
     fn variants(task: Self::Task) -> &'static [Self::Variant];

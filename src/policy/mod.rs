@@ -273,6 +273,13 @@ struct History {
     action: usize,
 }
 
+/// A KB's node conditions compiled for one mission.
+struct NodeConditions {
+    now: Vec<Expr>,
+    /// Each as an operator that brings it about will leave it ([`relax_positive_given`]).
+    after: Vec<Expr>,
+}
+
 /// ABIL-BC and ABIL-DT: KB-driven operator selection with learned modules for learned operators.
 pub struct AbilPolicy<'k> {
     pub kb: &'k KnowledgeBase,
@@ -282,7 +289,7 @@ pub struct AbilPolicy<'k> {
     history: Option<History>,
     learned: Vec<bool>,
     /// Compiled node conditions per mission parameters.
-    compiled: std::collections::HashMap<Vec<(String, String)>, std::rc::Rc<Vec<Expr>>>,
+    compiled: std::collections::HashMap<Vec<(String, String)>, std::rc::Rc<NodeConditions>>,
     /// Remaining plan length and first edge from each node.
     plans: Vec<Option<(usize, usize)>>,
 }
@@ -312,7 +319,7 @@ impl<'k> AbilPolicy<'k> {
         }
     }
 
-    fn exprs(&mut self, params: &[(String, String)]) -> std::rc::Rc<Vec<Expr>> {
+    fn exprs(&mut self, params: &[(String, String)]) -> std::rc::Rc<NodeConditions> {
         if !self.compiled.contains_key(params) {
             let spec = &self.kb.spec;
             let resolve = |name: &str, arity: usize| match spec.predicate(name) {
@@ -320,7 +327,7 @@ impl<'k> AbilPolicy<'k> {
                 _ => Err(format!("unknown predicate {name}")),
             };
             let vars = self.kb.var_names();
-            let exprs = self
+            let now: Vec<Expr> = self
                 .kb
                 .nodes
                 .iter()
@@ -328,8 +335,14 @@ impl<'k> AbilPolicy<'k> {
                     compile(&n.condition, &vars, params, &resolve).unwrap_or(Expr::Const(false))
                 })
                 .collect();
-            self.compiled
-                .insert(params.to_vec(), std::rc::Rc::new(exprs));
+            let after = now
+                .iter()
+                .map(|e| relax_positive_given(e, &self.learned))
+                .collect();
+            self.compiled.insert(
+                params.to_vec(),
+                std::rc::Rc::new(NodeConditions { now, after }),
+            );
         }
         self.compiled[params].clone()
     }
@@ -439,7 +452,8 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
     }
     fn act(&mut self, s: &D::State, mission: &D::Mission) -> Decision<D> {
         let params = D::mission_params(mission);
-        let exprs = self.exprs(&params);
+        let conditions = self.exprs(&params);
+        let exprs = &conditions.now;
         let n_vars = self.kb.vars.len();
         let now = D::scene(s);
         // Variables range over the scene's objects but the scenery, as for the networks.
@@ -491,9 +505,8 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             // The target as the operator will leave it: what it must make true of the given atoms
             // (facing the object) relaxed, what must stay false (the book not yet on the shelf)
             // read as it is now.
-            let relaxed = relax_positive_given(&exprs[target], &self.learned);
             self.bind::<D>(
-                &[&exprs[node], &relaxed],
+                &[&exprs[node], &conditions.after[target]],
                 (s, &now),
                 &mut slots,
                 &vars,
