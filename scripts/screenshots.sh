@@ -32,6 +32,22 @@ sleep "${WAIT:-6}"
 import -window root "$OUT/kb-household.png"
 kill "$APP" 2>/dev/null || true
 wait "$APP" 2>/dev/null || true
+# The household inspector on 100-step demos (the file cabinet's KB opens its task's demos).
+"$BIN" gui --tab demos --kb kbs/minibehavior/organizing-file-cabinet.kb >/dev/null 2>&1 &
+APP=$!
+sleep "${WAIT_HOUSEHOLD:-30}"
+import -window root "$OUT/demos-household.png"
+kill "$APP" 2>/dev/null || true
+wait "$APP" 2>/dev/null || true
+# A household rollout: ABIL-BC on Sorting books when `abil table minibehavior --checkpoints` has
+# left its weights under runs/table-minibehavior/checkpoints/, else the expert.
+"$BIN" gui --tab rollouts --kb kbs/minibehavior/sorting-books.kb >/dev/null 2>&1 &
+APP=$!
+sleep "${WAIT:-6}"
+sleep 8
+import -window root "$OUT/rollouts-household.png"
+kill "$APP" 2>/dev/null || true
+wait "$APP" 2>/dev/null || true
 # The household data budgets (success and grounding against demos) on the dashboard.
 if [ -d assets/reports/budgets-minibehavior ]; then
   "$BIN" gui --tab dashboard --runs assets/reports/budgets-minibehavior >/dev/null 2>&1 &
@@ -42,7 +58,7 @@ if [ -d assets/reports/budgets-minibehavior ]; then
   wait "$APP" 2>/dev/null || true
 fi
 if command -v rerun >/dev/null 2>&1; then
-  "$BIN" record demo --demos runs/workbench/pickup-basic-100.abd --demo 0 -o recordings/screenshot-demo.rrd
+  "$BIN" record demo --demos runs/workbench/babyai/pickup-basic-100.abd --demo 0 -o recordings/screenshot-demo.rrd
   rerun --bind 127.0.0.1 --window-size 1400x900 --screenshot-to "$OUT/rerun.png" recordings/screenshot-demo.rrd >/dev/null 2>&1 || true
   test -s "$OUT/rerun.png" && echo "wrote $OUT/rerun.png"
   # A 100-step household demo (the file cabinet) with its abduction.

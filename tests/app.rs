@@ -3,6 +3,7 @@
 
 use abil::app::kb_doc::Item;
 use abil::app::{Options, Tab, Workbench};
+use abil::babyai::BabyAi;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use std::path::Path;
@@ -170,29 +171,51 @@ fn inspector_scrubs_a_demo_and_reabducts_after_an_edit() {
     let dir = tempfile::tempdir().unwrap();
     let (mut wb, _) = workbench(dir.path());
     wb.tab = Tab::Demos;
-    wb.inspector.gen_count = 30;
+    wb.panels_mut::<BabyAi>().inspector.gen_count = 30;
     let mut h = harness(wb);
     // First view: the default dataset is generated, then abduced, both off the UI thread.
     h.run_steps(2);
-    h.state_mut().inspector.wait();
+    h.state_mut().panels_mut::<BabyAi>().inspector.wait();
     h.run_steps(2);
-    h.state_mut().inspector.wait();
+    h.state_mut().panels_mut::<BabyAi>().inspector.wait();
     h.run_steps(2);
     assert!(
-        dir.path().join("data/pickup-basic-30.abd").exists(),
+        dir.path().join("data/babyai/pickup-basic-30.abd").exists(),
         "the generated dataset is kept"
     );
-    let n = h.state().inspector.current().expect("abduced").n_states;
+    let n = h
+        .state()
+        .panels::<BabyAi>()
+        .inspector
+        .current()
+        .expect("abduced")
+        .n_states;
     assert!(n > 2);
-    assert_eq!(h.state().inspector.results.as_ref().unwrap().1.len(), 30);
+    assert_eq!(
+        h.state()
+            .panels::<BabyAi>()
+            .inspector
+            .results
+            .as_ref()
+            .unwrap()
+            .1
+            .len(),
+        30
+    );
 
     // Scrub to the last step: the pseudo-label table follows.
     h.get_by_label("⏭").click();
     h.run_steps(2);
-    assert_eq!(h.state().inspector.t, n - 1);
+    assert_eq!(h.state().panels::<BabyAi>().inspector.t, n - 1);
     h.get_by_label(&format!("Pseudo-labels at step {}", n - 1));
     // The goal holds at the end: the target's type and colour atoms are labelled true there.
-    let r = h.state().inspector.current().unwrap().clone();
+    let r = h
+        .state()
+        .panels::<BabyAi>()
+        .inspector
+        .current()
+        .unwrap()
+        .clone();
     assert!(r.misfit.is_none());
     let true_at_end = (0..r.atoms.len())
         .filter(|&a| r.label[r.cell(a, n - 1)] == 1)
@@ -202,8 +225,15 @@ fn inspector_scrubs_a_demo_and_reabducts_after_an_edit() {
     // Sort by perception errors: worst first.
     h.get_by_label("perception errors").click();
     h.run_steps(2);
-    let res = &h.state().inspector.results.as_ref().unwrap().1;
-    let order = h.state().inspector.order().to_vec();
+    let res = &h
+        .state()
+        .panels::<BabyAi>()
+        .inspector
+        .results
+        .as_ref()
+        .unwrap()
+        .1;
+    let order = h.state().panels::<BabyAi>().inspector.order().to_vec();
     let errs: Vec<usize> = order.iter().map(|&i| res[i].perception_errors).collect();
     assert!(errs.windows(2).all(|w| w[0] >= w[1]), "{errs:?}");
 
@@ -222,10 +252,17 @@ fn inspector_scrubs_a_demo_and_reabducts_after_an_edit() {
     h.get_by_label("KB edited since this abduction");
     h.get_by_label("Re-abduce").click();
     h.run_steps(1);
-    h.state_mut().inspector.wait();
+    h.state_mut().panels_mut::<BabyAi>().inspector.wait();
     h.run_steps(2);
     assert!(h.query_by_label("KB edited since this abduction").is_none());
-    let kb = &h.state().inspector.results.as_ref().unwrap().0;
+    let kb = &h
+        .state()
+        .panels::<BabyAi>()
+        .inspector
+        .results
+        .as_ref()
+        .unwrap()
+        .0;
     assert_eq!(
         kb.nodes[1].condition.to_string().matches("is-").count(),
         1,
@@ -238,27 +275,42 @@ fn rollout_viewer_plays_the_expert_to_success() {
     let dir = tempfile::tempdir().unwrap();
     let (mut wb, _) = workbench(dir.path());
     wb.tab = Tab::Rollouts;
-    wb.rollouts.agent = abil::app::rollout::Agent::Expert;
+    wb.panels_mut::<BabyAi>().rollouts.agent = abil::app::rollout::Agent::Expert;
     let mut h = harness(wb);
     h.run_steps(2); // the first view runs the expert
-    h.state_mut().rollouts.wait();
+    h.state_mut().panels_mut::<BabyAi>().rollouts.wait();
     h.run_steps(2);
-    let r = h.state().rollouts.rollout.clone().expect("a rollout");
+    let r = h
+        .state()
+        .panels::<BabyAi>()
+        .rollouts
+        .rollout
+        .clone()
+        .expect("a rollout");
     assert!(r.success);
     h.get_by_label("⏭").click();
     h.run_steps(2);
     h.get_by_label(&format!("Success after {} actions", r.worlds.len() - 1));
-    assert_eq!(h.state().rollouts.t, r.worlds.len() - 1);
+    assert_eq!(h.state().panels::<BabyAi>().rollouts.t, r.worlds.len() - 1);
     // Another task, run from the button.
-    h.state_mut().rollouts.task = abil::babyai::Task::Unlock;
+    h.state_mut()
+        .panels_mut::<BabyAi>()
+        .rollouts
+        .set_task(abil::babyai::Task::Unlock);
     h.get_by_label("Run").click();
     h.run_steps(1);
-    h.state_mut().rollouts.wait();
+    h.state_mut().panels_mut::<BabyAi>().rollouts.wait();
     h.run_steps(2);
-    let r = h.state().rollouts.rollout.clone().unwrap();
+    let r = h
+        .state()
+        .panels::<BabyAi>()
+        .rollouts
+        .rollout
+        .clone()
+        .unwrap();
     assert!(r.success && r.worlds.len() > 5);
     assert!(
-        h.state().rollouts.t <= 1,
+        h.state().panels::<BabyAi>().rollouts.t <= 1,
         "a new rollout plays from its start"
     );
 }
@@ -296,4 +348,68 @@ fn dashboard_plots_a_report_and_names_a_broken_one() {
         err.contains("b/table.csv:2") && err.contains("9 comma-separated fields"),
         "{err}"
     );
+}
+
+#[test]
+fn a_household_kb_brings_up_the_household_inspector_and_rollouts() {
+    use abil::envs::minibehavior::MiniBehavior;
+    let dir = tempfile::tempdir().unwrap();
+    let kb_path = dir.path().join("sorting-books.kb");
+    let (_, text) = abil::catalogue::BUNDLED
+        .iter()
+        .find(|(p, _)| p.ends_with("minibehavior/sorting-books.kb"))
+        .unwrap();
+    std::fs::write(&kb_path, text).unwrap();
+    let mut opts = Options::in_dir(dir.path());
+    opts.kb = Some(kb_path);
+    let mut wb = Workbench::new(opts);
+    wb.tab = Tab::Demos;
+    wb.panels_mut::<MiniBehavior>().inspector.gen_count = 4;
+    let mut h = harness(wb);
+    h.run_steps(2);
+    assert_eq!(
+        h.state().domains[h.state().domain].name(),
+        "minibehavior",
+        "the shown domain follows the editor's KB"
+    );
+    for _ in 0..2 {
+        h.state_mut().panels_mut::<MiniBehavior>().inspector.wait();
+        h.run_steps(2);
+    }
+    assert!(
+        dir.path()
+            .join("data/minibehavior/sorting-books-basic-4.abd")
+            .exists(),
+        "the KB's own task is generated"
+    );
+    let ins = &h.state().panels::<MiniBehavior>().inspector;
+    let (kb, res) = ins.results.as_ref().expect("abduced with the editor's KB");
+    assert_eq!(kb.name, "sorting-books");
+    assert_eq!(res.len(), 4);
+    assert!(res.iter().all(|r| r.misfit.is_none()));
+    assert!(
+        h.state().panels::<BabyAi>().inspector.dataset.is_none(),
+        "the BabyAI inspector was never shown"
+    );
+    h.get_by_label("⏭").click();
+    h.run_steps(2);
+    let n = h
+        .state()
+        .panels::<MiniBehavior>()
+        .inspector
+        .current()
+        .unwrap()
+        .n_states;
+    h.get_by_label(&format!("Pseudo-labels at step {}", n - 1));
+
+    // The rollout viewer runs the same task; the expert reaches the goal.
+    h.state_mut().panels_mut::<MiniBehavior>().rollouts.agent = abil::app::rollout::Agent::Expert;
+    h.state_mut().tab = Tab::Rollouts;
+    h.run_steps(2);
+    h.state_mut().panels_mut::<MiniBehavior>().rollouts.wait();
+    h.run_steps(2);
+    let rv = &h.state().panels::<MiniBehavior>().rollouts;
+    assert_eq!(rv.task, abil::envs::minibehavior::Task::SortingBooks);
+    let r = rv.rollout.clone().expect("a rollout");
+    assert!(r.success && r.worlds.len() > 10);
 }

@@ -8,7 +8,8 @@
 //!   (`learn`): acting needs no trainer.
 //!
 //! Composition roots may name everything: the CLI (`main.rs`, `cli/`), the catalogue of bundled
-//! domains and tasks (`catalogue.rs`), the workbench (`app/`) and the benchmarks (`bench.rs`).
+//! domains and tasks (`catalogue.rs`), the workbench (`app/`, but for its generic panels: the
+//! inspector, the rollout viewer and their widgets) and the benchmarks (`bench.rs`).
 //! Code under `#[cfg(test)]` is not read. Lines of comments are not read.
 //!
 //! `DEBT` lists the places that still break a rule, each with the rule: a fixed place must leave the
@@ -36,8 +37,14 @@ fn is_root(rel: &str) -> bool {
         || rel == "catalogue.rs"
         || rel == "bench.rs"
         || rel.starts_with("cli/")
-        || rel.starts_with("app/")
+        || (rel.starts_with("app/") && !is_generic_panel(rel))
         || rel == "lib.rs"
+}
+
+/// The workbench's panels that are written once for every domain (`app/domains.rs` lists the
+/// domains they are shown for).
+fn is_generic_panel(rel: &str) -> bool {
+    rel.starts_with("app/inspector/") || rel == "app/rollout.rs" || rel == "app/widgets.rs"
 }
 
 fn is_gui_layer(rel: &str) -> bool {

@@ -276,6 +276,28 @@ impl Domain for Corridor {
             legs,
         })
     }
+    fn expert_plan(task: Task, ep: &Episode<Corridor>, _: &mut ()) -> Option<Vec<Act>> {
+        let mut w = ep.world.clone();
+        let mut actions = Vec::new();
+        let mut walk_then = |to: u8, then: Option<Act>| {
+            while w.agent != to {
+                let a = if to < w.agent { Act::Left } else { Act::Right };
+                Corridor::step(&mut w, a);
+                actions.push(a);
+            }
+            if let Some(a) = then {
+                Corridor::step(&mut w, a);
+                actions.push(a);
+            }
+        };
+        if task == Task::Unlock {
+            walk_then(ep.world.key?, Some(Act::Pickup));
+            walk_then(ep.world.door, Some(Act::Toggle));
+        } else {
+            walk_then(ep.world.door, None);
+        }
+        Some(actions)
+    }
     fn encode_mission(m: &Task, out: &mut Vec<u8>) {
         out.push(*m as u8);
     }
@@ -488,6 +510,10 @@ fn the_generic_evaluation_runs_corridor_policies() {
     let r = rollout::<Corridor>(&mut Scripted, &ep, 30);
     assert!(r.success);
     assert_eq!(r.worlds.len(), r.decisions.len() + 1);
+    // The domain's expert plan (what the workbench's rollout viewer plays) reaches the goal too.
+    let plan = Corridor::expert_plan(Task::Unlock, &ep, &mut ()).unwrap();
+    let expert = rollout::<Corridor>(&mut abil::policy::ExpertPolicy::new(plan), &ep, 30);
+    assert!(expert.success && expert.decisions.len() > 2);
 
     // The Rerun logger takes the corridor's pictures, overlay, names and actions as they are.
     let dir = tempfile::tempdir().unwrap();

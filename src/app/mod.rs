@@ -1,10 +1,13 @@
 //! The workbench (eframe/egui): a KB editor, a demonstration inspector, a rollout viewer and an
 //! evaluation dashboard, over the headless core. `Workbench::ui` draws everything into one `Ui`,
-//! so the real app and the headless tests (egui_kittest) drive the same state.
+//! so the real app and the headless tests (egui_kittest) drive the same state. The inspector and
+//! the rollout viewer are generic over the domain; `domains` holds one of each per domain, and the
+//! domain shown follows the KB open in the editor (or the picker in the tab bar).
 //! Architecture invariant: the core never imports this module; this module decides nothing the
 //! CLI could not (it calls the same core functions).
 
 pub mod dashboard;
+pub mod domains;
 pub mod inspector;
 pub mod jobs;
 pub mod kb_doc;
@@ -12,6 +15,7 @@ pub mod kb_editor;
 pub mod rollout;
 pub mod widgets;
 
+pub use domains::{DomainPanels, Panels, default_checkpoint};
 use egui::Color32;
 use std::path::{Path, PathBuf};
 
@@ -76,8 +80,12 @@ pub enum Tab {
 pub struct Workbench {
     pub tab: Tab,
     pub editor: kb_editor::KbEditor,
-    pub inspector: inspector::Inspector,
-    pub rollouts: rollout::RolloutViewer,
+    /// Every domain's inspector and rollout viewer ([`domains::all`]).
+    pub domains: Vec<Box<dyn DomainPanels>>,
+    /// The domain the Demonstrations and Rollouts tabs show (an index into `domains`).
+    pub domain: usize,
+    /// The editor's KB domain and file last followed.
+    followed: Option<(Option<String>, PathBuf)>,
     pub dashboard: dashboard::Dashboard,
     pub options: Options,
     /// The quit question is open (unsaved KB edits).
@@ -119,8 +127,9 @@ impl Workbench {
         Workbench {
             tab: Tab::Kb,
             editor: kb_editor::KbEditor::new(&label, path, &text, draft),
-            inspector: inspector::Inspector::new(options.data_dir.clone()),
-            rollouts: rollout::RolloutViewer::new(options.recordings.clone()),
+            domains: domains::all(&options),
+            domain: 0,
+            followed: None,
             dashboard: dashboard::Dashboard::new(options.runs_dir.clone()),
             options,
             confirm_quit: false,
@@ -129,8 +138,56 @@ impl Workbench {
         }
     }
 
+    /// The panels of domain `D`. Panics when `D` is not in [`domains::all`] (a build error of
+    /// the workbench, not a user's).
+    pub fn panels<D: crate::domain::Domain>(&self) -> &Panels<D> {
+        self.domains
+            .iter()
+            .find_map(|p| p.as_any().downcast_ref::<Panels<D>>())
+            .unwrap_or_else(|| panic!("the workbench has no {} panels", D::NAME))
+    }
+
+    pub fn panels_mut<D: crate::domain::Domain>(&mut self) -> &mut Panels<D> {
+        self.domains
+            .iter_mut()
+            .find_map(|p| p.as_any_mut().downcast_mut::<Panels<D>>())
+            .unwrap_or_else(|| panic!("the workbench has no {} panels", D::NAME))
+    }
+
+    /// Shows the domain of that name; false when there is none.
+    pub fn show_domain(&mut self, name: &str) -> bool {
+        match self.domains.iter().position(|p| p.name() == name) {
+            Some(i) => {
+                self.domain = i;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// When the editor's KB names another domain or file than last time, shows that domain and
+    /// lets its panels take up the file's task.
+    fn follow_editor(&mut self) {
+        let path = self
+            .editor
+            .path
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(&self.editor.label));
+        let key = (self.editor.kb.as_ref().map(|kb| kb.domain.clone()), path);
+        if self.followed.as_ref() == Some(&key) {
+            return;
+        }
+        if let Some(d) = &key.0
+            && self.show_domain(d)
+        {
+            self.domains[self.domain].follow_kb_file(&key.1);
+        }
+        self.followed = Some(key);
+    }
+
     /// The whole workbench in `ui`.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
+        self.follow_editor();
         egui::Panel::top("tabs").show(ui, |ui| {
             ui.horizontal(|ui| {
                 ui.heading("ABIL Workbench");
@@ -139,8 +196,22 @@ impl Workbench {
                 ui.selectable_value(&mut self.tab, Tab::Demos, "Demonstrations");
                 ui.selectable_value(&mut self.tab, Tab::Rollouts, "Rollouts");
                 ui.selectable_value(&mut self.tab, Tab::Dashboard, "Dashboard");
+                if matches!(self.tab, Tab::Demos | Tab::Rollouts) {
+                    ui.separator();
+                    let l = ui.label("domain:");
+                    egui::ComboBox::from_id_salt("domain")
+                        .selected_text(self.domains[self.domain].name())
+                        .show_ui(ui, |ui| {
+                            for i in 0..self.domains.len() {
+                                let name = self.domains[i].name();
+                                ui.selectable_value(&mut self.domain, i, name);
+                            }
+                        })
+                        .response
+                        .labelled_by(l.id);
+                }
                 if self.tab == Tab::Demos
-                    && self.inspector.current().is_some()
+                    && self.domains[self.domain].has_inspection()
                     && ui.button("Open in Rerun").clicked()
                 {
                     self.message = Some(match self.record_demo() {
@@ -153,17 +224,16 @@ impl Workbench {
                 }
             });
         });
-        self.inspector.stale = self
-            .inspector
-            .results
-            .as_ref()
-            .is_some_and(|(kb, _)| self.editor.kb.as_ref() != Some(kb));
+        let panels = &mut self.domains[self.domain];
+        let editor = &mut self.editor;
         egui::CentralPanel::default().show(ui, |ui| match self.tab {
-            Tab::Kb => self.editor.ui(ui),
-            Tab::Demos => self
-                .inspector
-                .ui(ui, self.editor.kb.as_ref(), &self.editor.label),
-            Tab::Rollouts => self.rollouts.ui(ui),
+            Tab::Kb => editor.ui(ui),
+            Tab::Demos => {
+                // The editor's KB abduces this domain's demos only when it is a KB of this domain.
+                let kb = editor.kb.as_ref().filter(|kb| kb.domain == panels.name());
+                panels.inspector_ui(ui, kb, &editor.label)
+            }
+            Tab::Rollouts => panels.rollouts_ui(ui),
             Tab::Dashboard => self.dashboard.ui(ui),
         });
         self.quit_dialog(ui.ctx());
@@ -171,20 +241,8 @@ impl Workbench {
 
     /// Records the inspected demo with its abduction to `recordings/` and opens it in Rerun.
     pub fn record_demo(&mut self) -> Result<String, String> {
-        let ds = self.inspector.dataset.clone().ok_or("no dataset")?;
-        let (kb, res) = self.inspector.results.as_ref().ok_or("abduce first")?;
-        let i = self.inspector.selected;
-        let demo = ds.demos.get(i).ok_or("no demo selected")?;
-        let path = self.options.recordings.join(format!(
-            "demo-{}-{}-{i}.rrd",
-            demo.task.name(),
-            demo.variant.name()
-        ));
-        let rec = crate::record::to_file("abil-demo", &path).map_err(|e| e.to_string())?;
-        crate::record::demo(&rec, demo, Some(kb), res.get(i)).map_err(|e| e.to_string())?;
-        rec.flush_blocking().map_err(|e| e.to_string())?;
-        drop(rec);
-        Ok(open_in_rerun(&path))
+        let recordings = self.options.recordings.clone();
+        self.domains[self.domain].record_demo(&recordings)
     }
 
     fn quit_dialog(&mut self, ctx: &egui::Context) {
@@ -298,7 +356,8 @@ pub fn bench_scrub(steps: usize, frames: usize) -> Result<ScrubBench, String> {
         fail_prob: 0.0,
         count: 1,
     };
-    wb.inspector.set_dataset(
+    let inspector = &mut wb.panels_mut::<crate::babyai::BabyAi>().inspector;
+    inspector.set_dataset(
         crate::demos::Dataset {
             header,
             demos: vec![demo],
@@ -306,17 +365,21 @@ pub fn bench_scrub(steps: usize, frames: usize) -> Result<ScrubBench, String> {
         "long demo".into(),
     );
     let kb = crate::catalogue::bundled(DEFAULT_KB).ok_or("bundled KB")?;
-    wb.inspector.abduce(kb);
-    wb.inspector.wait();
-    if let Some(e) = &wb.inspector.error {
+    inspector.abduce(kb);
+    inspector.wait();
+    if let Some(e) = &inspector.error {
         return Err(e.clone());
     }
     wb.tab = Tab::Demos;
     let ctx = egui::Context::default();
     let mut times = Vec::with_capacity(frames);
-    let n = wb.inspector.current().map_or(1, |r| r.n_states);
+    let n = wb
+        .panels::<crate::babyai::BabyAi>()
+        .inspector
+        .current()
+        .map_or(1, |r| r.n_states);
     for f in 0..frames + 5 {
-        wb.inspector.t = (f * 37) % n;
+        wb.panels_mut::<crate::babyai::BabyAi>().inspector.t = (f * 37) % n;
         let input = egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(
                 egui::Pos2::ZERO,
@@ -334,7 +397,11 @@ pub fn bench_scrub(steps: usize, frames: usize) -> Result<ScrubBench, String> {
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
-    let r = wb.inspector.current().ok_or("no inspection")?;
+    let r = wb
+        .panels::<crate::babyai::BabyAi>()
+        .inspector
+        .current()
+        .ok_or("no inspection")?;
     Ok(ScrubBench {
         frame_ms: times,
         states: r.n_states,

@@ -1,11 +1,11 @@
-//! The rollout viewer: pick an agent (the expert, or ABIL-BC / ABIL-DT / BC / DT from a
-//! checkpoint), a task,
-//! variant, seed and episode; play the episode and see, at each step, the KB node the agent
-//! perceives, the operator, its bound objects and the action probabilities; success at the end.
+//! The rollout viewer, one per domain: pick an agent (the expert, or ABIL-BC / ABIL-DT / BC / DT
+//! from a checkpoint), a task, variant, seed and episode; play the episode and see, at each step,
+//! the KB node the agent perceives, the operator, its bound objects (outlined on the picture) and
+//! the action probabilities; success at the end.
 
 use super::jobs::{Job, Progress, progress_ui};
 use super::widgets::{GridView, Timeline};
-use crate::envs::babyai::{Task, Variant};
+use crate::domain::Domain;
 use crate::eval::{Rollout, episode, rollout};
 use crate::kb::KnowledgeBase;
 use crate::policy::{ExpertPolicy, Method};
@@ -35,19 +35,20 @@ impl Agent {
     }
 }
 
-pub struct RolloutViewer {
-    pub task: Task,
-    pub variant: Variant,
+pub struct RolloutViewer<D: Domain> {
+    pub task: D::Task,
+    pub variant: D::Variant,
     pub seed: u64,
     pub episode: usize,
     pub agent: Agent,
-    /// Checkpoint folder for ABIL-BC and BC (`abil table babyai --checkpoints` writes them).
+    /// Checkpoint folder of the learned agents (`abil table <experiment> --checkpoints` writes
+    /// them).
     pub checkpoint: String,
-    pub rollout: Option<Rollout<crate::babyai::BabyAi>>,
+    pub rollout: Option<Rollout<D>>,
     pub t: usize,
     pub timeline: Timeline,
     grid: GridView,
-    job: Option<Job<Rollout<crate::babyai::BabyAi>>>,
+    job: Option<Job<Rollout<D>>>,
     pub error: Option<String>,
     pub message: Option<String>,
     pub recordings: PathBuf,
@@ -57,28 +58,33 @@ pub struct RolloutViewer {
 }
 
 /// A task's KB (from its manifest, the file or the bundled copy) and its evaluation cap.
-fn task_kb(task: Task) -> Result<(KnowledgeBase, usize), String> {
-    let entry = crate::catalogue::task("babyai", task.name()).map_err(|e| e.to_string())?;
+fn task_kb<D: Domain>(task: D::Task) -> Result<(KnowledgeBase, usize), String> {
+    let entry = crate::catalogue::task(D::NAME, D::task_name(task)).map_err(|e| e.to_string())?;
     let kb = crate::catalogue::kb_file_or_bundled(&entry.kb).map_err(|e| e.to_string())?;
     Ok((kb, entry.eval_cap))
 }
 
-impl RolloutViewer {
-    pub fn new(recordings: PathBuf) -> RolloutViewer {
-        let checkpoint = "runs/table-babyai/checkpoints/pickup-seed0";
-        // The trained agent when `abil table babyai --checkpoints` has left one, else the expert.
-        let agent = if std::path::Path::new(checkpoint).is_dir() {
-            Agent::Learned(Method::AbilBc)
-        } else {
-            Agent::Expert
-        };
+/// ABIL-BC when `abil table --checkpoints` has left weights in `checkpoint`, else the expert.
+fn default_agent(checkpoint: &str) -> Agent {
+    if std::path::Path::new(checkpoint).is_dir() {
+        Agent::Learned(Method::AbilBc)
+    } else {
+        Agent::Expert
+    }
+}
+
+impl<D: Domain> RolloutViewer<D> {
+    /// A viewer of `task`'s episodes, writing recordings under `recordings`.
+    pub fn new(recordings: PathBuf, task: D::Task) -> RolloutViewer<D> {
+        let checkpoint = super::default_checkpoint::<D>(task);
+        let agent = default_agent(&checkpoint);
         RolloutViewer {
-            task: Task::Pickup,
-            variant: Variant::Basic,
+            task,
+            variant: D::variants(task)[0],
             seed: 1,
             episode: 0,
             agent,
-            checkpoint: checkpoint.into(),
+            checkpoint,
             rollout: None,
             t: 0,
             timeline: Timeline::default(),
@@ -92,6 +98,26 @@ impl RolloutViewer {
         }
     }
 
+    /// Makes `task` the one run, when no rollout has been asked for yet.
+    pub fn follow_task(&mut self, task: D::Task) {
+        if self.rollout.is_none() && self.job.is_none() && !self.auto_ran {
+            self.set_task(task);
+            self.agent = default_agent(&self.checkpoint);
+        }
+    }
+
+    /// Switches to `task` (its first variant where the current one is not its); a checkpoint
+    /// folder left at the old task's default moves to the new task's.
+    pub fn set_task(&mut self, task: D::Task) {
+        if self.checkpoint == super::default_checkpoint::<D>(self.task) {
+            self.checkpoint = super::default_checkpoint::<D>(task);
+        }
+        self.task = task;
+        if !D::variants(task).contains(&self.variant) {
+            self.variant = D::variants(task)[0];
+        }
+    }
+
     /// Starts the rollout in the background.
     pub fn run(&mut self) {
         let (task, variant, seed, i, agent) =
@@ -100,17 +126,24 @@ impl RolloutViewer {
         self.error = None;
         self.message = None;
         self.job = Some(Job::spawn(
-            format!("{} on {} {}", agent.name(), task.name(), variant.name()),
+            format!(
+                "{} on {} {}",
+                agent.name(),
+                D::task_name(task),
+                D::variant_name(variant)
+            ),
             1,
             move |p: &Progress| {
-                let ep = episode(task, variant, seed, i);
-                let (kb, cap) = task_kb(task)?;
+                let ep = episode::<D>(task, variant, seed, i);
+                let (kb, cap) = task_kb::<D>(task)?;
                 let r = match agent {
-                    Agent::Expert => rollout(
-                        &mut ExpertPolicy::new(crate::envs::babyai::domain::expert_plan(task, &ep)),
-                        &ep,
-                        cap,
-                    ),
+                    Agent::Expert => {
+                        let plan =
+                            D::expert_plan(task, &ep, &mut D::expert()).ok_or_else(|| {
+                                format!("the expert finds no plan for episode {i} of seed {seed}")
+                            })?;
+                        rollout(&mut ExpertPolicy::<D>::new(plan), &ep, cap)
+                    }
                     Agent::Learned(method) => {
                         let trained = crate::agent::checkpoint::load(&ckpt, &kb)
                             .map_err(|e| e.to_string())?;
@@ -140,7 +173,7 @@ impl RolloutViewer {
         }
     }
 
-    fn accept(&mut self, r: Result<Rollout<crate::babyai::BabyAi>, String>) {
+    fn accept(&mut self, r: Result<Rollout<D>, String>) {
         match r {
             Ok(r) => {
                 self.rollout = Some(r);
@@ -158,8 +191,8 @@ impl RolloutViewer {
         let path = self.recordings.join(format!(
             "rollout-{}-{}-{}-s{}-e{}.rrd",
             self.agent.name().to_lowercase(),
-            self.task.name(),
-            self.variant.name(),
+            D::task_name(self.task),
+            D::variant_name(self.variant),
             self.seed,
             self.episode
         ));
@@ -193,18 +226,22 @@ impl RolloutViewer {
             }
             ui.label("task:");
             egui::ComboBox::from_id_salt("task")
-                .selected_text(self.task.name())
+                .selected_text(D::task_name(self.task))
                 .show_ui(ui, |ui| {
-                    for t in Task::ALL {
-                        ui.selectable_value(&mut self.task, t, t.name());
+                    let mut task = self.task;
+                    for &t in D::tasks() {
+                        ui.selectable_value(&mut task, t, D::task_name(t));
+                    }
+                    if task != self.task {
+                        self.set_task(task);
                     }
                 });
             ui.label("variant:");
             egui::ComboBox::from_id_salt("variant")
-                .selected_text(self.variant.name())
+                .selected_text(D::variant_name(self.variant))
                 .show_ui(ui, |ui| {
-                    for &v in self.task.variants() {
-                        ui.selectable_value(&mut self.variant, v, v.name());
+                    for &v in D::variants(self.task) {
+                        ui.selectable_value(&mut self.variant, v, D::variant_name(v));
                     }
                 });
             ui.add(egui::DragValue::new(&mut self.seed).prefix("seed "));
@@ -242,12 +279,22 @@ impl RolloutViewer {
         let mut t = self.t;
         self.timeline.ui(ui, &mut t, n);
         self.t = t;
-        let names = crate::envs::babyai::state::object_names(&r.worlds[0]);
+        let names = D::object_names(&r.worlds[0]);
+        let bound: Vec<usize> = r
+            .decisions
+            .get(self.t)
+            .map(|d| d.objects.clone())
+            .unwrap_or_default();
         ui.horizontal(|ui| {
-            self.grid
-                .show(ui, (self.runs, self.t), &r.worlds[self.t.min(n - 1)], 300.0);
+            self.grid.show::<D>(
+                ui,
+                (self.runs, self.t),
+                &r.worlds[self.t.min(n - 1)],
+                300.0,
+                &bound,
+            );
             ui.vertical(|ui| {
-                ui.strong(r.mission.text());
+                ui.strong(D::mission_text(&r.mission));
                 ui.label(format!("step {} / {}", self.t, n - 1));
                 if let Some(d) = r.decisions.get(self.t) {
                     ui.label(format!("node: {}", d.node.as_deref().unwrap_or("—")));
@@ -260,7 +307,7 @@ impl RolloutViewer {
                     }
                     ui.label(format!(
                         "action: {}",
-                        d.action.map_or("none (stop)", |a| a.name())
+                        d.action.map_or("none (stop)", D::action_name)
                     ));
                     for (a, p) in &d.probs {
                         ui.add(
@@ -304,7 +351,7 @@ impl RolloutViewer {
                         ui.label(d.node.as_deref().unwrap_or("—"));
                         ui.label(d.operator.as_deref().unwrap_or("—"));
                         ui.label(d.objects_text(&names));
-                        let a = d.action.map_or("stop", |a| a.name());
+                        let a = d.action.map_or("stop", D::action_name);
                         ui.label(a);
                         let p = d
                             .probs

@@ -1,10 +1,10 @@
-//! Small pieces the panels share: the rendered grid (a texture cached per state), a play/step
-//! timeline, colours for operators.
+//! Small pieces the panels share: a domain's rendered world (a texture cached per state, with
+//! chosen objects outlined), a play/step timeline, colours for operators.
 
-use crate::envs::babyai::World;
-use egui::{Color32, TextureHandle, TextureOptions};
+use crate::domain::Domain;
+use egui::{Color32, Stroke, TextureHandle, TextureOptions};
 
-/// The grid rendered once per (owner, step) and kept as a texture.
+/// A world drawn by its domain's renderer once per (owner, step) and kept as a texture.
 #[derive(Default)]
 pub struct GridView {
     key: Option<(u64, usize)>,
@@ -12,17 +12,18 @@ pub struct GridView {
 }
 
 impl GridView {
-    /// Shows `world` at most `side` pixels on its longer edge; `key` identifies the state so the
-    /// texture is rebuilt only when the state changes.
-    pub fn show(
+    /// Shows `world` at most `side` pixels on its longer edge, the objects in `outlined` (ids)
+    /// framed; `key` identifies the state so the texture is rebuilt only when the state changes.
+    pub fn show<D: Domain>(
         &mut self,
         ui: &mut egui::Ui,
         key: (u64, usize),
-        world: &World,
+        world: &D::World,
         side: f32,
+        outlined: &[usize],
     ) -> egui::Response {
         if self.key != Some(key) || self.tex.is_none() {
-            let img = crate::envs::babyai::render::render(world, 16);
+            let img = D::render(world);
             let color = egui::ColorImage::from_rgba_unmultiplied(
                 [img.width as usize, img.height as usize],
                 &img.pixels,
@@ -41,7 +42,26 @@ impl GridView {
         let tex = self.tex.as_ref().expect("set above");
         let [w, h] = tex.size();
         let s = side / w.max(h) as f32;
-        ui.image((tex.id(), egui::vec2(w as f32 * s, h as f32 * s)))
+        let resp = ui.image((tex.id(), egui::vec2(w as f32 * s, h as f32 * s)));
+        if !outlined.is_empty() {
+            let origin = resp.rect.min;
+            let painter = ui.painter_at(resp.rect);
+            for (id, [x, y, bw, bh]) in D::overlay(world).objects {
+                if outlined.contains(&id) {
+                    let r = egui::Rect::from_min_size(
+                        origin + egui::vec2(x * s, y * s),
+                        egui::vec2(bw * s, bh * s),
+                    );
+                    painter.rect_stroke(
+                        r.shrink(1.0),
+                        2.0,
+                        Stroke::new(2.5, Color32::from_rgb(255, 230, 60)),
+                        egui::StrokeKind::Inside,
+                    );
+                }
+            }
+        }
+        resp
     }
 }
 
@@ -125,7 +145,7 @@ impl Timeline {
 
 /// A distinct, stable colour per index (operators in the segmentation bar).
 pub fn palette(i: usize) -> Color32 {
-    const P: [Color32; 8] = [
+    const P: [Color32; 12] = [
         Color32::from_rgb(86, 150, 220),
         Color32::from_rgb(230, 150, 60),
         Color32::from_rgb(110, 190, 100),
@@ -134,6 +154,10 @@ pub fn palette(i: usize) -> Color32 {
         Color32::from_rgb(220, 200, 80),
         Color32::from_rgb(90, 200, 200),
         Color32::from_rgb(200, 110, 90),
+        Color32::from_rgb(150, 150, 150),
+        Color32::from_rgb(40, 120, 90),
+        Color32::from_rgb(240, 120, 170),
+        Color32::from_rgb(120, 90, 40),
     ];
     P[i % P.len()]
 }

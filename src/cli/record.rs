@@ -3,6 +3,7 @@
 use super::{Choice, load_kb};
 use abil::babyai::{Task, Variant};
 use abil::demos::Dataset;
+use abil::domain::Domain;
 use abil::policy::Method;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
@@ -210,6 +211,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
             };
             let rec = abil::record::to_file("abil-rollout", &path)?;
             let mut successes = 0;
+            let mut expert = abil::babyai::BabyAi::expert();
             for i in 0..episodes {
                 let ep = abil::eval::episode::<abil::babyai::BabyAi>(task, variant, seed, i);
                 let mut policy: Box<dyn Policy<abil::babyai::BabyAi> + '_> =
@@ -222,9 +224,10 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                                 )
                             })?
                         }
-                        _ => Box::new(ExpertPolicy::new(abil::babyai::domain::expert_plan(
-                            task, &ep,
-                        ))),
+                        _ => Box::new(ExpertPolicy::new(
+                            abil::babyai::BabyAi::expert_plan(task, &ep, &mut expert)
+                                .unwrap_or_default(),
+                        )),
                     };
                 let r = abil::eval::rollout(policy.as_mut(), &ep, entry.eval_cap);
                 successes += r.success as usize;

@@ -167,6 +167,14 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
         expert: &mut Self::Expert,
     ) -> Result<Generated<Self>, GenError>;
 
+    /// The expert's whole plan for `task` from `episode`'s first state (the reference rollout the
+    /// workbench and `abil record rollout` play), or `None` when it finds none.
+    fn expert_plan(
+        task: Self::Task,
+        episode: &Episode<Self>,
+        expert: &mut Self::Expert,
+    ) -> Option<Vec<Self::Action>>;
+
     /// Dataset encoding: missions, initial worlds and actions, each read back exactly (`label`
     /// names what is being read, for a truncated file's message).
     fn encode_mission(mission: &Self::Mission, out: &mut Vec<u8>);

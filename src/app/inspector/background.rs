@@ -3,27 +3,28 @@
 //! uniform or a checkpoint's tables), and taking their results in when they finish.
 
 use super::{Abduced, Inspector, PerceptionChoice};
-use crate::BabyAiTrajectory;
 use crate::abduce::inspect::inspect;
 use crate::abduce::{Abductor, Synthetic, SyntheticPerception};
 use crate::agent::tables::TablePerception;
 use crate::app::jobs::{Job, Progress};
-use crate::demos::{Dataset, GenConfig};
-use crate::envs::babyai::{Task, Variant};
+use crate::demos::{Dataset, DemoTrajectory, GenConfig};
+use crate::domain::Domain;
 use crate::kb::KnowledgeBase;
 use std::path::PathBuf;
 
-impl Inspector {
-    /// Generates `count` demos of `task` (basic variant, seed 0) in the background, saved under the
-    /// data folder for next time.
-    pub fn generate(&mut self, task: Task, count: usize) {
-        let cfg = GenConfig::new(task, Variant::Basic, count, 0);
-        let path = self
-            .data_dir
-            .join(format!("{}-basic-{count}.abd", task.name()));
+impl<D: Domain> Inspector<D> {
+    /// Generates `count` demos of `task` (its first variant, seed 0) in the background, saved
+    /// under the data folder for next time.
+    pub fn generate(&mut self, task: D::Task, count: usize) {
+        let Some(&variant) = D::variants(task).first() else {
+            self.error = Some(format!("{} has no variants", D::task_name(task)));
+            return;
+        };
+        let cfg = GenConfig::<D>::with_rules(task, variant, D::Rules::default(), count, 0);
+        let path = self.generated_path(task, count);
         self.dataset_path = path.display().to_string();
         self.gen_job = Some(Job::spawn(
-            format!("generating {count} {} demos", task.name()),
+            format!("generating {count} {} demos", D::task_name(task)),
             count as u64,
             move |p: &Progress| {
                 let bar = indicatif::ProgressBar::hidden();
@@ -33,6 +34,9 @@ impl Inspector {
                 }
                 if p.cancelled() {
                     return Err("cancelled".into());
+                }
+                if let Some(dir) = path.parent() {
+                    let _ = std::fs::create_dir_all(dir);
                 }
                 let _ = ds.save(&path);
                 Ok(ds)
@@ -81,7 +85,7 @@ impl Inspector {
         }
     }
 
-    fn accept_dataset(&mut self, r: Result<Dataset<crate::babyai::BabyAi>, String>) {
+    fn accept_dataset(&mut self, r: Result<Dataset<D>, String>) {
         match r {
             Ok(ds) => {
                 let label = self.dataset_path.clone();
@@ -108,9 +112,9 @@ impl Inspector {
     }
 }
 
-fn abduce_all(
+fn abduce_all<D: Domain>(
     kb: KnowledgeBase,
-    ds: &Dataset<crate::babyai::BabyAi>,
+    ds: &Dataset<D>,
     choice: PerceptionChoice,
     noise: f32,
     ckpt: &std::path::Path,
@@ -136,7 +140,7 @@ fn abduce_all(
             if p.cancelled() {
                 return Err("cancelled".into());
             }
-            let traj = BabyAiTrajectory::new(d);
+            let traj = DemoTrajectory::new(d);
             let ins = match &tables {
                 Some(t) => inspect(
                     &mut ab,

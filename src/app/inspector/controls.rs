@@ -5,12 +5,12 @@
 
 use super::{Inspector, PerceptionChoice};
 use crate::app::jobs::progress_ui;
-use crate::envs::babyai::Task;
+use crate::domain::Domain;
 use crate::kb::KnowledgeBase;
 use egui::Color32;
 use std::path::PathBuf;
 
-impl Inspector {
+impl<D: Domain> Inspector<D> {
     pub(super) fn controls(
         &mut self,
         ui: &mut egui::Ui,
@@ -31,10 +31,10 @@ impl Inspector {
                 }
             }
             egui::ComboBox::from_id_salt("gen-task")
-                .selected_text(self.gen_task.name())
+                .selected_text(D::task_name(self.gen_task))
                 .show_ui(ui, |ui| {
-                    for t in Task::ALL {
-                        ui.selectable_value(&mut self.gen_task, t, t.name());
+                    for &t in D::tasks() {
+                        ui.selectable_value(&mut self.gen_task, t, D::task_name(t));
                     }
                 });
             ui.add(
@@ -88,7 +88,10 @@ impl Inspector {
                 .on_hover_text(format!(
                     "Abduce every demo with the editor's KB ({editor_label})"
                 ))
-                .on_disabled_hover_text("Needs a dataset and a valid KB in the editor")
+                .on_disabled_hover_text(format!(
+                    "Needs a dataset and a valid {} KB in the editor",
+                    D::NAME
+                ))
                 .clicked()
                 && let Some(kb) = editor_kb
             {
@@ -97,7 +100,7 @@ impl Inspector {
             if editor_kb.is_none() {
                 ui.colored_label(
                     Color32::from_rgb(220, 80, 80),
-                    "the editor's KB has problems",
+                    format!("no valid {} KB in the editor", D::NAME),
                 );
             } else if self.stale {
                 ui.colored_label(

@@ -4,13 +4,14 @@
 
 use super::{Inspector, SortKey};
 use crate::demos::Dataset;
+use crate::domain::Domain;
 
-impl Inspector {
-    pub(super) fn demo_list(&mut self, ui: &mut egui::Ui, ds: &Dataset<crate::babyai::BabyAi>) {
+impl<D: Domain> Inspector<D> {
+    pub(super) fn demo_list(&mut self, ui: &mut egui::Ui, ds: &Dataset<D>) {
         ui.strong(format!(
             "{} demos · {}",
             ds.demos.len(),
-            ds.header.task.name()
+            D::task_name(ds.header.task)
         ));
         let Some((_, res)) = &self.results else {
             ui.label("Press Abduce to fit the demos to the KB.");
@@ -64,7 +65,7 @@ impl Inspector {
                 let text = match &r.misfit {
                     Some(_) => format!("#{i:<4} misfit"),
                     None => format!(
-                        "#{i:<4} cost {:>6.3}  perc {:>3}  label {:>3}",
+                        "#{i:<4} cost {:>6.1} perc {:>4} label {:>3}",
                         r.cost, r.perception_errors, r.label_errors
                     ),
                 };

@@ -7,11 +7,12 @@ use super::atom_table::atom_table;
 use crate::abduce::inspect::{Inspection, NO_LABEL};
 use crate::app::widgets::palette;
 use crate::demos::Dataset;
+use crate::domain::Domain;
 use crate::kb::KnowledgeBase;
 use egui::{Color32, Rect, Sense, Stroke, pos2, vec2};
 
-impl Inspector {
-    pub(super) fn demo_view(&mut self, ui: &mut egui::Ui, ds: &Dataset<crate::babyai::BabyAi>) {
+impl<D: Domain> Inspector<D> {
+    pub(super) fn demo_view(&mut self, ui: &mut egui::Ui, ds: &Dataset<D>) {
         let Some(demo) = ds.demos.get(self.selected) else {
             return;
         };
@@ -27,7 +28,7 @@ impl Inspector {
             ui.heading(format!("Demo #{}", self.selected));
             ui.label(format!(
                 "{} · {} actions · {}",
-                demo.mission.text(),
+                D::mission_text(&demo.mission),
                 demo.len(),
                 if demo.success { "success" } else { "failed" }
             ));
@@ -38,10 +39,24 @@ impl Inspector {
         ui.horizontal(|ui| {
             if let Some((_, worlds)) = &self.worlds {
                 let w = &worlds[self.t.min(worlds.len() - 1)];
-                self.grid.show(ui, (self.selected as u64, self.t), w, 260.0);
+                // The objects the KB's variables are bound to, outlined.
+                let bound: Vec<usize> = self
+                    .results
+                    .as_ref()
+                    .and_then(|(_, res)| res.get(self.selected))
+                    .map(|r| {
+                        r.binding
+                            .iter()
+                            .copied()
+                            .filter(|&o| o != crate::abduce::UNBOUND)
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                self.grid
+                    .show::<D>(ui, (self.selected as u64, self.t), w, 260.0, &bound);
             }
             ui.vertical(|ui| {
-                let action = demo.actions.get(self.t).map_or("—", |a| a.name());
+                let action = demo.actions.get(self.t).map_or("—", |&a| D::action_name(a));
                 ui.label(format!(
                     "step {} / {} · next action: {action}",
                     self.t,

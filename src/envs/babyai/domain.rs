@@ -27,14 +27,6 @@ static PREDICATES: std::sync::LazyLock<Vec<super::Predicate>> = std::sync::LazyL
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct BabyAi;
 
-/// The expert's whole plan for `task` in `ep`, planned from its first state (BFS over the world;
-/// Put's choice of which object to carry drawn from a fixed seed): the reference rollout.
-pub fn expert_plan(task: Task, ep: &Episode) -> Vec<Action> {
-    let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let legs = expert_legs(task, ep, &mut rng);
-    Planner::new().plan(&ep.world, &legs).unwrap_or_default()
-}
-
 /// The legs the expert follows for `task` in `ep` (Unlock fetches the door's key first; Put carries
 /// either object to the other, chosen by `rng`).
 pub fn expert_legs(task: Task, ep: &Episode, rng: &mut ChaCha8Rng) -> Vec<Leg> {
@@ -278,6 +270,13 @@ impl Domain for BabyAi {
     }
     fn expert() -> Planner {
         Planner::new()
+    }
+    /// Planned by BFS over the world from its first state; Put's choice of which object to carry
+    /// is drawn from a fixed seed.
+    fn expert_plan(task: Task, ep: &Episode, planner: &mut Planner) -> Option<Vec<Action>> {
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let legs = expert_legs(task, ep, &mut rng);
+        planner.plan(&ep.world, &legs)
     }
     /// Success is the mission predicate after each step; the demo stops at the first step where it
     /// holds.

@@ -178,6 +178,13 @@ impl Domain for MiniBehavior {
     fn expert() -> Planner {
         Planner::new()
     }
+    fn expert_plan(
+        task: Task,
+        ep: &Episode<MiniBehavior>,
+        planner: &mut Planner,
+    ) -> Option<Vec<Action>> {
+        planner.plan(task, &ep.world).map(|p| p.actions)
+    }
 
     /// A layout the expert solves (redrawn otherwise), the expert's actions up to the first step
     /// where the goal holds. A decoy (probability `fail_prob`) walks to face a random object and
