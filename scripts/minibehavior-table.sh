@@ -17,6 +17,7 @@ bin="${CARGO_TARGET_DIR:-target}/debug/abil"
 cp "$bin" /tmp/abil-minibehavior-table
 bin=/tmp/abil-minibehavior-table
 dir=assets/reports/table-minibehavior
+mkdir -p "$dir/runs"
 tasks="installing-a-printer opening-packages making-tea moving-boxes-to-storage cleaning-a-car
 throwing-away-leftovers putting-away-dishes sorting-books laying-wood-floors watering-houseplants
 cleaning-shoes collect-misplaced-items organizing-file-cabinet"

@@ -149,6 +149,10 @@ impl<D: Domain> RolloutViewer<D> {
                             .map_err(|e| e.to_string())?;
                         let mut policy = crate::policy::from_checkpoint(&trained, method, &kb)
                             .map_err(|e| format!("{}: {e}", ckpt.display()))?;
+                        // The domain's protocol of acting (its manifest's `[acting]`).
+                        let manifest =
+                            crate::catalogue::manifest(D::NAME).map_err(|e| e.to_string())?;
+                        policy.avoid_repeats(manifest.acting.avoid_repeats);
                         rollout(policy.as_mut(), &ep, cap)
                     }
                 };

@@ -56,6 +56,11 @@ pub struct TableArgs {
     /// `autodiff` (burn's tape, the path before them; kept for the speed comparison).
     #[arg(long, value_parser = Choice::<Trainer>::new("trainer"))]
     trainer: Option<Trainer>,
+    /// Whether every policy, back in a state it has acted from, takes its best action not yet
+    /// taken there (`avoid`) or its argmax again (`repeat`, the authors'); default: the
+    /// manifest's `[acting] avoid_repeats`.
+    #[arg(long, value_parser = Choice::<Repeats>::new("repeats"))]
+    repeats: Option<Repeats>,
     /// Merge these reports (`table.json` of runs of this experiment, e.g. one task or seed per
     /// process) into one, pooling each task's seeds, instead of training.
     #[arg(long, num_args = 1.., value_name = "TABLE_JSON")]
@@ -125,6 +130,13 @@ impl From<GroundingNoise> for abil::eval::table::GroundingNoise {
             GroundingNoise::Code => Self::Code,
         }
     }
+}
+
+/// `--repeats`.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Repeats {
+    Avoid,
+    Repeat,
 }
 
 /// `--trainer`, for [`abil::learn::behaviour::Trainer`].
@@ -252,6 +264,10 @@ pub fn run(a: &TableArgs) -> Result<()> {
         b.dt_epochs = t.dt_epochs.unwrap_or(b.dt_epochs);
         b.abil_dt_epochs = t.abil_dt_epochs.unwrap_or(b.abil_dt_epochs);
         c
+    };
+    cfg.avoid_repeats = match a.repeats {
+        Some(r) => r == Repeats::Avoid,
+        None => manifest.acting.avoid_repeats,
     };
     if !a.tasks.is_empty() {
         cfg.tasks = a.tasks.clone();

@@ -92,6 +92,16 @@ pub struct Experiment {
     pub design: Design,
 }
 
+/// How the domain's policies act where it differs from the authors' protocol (`[acting]`).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Acting {
+    /// Every method's policy takes, in a state it has acted from before in the episode, its best
+    /// action not yet taken there ([`crate::policy::Tried`]) instead of the argmax.
+    #[serde(default)]
+    pub avoid_repeats: bool,
+}
+
 /// The domain's training protocol where it differs from the defaults (the authors train
 /// Mini-BEHAVIOR's networks for 50 epochs, BabyAI's for 80).
 #[derive(Clone, Debug, Default, PartialEq, Eq, Deserialize)]
@@ -113,6 +123,8 @@ pub struct Manifest {
     pub domain: String,
     /// The full protocol's training settings (`[training]`).
     pub training: Training,
+    /// How policies act (`[acting]`), in the full protocol and the quick one alike.
+    pub acting: Acting,
     pub tasks: Vec<TaskEntry>,
     pub experiments: Vec<Experiment>,
 }
@@ -131,6 +143,8 @@ struct RawManifest {
     domain: String,
     #[serde(default)]
     training: Training,
+    #[serde(default)]
+    acting: Acting,
     #[serde(default, rename = "task")]
     tasks: Vec<RawTask>,
     #[serde(default, rename = "experiment")]
@@ -387,6 +401,7 @@ impl Manifest {
             file: file.to_string(),
             domain: raw.domain,
             training: raw.training,
+            acting: raw.acting,
             tasks,
             experiments,
         })

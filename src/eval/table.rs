@@ -47,6 +47,15 @@ pub struct TableConfig {
     pub grounding_noise_in: NoiseScope,
     /// Save perception, modules and baseline weights (burnpack) under this folder.
     pub checkpoints: Option<std::path::PathBuf>,
+    /// Every policy avoids an action already taken from the same state ([`crate::policy::Tried`];
+    /// the manifest's `[acting]`).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub avoid_repeats: bool,
+}
+
+/// Reports of runs that act as the authors do keep the layout they had before the option.
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 impl TableConfig {
@@ -64,6 +73,7 @@ impl TableConfig {
             grounding_noise: GroundingNoise::Reading,
             grounding_noise_in: NoiseScope::Both,
             checkpoints: None,
+            avoid_repeats: false,
         }
     }
     /// Small enough for tests and CI.
@@ -89,6 +99,7 @@ impl TableConfig {
             grounding_noise: GroundingNoise::Reading,
             grounding_noise_in: NoiseScope::Both,
             checkpoints: None,
+            avoid_repeats: false,
         }
     }
 }
@@ -515,15 +526,19 @@ pub fn run<D: Domain>(
         }
         weights.push(w);
         let baseline = |net: Option<(crate::agent::modules::BaselineHead, Vec<String>)>| {
-            net.map(|(net, actions)| BcPolicy::new(kb, net, actions))
+            net.map(|(net, actions)| {
+                BcPolicy::new(kb, net, actions).avoiding_repeats(cfg.avoid_repeats)
+            })
         };
         let (mut bc_policy, mut dt_policy) = (baseline(bc), baseline(dt));
         for (k, e) in proto.evals.iter().enumerate() {
             let (etask, variant, ekb, cap) = (e.task, e.variant, e.kb, e.cap);
             for (mi, m) in Method::ALL.into_iter().enumerate() {
                 let abil_policy = |mods: &Option<Vec<crate::agent::modules::Module>>| {
-                    mods.as_ref()
-                        .map(|mods| AbilPolicy::new(ekb, act_tables.clone(), mods.clone()))
+                    mods.as_ref().map(|mods| {
+                        AbilPolicy::new(ekb, act_tables.clone(), mods.clone())
+                            .avoiding_repeats(cfg.avoid_repeats)
+                    })
                 };
                 let r = match m {
                     Method::Bc => bc_policy

@@ -128,6 +128,48 @@ pub trait Policy<D: Domain> {
     fn act(&mut self, state: &D::State, mission: &D::Mission) -> Decision<D>;
     /// Forget the episode so far (DT heads keep the previous step); called before each episode.
     fn reset(&mut self) {}
+    /// Whether a learned network's choice avoids an action already taken from the same state in
+    /// the episode ([`Tried`]); off by default (the authors' argmax). Policies without a network
+    /// ignore it.
+    fn avoid_repeats(&mut self, _on: bool) {}
+}
+
+/// The actions a policy has taken from each state of the episode, by the state's hash, for
+/// acting that does not go round in circles. The worlds are deterministic: an action taken again
+/// from a state it was taken from leads round the same loop (or, where it changed nothing, stays
+/// put) for the rest of the episode. So, when on, the best action not yet taken from this state
+/// is chosen; once every one has been, the record of that state starts over.
+#[derive(Clone, Debug, Default)]
+pub struct Tried {
+    pub on: bool,
+    taken: std::collections::HashMap<u64, Vec<usize>>,
+}
+
+impl Tried {
+    pub fn reset(&mut self) {
+        self.taken.clear();
+    }
+
+    /// The index of `logits` to act on in the state hashed `key`: the argmax when off, else the
+    /// best one not yet taken there (recorded as taken).
+    pub fn choose(&mut self, key: u64, logits: &[f32]) -> usize {
+        if !self.on || logits.is_empty() {
+            return argmax(logits);
+        }
+        let taken = self.taken.entry(key).or_default();
+        if taken.len() >= logits.len() {
+            taken.clear();
+        }
+        let i = (0..logits.len())
+            .filter(|i| !taken.contains(i))
+            .fold(None, |b: Option<usize>, i| match b {
+                Some(j) if logits[j] >= logits[i] => Some(j),
+                _ => Some(i),
+            })
+            .unwrap_or_else(|| argmax(logits));
+        taken.push(i);
+        i
+    }
 }
 
 /// Scene (and bound-object) tensors for the states of one window, oldest first; `bound[i]` are
@@ -191,6 +233,7 @@ pub struct BcPolicy<'k> {
     pub device: Device,
     /// The previous step of the episode (its scene) and its action (DT).
     history: Option<(Scene, usize)>,
+    tried: Tried,
 }
 
 impl<'k> BcPolicy<'k> {
@@ -201,7 +244,14 @@ impl<'k> BcPolicy<'k> {
             actions,
             device: crate::nn::inference_device(),
             history: None,
+            tried: Tried::default(),
         }
+    }
+
+    /// This policy, avoiding repeated actions or not ([`Tried`]).
+    pub fn avoiding_repeats(mut self, on: bool) -> BcPolicy<'k> {
+        self.tried.on = on;
+        self
     }
 }
 
@@ -210,6 +260,10 @@ impl<'k> BcPolicy<'k> {
 impl<D: Domain> Policy<D> for BcPolicy<'_> {
     fn reset(&mut self) {
         self.history = None;
+        self.tried.reset();
+    }
+    fn avoid_repeats(&mut self, on: bool) {
+        self.tried.on = on;
     }
     fn act(&mut self, s: &D::State, mission: &D::Mission) -> Decision<D> {
         let now = D::scene(s);
@@ -229,7 +283,7 @@ impl<D: Domain> Policy<D> for BcPolicy<'_> {
             BaselineHead::Dt(net) => net.forward(scene, goal, window_prev(prev, &self.device)),
         };
         let logits = crate::nn::to_vec(logits);
-        let i = argmax(&logits);
+        let i = self.tried.choose(D::noise_hash(0, s), &logits);
         if self.net.kind() == HeadKind::Dt {
             self.history = Some((now, i));
         }
@@ -288,17 +342,19 @@ pub struct AbilPolicy<'k> {
     pub device: Device,
     history: Option<History>,
     learned: Vec<bool>,
+    tried: Tried,
     /// Compiled node conditions per mission parameters.
     compiled: std::collections::HashMap<Vec<(String, String)>, std::rc::Rc<NodeConditions>>,
-    /// Remaining plan length and first edge from each node.
-    plans: Vec<Option<(usize, usize)>>,
+    /// Remaining plan length from each node and the out-edges a plan of that length starts
+    /// with, the planner's own first (the KB's alternatives: pick from the floor or the table).
+    plans: Vec<Option<(usize, Vec<usize>)>>,
 }
 
 impl<'k> AbilPolicy<'k> {
     pub fn new(kb: &'k KnowledgeBase, tables: Tables, modules: Vec<Module>) -> AbilPolicy<'k> {
         // A goal node the agent is in while the episode goes on is not the mission's goal (the
         // zero-shot mix's KB ends at `has-obj` or at `opened`): from there, go on to the next.
-        let plans = (0..kb.nodes.len())
+        let firsts: Vec<Option<(usize, usize)>> = (0..kb.nodes.len())
             .map(|n| {
                 // Repetition as often as it takes: the nodes perceived say what is left.
                 kb.plan(n, 0)
@@ -307,16 +363,43 @@ impl<'k> AbilPolicy<'k> {
                     .and_then(|p| p.steps.first().map(|s| (p.steps.len(), s.edge)))
             })
             .collect();
+        let plans = firsts
+            .iter()
+            .enumerate()
+            .map(|(n, first)| {
+                let &(len, edge) = first.as_ref()?;
+                let mut alts = vec![edge];
+                for e in kb.out_edges(n) {
+                    let t = kb.edge_target(e);
+                    let rest = if kb.is_goal(t) {
+                        0
+                    } else {
+                        firsts[t].map_or(usize::MAX, |(l, _)| l)
+                    };
+                    if e != edge && rest.saturating_add(1) == len {
+                        alts.push(e);
+                    }
+                }
+                Some((len, alts))
+            })
+            .collect();
         AbilPolicy {
             kb,
             tables,
             modules,
             device: crate::nn::inference_device(),
             history: None,
+            tried: Tried::default(),
             learned: kb.spec.learned_mask(),
             compiled: Default::default(),
             plans,
         }
+    }
+
+    /// This policy, avoiding repeated actions or not ([`Tried`]).
+    pub fn avoiding_repeats(mut self, on: bool) -> AbilPolicy<'k> {
+        self.tried.on = on;
+        self
     }
 
     fn exprs(&mut self, params: &[(String, String)]) -> std::rc::Rc<NodeConditions> {
@@ -449,6 +532,10 @@ fn vars_in(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
 impl<D: Domain> Policy<D> for AbilPolicy<'_> {
     fn reset(&mut self) {
         self.history = None;
+        self.tried.reset();
+    }
+    fn avoid_repeats(&mut self, on: bool) {
+        self.tried.on = on;
     }
     fn act(&mut self, s: &D::State, mission: &D::Mission) -> Decision<D> {
         let params = D::mission_params(mission);
@@ -461,7 +548,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
         // Evaluate every node with its best binding; the most advanced one that holds wins.
         let mut choice: Option<(usize, usize, Vec<usize>)> = None; // (remaining, node, slots)
         for (n, e) in exprs.iter().enumerate() {
-            let Some((remaining, _)) = self.plans[n] else {
+            let Some((remaining, _)) = self.plans[n].as_ref().map(|(l, a)| (*l, a)) else {
                 continue;
             };
             if choice.as_ref().is_some_and(|c| remaining >= c.0) {
@@ -479,20 +566,30 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             Some((_, n, sl)) => (n, sl),
             None => (self.kb.start_index(), vec![cands[0]; n_vars]),
         };
-        let Some((_, edge)) = self.plans[node] else {
+        let Some(alts) = self.plans[node].as_ref().map(|(_, a)| a.clone()) else {
             return Decision::default();
         };
-        let e = &self.kb.edges[edge];
-        let arg_vars: Vec<usize> = e
-            .args
-            .iter()
-            .filter_map(|(v, _)| self.kb.vars.iter().position(|(w, _)| w == v))
-            .collect();
+        let arg_vars_of = |edge: usize| -> Vec<usize> {
+            self.kb.edges[edge]
+                .args
+                .iter()
+                .filter_map(|(v, _)| self.kb.vars.iter().position(|(w, _)| w == v))
+                .collect()
+        };
         // The operator's arguments are bound jointly with the node's variables: the binding that
         // best satisfies both the node's condition now and the target's as it will hold once the
         // operator has run (given atoms relaxed). A node alone under-constrains its variables
-        // (Put's start says only that a and b are apart).
-        if !arg_vars.is_empty() {
+        // (Put's start says only that a and b are apart). Where the KB offers alternatives of the
+        // same length (a book picked from the floor or from the table), the first whose target
+        // can hold is taken, in the planner's order, else the one that comes closest.
+        let mut best: Option<(f32, usize, Vec<usize>)> = None;
+        for &edge in &alts {
+            let arg_vars = arg_vars_of(edge);
+            let mut sl = slots.clone();
+            if arg_vars.is_empty() && alts.len() == 1 {
+                best = Some((1.0, edge, sl));
+                break;
+            }
             let target = self.kb.edge_target(edge);
             let mut vars = Vec::new();
             vars_in(&exprs[node], n_vars, &mut vars);
@@ -505,14 +602,26 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             // The target as the operator will leave it: what it must make true of the given atoms
             // (facing the object) relaxed, what must stay false (the book not yet on the shelf)
             // read as it is now.
-            self.bind::<D>(
+            let v = self.bind::<D>(
                 &[&exprs[node], &conditions.after[target]],
                 (s, &now),
-                &mut slots,
+                &mut sl,
                 &vars,
                 &cands,
             );
+            if best.as_ref().is_none_or(|b| v > b.0) {
+                best = Some((v, edge, sl));
+            }
+            if v > self.kb.threshold {
+                break;
+            }
         }
+        let Some((_, edge, bound)) = best else {
+            return Decision::default();
+        };
+        slots = bound;
+        let e = &self.kb.edges[edge];
+        let arg_vars = arg_vars_of(edge);
         let objects: Vec<usize> = arg_vars.iter().map(|&v| slots[v]).collect();
         let ids: Vec<u32> = objects
             .iter()
@@ -553,7 +662,13 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                 };
                 let logits = crate::nn::to_vec(logits);
                 probs = named_probs(&m.actions, &logits);
-                let i = argmax(&logits);
+                // The state as this operator sees it: the same scene under another operator or
+                // binding is another choice.
+                let key = ids.iter().fold(
+                    crate::domain::mix(D::noise_hash(0, s), edge as u64),
+                    |h, &id| crate::domain::mix(h, id as u64),
+                );
+                let i = self.tried.choose(key, &logits);
                 if m.net.kind() == HeadKind::Dt {
                     history = Some(History {
                         edge,
@@ -597,5 +712,31 @@ impl<D: Domain> Policy<D> for ExpertPolicy<D> {
             action: self.plan.pop_front(),
             ..Decision::default()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Tried;
+
+    #[test]
+    fn tried_takes_the_next_best_action_in_a_state_it_has_acted_from() {
+        let logits = [0.1, 2.0, 1.0];
+        let mut off = Tried::default();
+        assert_eq!([off.choose(7, &logits), off.choose(7, &logits)], [1, 1]);
+        let mut on = Tried {
+            on: true,
+            ..Tried::default()
+        };
+        // The argmax first, then the next best from the same state, the worst last.
+        assert_eq!(on.choose(7, &logits), 1);
+        assert_eq!(on.choose(7, &logits), 2);
+        // Another state is untouched.
+        assert_eq!(on.choose(8, &logits), 1);
+        assert_eq!(on.choose(7, &logits), 0);
+        // Every action taken there: the record starts over.
+        assert_eq!(on.choose(7, &logits), 1);
+        on.reset();
+        assert_eq!(on.choose(8, &logits), 1);
     }
 }

@@ -162,6 +162,9 @@ pub enum Pred {
     /// The cell in front of the agent is next to the object: what dropping there would make the
     /// dropped object (`nextto` after `drop_0`).
     FrontNextTo,
+    /// The object lies at level 0, 1 or 2 of its cell (`at-low`, `at-mid`, `at-top`): the level
+    /// `pickup_k` reaches (the authors' `item-height`).
+    Level(i8),
 }
 
 /// The predicate's name in KBs.
@@ -221,6 +224,9 @@ pub fn predicates() -> Vec<(Pred, PredicateSpec)> {
     v.push((Pred::SameLocation, PredicateSpec::given("same-location", 2)));
     v.push((Pred::NextTo, PredicateSpec::given("nextto", 2)));
     v.push((Pred::FrontNextTo, PredicateSpec::given("front-nextto", 1)));
+    for (k, name) in ["at-low", "at-mid", "at-top"].into_iter().enumerate() {
+        v.push((Pred::Level(k as i8), PredicateSpec::given(name, 1)));
+    }
     v
 }
 
@@ -251,6 +257,7 @@ impl Pred {
             Pred::Inside => two(&|x, y| s.inside(x, y)),
             Pred::SameLocation => two(&|x, y| s.same_location(x, y)),
             Pred::NextTo => two(&|x, y| s.next_to(x, y)),
+            Pred::Level(k) => one(&|o| !s.carried(o) && s.items[o].level == k),
             Pred::FrontNextTo => one(&|o| {
                 !s.carried(o)
                     && s.items[o].kind != Kind::Door
