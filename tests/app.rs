@@ -401,6 +401,13 @@ fn a_household_kb_brings_up_the_household_inspector_and_rollouts() {
         .unwrap()
         .n_states;
     h.get_by_label(&format!("Pseudo-labels at step {}", n - 1));
+    // The KB's graph under the picture: clicking a node seeks to a step spent in it.
+    h.get_by_label("node at-shelf").click();
+    h.run_steps(2);
+    let ins = &h.state().panels::<MiniBehavior>().inspector;
+    let (kb, _) = ins.results.as_ref().unwrap();
+    let r = ins.current().unwrap();
+    assert_eq!(kb.nodes[r.nodes[ins.t]].name, "at-shelf");
 
     // The rollout viewer runs the same task; the expert reaches the goal.
     h.state_mut().panels_mut::<MiniBehavior>().rollouts.agent = abil::app::rollout::Agent::Expert;

@@ -44,7 +44,10 @@ fn is_root(rel: &str) -> bool {
 /// The workbench's panels that are written once for every domain (`app/domains.rs` lists the
 /// domains they are shown for).
 fn is_generic_panel(rel: &str) -> bool {
-    rel.starts_with("app/inspector/") || rel == "app/rollout.rs" || rel == "app/widgets.rs"
+    rel.starts_with("app/inspector/")
+        || rel == "app/rollout.rs"
+        || rel == "app/widgets.rs"
+        || rel == "app/kb_view.rs"
 }
 
 fn is_gui_layer(rel: &str) -> bool {

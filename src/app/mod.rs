@@ -12,6 +12,7 @@ pub mod inspector;
 pub mod jobs;
 pub mod kb_doc;
 pub mod kb_editor;
+pub mod kb_view;
 pub mod rollout;
 pub mod widgets;
 

@@ -45,10 +45,12 @@ pub struct RolloutViewer<D: Domain> {
     /// them).
     pub checkpoint: String,
     pub rollout: Option<Rollout<D>>,
+    /// The KB the rollout's task ran with (drawn beside it).
+    pub kb: Option<KnowledgeBase>,
     pub t: usize,
     pub timeline: Timeline,
     grid: GridView,
-    job: Option<Job<Rollout<D>>>,
+    job: Option<Job<(Rollout<D>, KnowledgeBase)>>,
     pub error: Option<String>,
     pub message: Option<String>,
     pub recordings: PathBuf,
@@ -86,6 +88,7 @@ impl<D: Domain> RolloutViewer<D> {
             agent,
             checkpoint,
             rollout: None,
+            kb: None,
             t: 0,
             timeline: Timeline::default(),
             grid: GridView::default(),
@@ -157,7 +160,7 @@ impl<D: Domain> RolloutViewer<D> {
                     }
                 };
                 p.inc();
-                Ok(r)
+                Ok((r, kb))
             },
         ));
     }
@@ -177,10 +180,11 @@ impl<D: Domain> RolloutViewer<D> {
         }
     }
 
-    fn accept(&mut self, r: Result<Rollout<D>, String>) {
+    fn accept(&mut self, r: Result<(Rollout<D>, KnowledgeBase), String>) {
         match r {
-            Ok(r) => {
+            Ok((r, kb)) => {
                 self.rollout = Some(r);
+                self.kb = Some(kb);
                 self.t = 0;
                 self.runs += 1;
                 self.timeline.play();
@@ -336,6 +340,45 @@ impl<D: Domain> RolloutViewer<D> {
                 }
             });
         });
+        if let Some(kb) = &self.kb {
+            // The nodes the agent perceived, step by step (none for the expert).
+            let nodes: Vec<usize> = r
+                .decisions
+                .iter()
+                .map(|d| {
+                    d.node
+                        .as_deref()
+                        .and_then(|n| kb.node_index(n))
+                        .unwrap_or(usize::MAX)
+                })
+                .collect();
+            let node = nodes.get(self.t).copied().filter(|&n| n != usize::MAX);
+            let edge = node.and_then(|n| {
+                let op = r.decisions[self.t].operator.as_deref()?;
+                kb.out_edges(n)
+                    .into_iter()
+                    .find(|&e| kb.edges[e].label() == op)
+            });
+            let mut visited = vec![false; kb.nodes.len()];
+            for &n in &nodes[..(self.t + 1).min(nodes.len())] {
+                if let Some(v) = visited.get_mut(n) {
+                    *v = true;
+                }
+            }
+            ui.add_space(6.0);
+            ui.label("The KB as the agent perceives it (click a node to seek to its next visit):");
+            let lit = super::kb_view::Lit {
+                node,
+                edge,
+                visited,
+            };
+            if let Some(n) = super::kb_view::kb_graph(ui, kb, &lit, (110.0, 320.0))
+                && let Some(t) = super::kb_view::seek_node(&nodes, n, self.t + 1)
+            {
+                self.t = t;
+                self.timeline.playing = false;
+            }
+        }
         ui.add_space(8.0);
         ui.strong("Decisions");
         let mut seek = None;

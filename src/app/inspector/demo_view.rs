@@ -109,6 +109,20 @@ impl<D: Domain> Inspector<D> {
         let Some(r) = res.get(self.selected) else {
             return;
         };
+        if !r.nodes.is_empty() {
+            ui.label("The KB at this step (click a node to seek to its next visit):");
+            let lit = crate::app::kb_view::Lit {
+                node: r.nodes.get(self.t).copied(),
+                edge: r.ops.get(self.t).copied(),
+                visited: visited(kb.nodes.len(), &r.nodes[..=self.t.min(r.nodes.len() - 1)]),
+            };
+            if let Some(n) = crate::app::kb_view::kb_graph(ui, kb, &lit, (110.0, 320.0))
+                && let Some(t) = crate::app::kb_view::seek_node(&r.nodes, n, self.t + 1)
+            {
+                self.t = t;
+                self.timeline.playing = false;
+            }
+        }
         if let Some(t) = segmentation_bar(ui, kb, r, self.t) {
             self.t = t;
         }
@@ -117,6 +131,17 @@ impl<D: Domain> Inspector<D> {
         }
         step_table(ui, r, self.t);
     }
+}
+
+/// Which of `n` nodes occur in `nodes`.
+pub(crate) fn visited(n: usize, nodes: &[usize]) -> Vec<bool> {
+    let mut v = vec![false; n];
+    for &k in nodes {
+        if let Some(x) = v.get_mut(k) {
+            *x = true;
+        }
+    }
+    v
 }
 
 /// The segmentation: one block per step, coloured by the operator executing. Click to seek.
