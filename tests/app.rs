@@ -419,4 +419,13 @@ fn a_household_kb_brings_up_the_household_inspector_and_rollouts() {
     assert_eq!(rv.task, abil::envs::minibehavior::Task::SortingBooks);
     let r = rv.rollout.clone().expect("a rollout");
     assert!(r.success && r.worlds.len() > 10);
+    // An object picked on the picture: the expert has no perception to show.
+    h.state_mut().panels_mut::<MiniBehavior>().rollouts.picked = Some(0);
+    h.run_steps(2);
+    let name = <MiniBehavior as abil::domain::Domain>::object_names(&r.worlds[0])
+        .into_iter()
+        .next()
+        .unwrap();
+    h.get_by_label(&format!("{name}, as perceived"));
+    h.get_by_label("the expert perceives nothing: run a learned agent");
 }

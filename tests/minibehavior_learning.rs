@@ -101,4 +101,19 @@ fn quick_training_on_the_printer_reaches_its_stated_success_and_its_checkpoint_r
         }
     }
     assert!(Path::new(&ckpt).join("checkpoint.json").exists());
+
+    // The workbench's rollout viewer plays the same checkpoint, with its perception at hand for
+    // the picked object and the KB node of every step for the graph.
+    let mut viewer = abil::app::rollout::RolloutViewer::<MiniBehavior>::new(
+        dir.path().join("recordings"),
+        Task::InstallingAPrinter,
+    );
+    viewer.agent = abil::app::rollout::Agent::Learned(abil::policy::Method::AbilBc);
+    viewer.checkpoint = ckpt.display().to_string();
+    viewer.run();
+    viewer.wait();
+    assert!(viewer.error.is_none(), "{:?}", viewer.error);
+    assert!(viewer.tables.is_some());
+    let r = viewer.rollout.as_ref().unwrap();
+    assert!(r.decisions.iter().all(|d| d.node.is_some()));
 }

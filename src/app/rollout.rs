@@ -47,10 +47,14 @@ pub struct RolloutViewer<D: Domain> {
     pub rollout: Option<Rollout<D>>,
     /// The KB the rollout's task ran with (drawn beside it).
     pub kb: Option<KnowledgeBase>,
+    /// The learned agent's perception (none for the expert).
+    pub tables: Option<crate::agent::tables::Tables>,
+    /// The object clicked on the picture, whose perceived atoms are listed.
+    pub picked: Option<usize>,
     pub t: usize,
     pub timeline: Timeline,
     grid: GridView,
-    job: Option<Job<(Rollout<D>, KnowledgeBase)>>,
+    job: Option<Job<Ran<D>>>,
     pub error: Option<String>,
     pub message: Option<String>,
     pub recordings: PathBuf,
@@ -65,6 +69,13 @@ fn task_kb<D: Domain>(task: D::Task) -> Result<(KnowledgeBase, usize), String> {
     let kb = crate::catalogue::kb_file_or_bundled(&entry.kb).map_err(|e| e.to_string())?;
     Ok((kb, entry.eval_cap))
 }
+
+/// What a rollout job brings back: the rollout, its KB, and the agent's perception if it has one.
+type Ran<D> = (
+    Rollout<D>,
+    KnowledgeBase,
+    Option<crate::agent::tables::Tables>,
+);
 
 /// ABIL-BC when `abil table --checkpoints` has left weights in `checkpoint`, else the expert.
 fn default_agent(checkpoint: &str) -> Agent {
@@ -89,6 +100,8 @@ impl<D: Domain> RolloutViewer<D> {
             checkpoint,
             rollout: None,
             kb: None,
+            tables: None,
+            picked: None,
             t: 0,
             timeline: Timeline::default(),
             grid: GridView::default(),
@@ -139,6 +152,7 @@ impl<D: Domain> RolloutViewer<D> {
             move |p: &Progress| {
                 let ep = episode::<D>(task, variant, seed, i);
                 let (kb, cap) = task_kb::<D>(task)?;
+                let mut tables = None;
                 let r = match agent {
                     Agent::Expert => {
                         let plan =
@@ -156,11 +170,12 @@ impl<D: Domain> RolloutViewer<D> {
                         let manifest =
                             crate::catalogue::manifest(D::NAME).map_err(|e| e.to_string())?;
                         policy.avoid_repeats(manifest.acting.avoid_repeats);
+                        tables = Some(trained.tables.clone());
                         rollout(policy.as_mut(), &ep, cap)
                     }
                 };
                 p.inc();
-                Ok((r, kb))
+                Ok((r, kb, tables))
             },
         ));
     }
@@ -180,11 +195,13 @@ impl<D: Domain> RolloutViewer<D> {
         }
     }
 
-    fn accept(&mut self, r: Result<(Rollout<D>, KnowledgeBase), String>) {
+    fn accept(&mut self, r: Result<Ran<D>, String>) {
         match r {
-            Ok((r, kb)) => {
+            Ok((r, kb, tables)) => {
                 self.rollout = Some(r);
                 self.kb = Some(kb);
+                self.tables = tables;
+                self.picked = None;
                 self.t = 0;
                 self.runs += 1;
                 self.timeline.play();
@@ -293,14 +310,19 @@ impl<D: Domain> RolloutViewer<D> {
             .get(self.t)
             .map(|d| d.objects.clone())
             .unwrap_or_default();
+        let mut outlined = bound.clone();
+        outlined.extend(self.picked);
         ui.horizontal(|ui| {
-            self.grid.show::<D>(
-                ui,
-                (self.runs, self.t),
-                &r.worlds[self.t.min(n - 1)],
-                300.0,
-                &bound,
-            );
+            let world = &r.worlds[self.t.min(n - 1)];
+            let resp = self
+                .grid
+                .show::<D>(ui, (self.runs, self.t), world, 300.0, &outlined)
+                .on_hover_text("Click an object to see what the agent perceives of it");
+            if resp.clicked()
+                && let Some(pos) = resp.interact_pointer_pos()
+            {
+                self.picked = self.grid.object_at::<D>(world, pos);
+            }
             ui.vertical(|ui| {
                 ui.strong(D::mission_text(&r.mission));
                 ui.label(format!("step {} / {}", self.t, n - 1));
@@ -324,6 +346,9 @@ impl<D: Domain> RolloutViewer<D> {
                                 .text(format!("{a} {p:.2}")),
                         );
                     }
+                }
+                if let Some(o) = self.picked {
+                    perceived::<D>(ui, self.kb.as_ref(), self.tables.as_ref(), world, o, &names);
                 }
                 if self.t + 1 >= n {
                     if r.success {
@@ -414,5 +439,53 @@ impl<D: Domain> RolloutViewer<D> {
             self.t = k;
             self.timeline.playing = false;
         }
+    }
+}
+
+/// What the agent's perception reads of object `o` in `world`: each learned one-place predicate
+/// of the KB with its probability, most probable first.
+fn perceived<D: Domain>(
+    ui: &mut egui::Ui,
+    kb: Option<&KnowledgeBase>,
+    tables: Option<&crate::agent::tables::Tables>,
+    world: &D::World,
+    o: usize,
+    names: &[String],
+) {
+    let name = names
+        .get(o)
+        .cloned()
+        .unwrap_or_else(|| format!("object {o}"));
+    ui.add_space(4.0);
+    ui.strong(format!("{name}, as perceived"));
+    let (Some(kb), Some(tables)) = (kb, tables) else {
+        ui.weak("the expert perceives nothing: run a learned agent");
+        return;
+    };
+    let state = D::observe(world);
+    let scene = D::scene(&state);
+    let Some(slot) = crate::agent::features::scene_slot_of(&scene, o) else {
+        ui.weak("not in the agent's scene");
+        return;
+    };
+    let mut rows: Vec<(String, f32)> = kb
+        .predicates
+        .iter()
+        .filter(|p| p.arity == 1 && p.kind == crate::domain::PredicateKind::Learned)
+        .filter_map(|p| {
+            let (i, _) = kb.spec.predicate(&p.name)?;
+            Some((
+                p.name.clone(),
+                tables.prob::<D>(&state, &scene, i as u16, &[slot]),
+            ))
+        })
+        .collect();
+    rows.sort_by(|a, b| b.1.total_cmp(&a.1));
+    for (p, v) in rows {
+        ui.add(
+            egui::ProgressBar::new(v)
+                .desired_width(180.0)
+                .text(format!("{p} {v:.2}")),
+        );
     }
 }

@@ -9,6 +9,8 @@ use egui::{Color32, Stroke, TextureHandle, TextureOptions};
 pub struct GridView {
     key: Option<(u64, usize)>,
     tex: Option<TextureHandle>,
+    /// Screen points per picture pixel, and the picture's corner, as last shown.
+    placed: Option<(f32, egui::Pos2)>,
 }
 
 impl GridView {
@@ -42,7 +44,11 @@ impl GridView {
         let tex = self.tex.as_ref().expect("set above");
         let [w, h] = tex.size();
         let s = side / w.max(h) as f32;
-        let resp = ui.image((tex.id(), egui::vec2(w as f32 * s, h as f32 * s)));
+        let resp = ui.add(
+            egui::Image::new((tex.id(), egui::vec2(w as f32 * s, h as f32 * s)))
+                .sense(egui::Sense::click()),
+        );
+        self.placed = Some((s, resp.rect.min));
         if !outlined.is_empty() {
             let origin = resp.rect.min;
             let painter = ui.painter_at(resp.rect);
@@ -62,6 +68,21 @@ impl GridView {
             }
         }
         resp
+    }
+}
+
+impl GridView {
+    /// The object of `world` (its id, by the domain's overlay boxes) under the screen point `pos`
+    /// of the picture last shown; the smallest box wins (an item on a table).
+    pub fn object_at<D: Domain>(&self, world: &D::World, pos: egui::Pos2) -> Option<usize> {
+        let (s, origin) = self.placed?;
+        let p = (pos - origin) / s;
+        D::overlay(world)
+            .objects
+            .into_iter()
+            .filter(|(_, [x, y, w, h])| p.x >= *x && p.y >= *y && p.x < x + w && p.y < y + h)
+            .min_by(|a, b| (a.1[2] * a.1[3]).total_cmp(&(b.1[2] * b.1[3])))
+            .map(|(id, _)| id)
     }
 }
 
