@@ -429,3 +429,70 @@ fn a_household_kb_brings_up_the_household_inspector_and_rollouts() {
     h.get_by_label(&format!("{name}, as perceived"));
     h.get_by_label("the expert perceives nothing: run a learned agent");
 }
+
+#[test]
+fn a_run_trained_from_the_window_lands_on_the_dashboard_and_plays_in_the_rollout_viewer() {
+    use abil::policy::Method;
+    let dir = tempfile::tempdir().unwrap();
+    let (mut wb, _) = workbench(dir.path());
+    wb.tab = Tab::Dashboard;
+    wb.train.experiment = "babyai".into();
+    wb.train.task = "pickup".into();
+    wb.train.methods = vec![Method::AbilBc];
+    wb.train.demos = 300;
+    wb.train.quick = true;
+    wb.train.use_editor_kb = true;
+    let mut h = harness(wb);
+    h.run_steps(2);
+    // An edit left unsaved: the run trains with it.
+    h.state_mut()
+        .editor
+        .edit(|d| d.node_mut(0).unwrap().pos = [7.0, 9.0]);
+    h.run_steps(2);
+    assert!(h.state().editor.is_dirty());
+    h.get_by_label("Train a run").click();
+    h.run_steps(2);
+    h.get_by_label("Train").click();
+    h.run_steps(2);
+    let f = h.state_mut().wait_training().expect("the run finishes");
+    h.run_steps(2);
+    let csv = f.dir.join("table.csv");
+    assert!(f.dir.join("table.json").exists() && csv.exists());
+    let dash = &h.state().dashboard;
+    assert_eq!(dash.current.map(|i| &dash.reports[i]), Some(&csv));
+    let ckpt = f.dir.join("checkpoints/pickup-seed0");
+    let kb = std::fs::read_to_string(ckpt.join("kb.kb")).unwrap();
+    assert!(
+        kb.contains("@ (7, 9)"),
+        "the checkpoint carries the edited KB:\n{kb}"
+    );
+    // The rollout viewer offers the new checkpoint and plays it with that KB.
+    let rv = &mut h.state_mut().panels_mut::<BabyAi>().rollouts;
+    assert_eq!(rv.checkpoint, ckpt.display().to_string());
+    assert_eq!(rv.agent, abil::app::rollout::Agent::Learned(Method::AbilBc));
+    rv.run();
+    rv.wait();
+    assert!(rv.error.is_none(), "{:?}", rv.error);
+    let r = rv.rollout.as_ref().unwrap();
+    assert!(r.decisions.iter().all(|d| d.node.is_some()));
+    assert!(r.success, "the trained agent picks the object up");
+}
+
+#[test]
+fn cancelling_a_run_from_the_window_writes_no_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut wb, _) = workbench(dir.path());
+    wb.train.demos = 400;
+    wb.train.start(wb.domains[0].train_fn(), None);
+    assert!(wb.train.busy());
+    wb.train.cancel();
+    assert!(wb.wait_training().is_none());
+    assert_eq!(wb.train.error.as_deref(), Some("pickup: cancelled"));
+    let written: Vec<_> = std::fs::read_dir(dir.path().join("runs"))
+        .map(|rd| rd.flatten().map(|e| e.path()).collect())
+        .unwrap_or_default();
+    assert!(
+        written.iter().all(|d| !d.join("table.json").exists()),
+        "{written:?}"
+    );
+}

@@ -69,6 +69,9 @@ fn file_err(path: &Path, e: impl std::fmt::Debug) -> CheckpointError {
     }
 }
 
+/// The KB's source beside the networks ([`save`] writes it).
+pub const KB_FILE: &str = "kb.kb";
+
 /// What [`save`] writes: the perception, every method's networks.
 pub struct Nets<'a> {
     pub perception: &'a PerceptionNet,
@@ -96,6 +99,10 @@ pub fn save(dir: &Path, kb: &KnowledgeBase, nets: &Nets) -> Result<(), Checkpoin
     let p = dir.join(MANIFEST);
     let json = serde_json::to_string_pretty(&manifest).map_err(|e| file_err(&p, e))?;
     crate::fsio::write_atomic(&p, json.as_bytes()).map_err(|e| file_err(&p, e))?;
+    // The KB itself, so the checkpoint can be replayed with the KB it was trained with (one
+    // edited in the workbench and never saved, say).
+    let p = dir.join(KB_FILE);
+    crate::fsio::write_atomic(&p, kb.to_source().as_bytes()).map_err(|e| file_err(&p, e))?;
     let p = dir.join("perception.bpk");
     nets.perception
         .clone()

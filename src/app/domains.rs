@@ -39,6 +39,10 @@ pub trait DomainPanels: Any {
     /// The editor opened `kb_path`: the task whose manifest names that KB becomes the one the
     /// inspector generates and the rollout viewer runs (until they have data of their own).
     fn follow_kb_file(&mut self, kb_path: &Path);
+    /// The domain's pipeline, for training from the window.
+    fn train_fn(&self) -> super::train::TrainFn;
+    /// A run trained `task`'s checkpoints under `dir`: the rollout viewer switches to them.
+    fn offer_checkpoint(&mut self, task: &str, dir: &Path);
     fn as_any(&self) -> &dyn Any;
     fn as_any_mut(&mut self) -> &mut dyn Any;
 }
@@ -117,6 +121,16 @@ impl<D: Domain> DomainPanels for Panels<D> {
         };
         self.inspector.follow_task(task);
         self.rollouts.follow_task(task);
+    }
+    fn train_fn(&self) -> super::train::TrainFn {
+        crate::pipeline::run::<D>
+    }
+    fn offer_checkpoint(&mut self, task: &str, dir: &Path) {
+        if let Some(t) = D::task_from_name(task) {
+            self.rollouts.set_task(t);
+            self.rollouts.checkpoint = dir.display().to_string();
+            self.rollouts.agent = super::rollout::Agent::Learned(crate::policy::Method::AbilBc);
+        }
     }
     fn as_any(&self) -> &dyn Any {
         self

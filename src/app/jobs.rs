@@ -21,6 +21,10 @@ impl Progress {
     pub fn cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
     }
+    /// The flag Cancel sets, for work that checks it itself (`TableConfig::cancel`).
+    pub fn cancel_flag(&self) -> Arc<AtomicBool> {
+        self.cancel.clone()
+    }
 }
 
 pub struct Job<T> {

@@ -14,6 +14,7 @@ pub mod kb_doc;
 pub mod kb_editor;
 pub mod kb_view;
 pub mod rollout;
+pub mod train;
 pub mod widgets;
 
 pub use domains::{DomainPanels, Panels, default_checkpoint};
@@ -88,6 +89,8 @@ pub struct Workbench {
     /// The editor's KB domain and file last followed.
     followed: Option<(Option<String>, PathBuf)>,
     pub dashboard: dashboard::Dashboard,
+    /// Training from the window (on the dashboard).
+    pub train: train::TrainPanel,
     pub options: Options,
     /// The quit question is open (unsaved KB edits).
     pub confirm_quit: bool,
@@ -132,6 +135,7 @@ impl Workbench {
             domain: 0,
             followed: None,
             dashboard: dashboard::Dashboard::new(options.runs_dir.clone()),
+            train: train::TrainPanel::new(options.runs_dir.clone()),
             options,
             confirm_quit: false,
             allow_close: false,
@@ -225,8 +229,11 @@ impl Workbench {
                 }
             });
         });
+        self.poll_training();
+        let domains = self.domains_fns();
         let panels = &mut self.domains[self.domain];
         let editor = &mut self.editor;
+        let (train, dashboard) = (&mut self.train, &mut self.dashboard);
         egui::CentralPanel::default().show(ui, |ui| match self.tab {
             Tab::Kb => editor.ui(ui),
             Tab::Demos => {
@@ -235,9 +242,66 @@ impl Workbench {
                 panels.inspector_ui(ui, kb, &editor.label)
             }
             Tab::Rollouts => panels.rollouts_ui(ui),
-            Tab::Dashboard => self.dashboard.ui(ui),
+            Tab::Dashboard => {
+                egui::CollapsingHeader::new("Train a run")
+                    .default_open(train.busy())
+                    .show(ui, |ui| {
+                        let run_for =
+                            |d: &str| domains.iter().find(|(n, _)| *n == d).map(|(_, f)| *f);
+                        let label = format!(
+                            "{}{}",
+                            editor.label,
+                            if editor.is_dirty() {
+                                ", unsaved"
+                            } else {
+                                ", saved"
+                            }
+                        );
+                        train.ui(ui, &run_for, editor.kb.as_ref(), &label);
+                    });
+                dashboard.ui(ui)
+            }
         });
         self.quit_dialog(ui.ctx());
+    }
+
+    /// Each domain's name and pipeline.
+    fn domains_fns(&self) -> Vec<(&'static str, train::TrainFn)> {
+        self.domains
+            .iter()
+            .map(|p| (p.name(), p.train_fn()))
+            .collect()
+    }
+
+    /// Takes a finished training run in: the dashboard opens its report and the rollout viewer
+    /// of its domain offers its checkpoints.
+    pub fn poll_training(&mut self) {
+        if let Some(f) = self.train.poll() {
+            self.took_in(&f);
+        }
+    }
+
+    /// Waits for a running training job and takes its run in (tests).
+    pub fn wait_training(&mut self) -> Option<train::Finished> {
+        let f = self.train.wait()?;
+        self.took_in(&f);
+        Some(f)
+    }
+
+    fn took_in(&mut self, f: &train::Finished) {
+        self.dashboard.scan();
+        let csv = f.dir.join("table.csv");
+        if let Some(i) = self.dashboard.reports.iter().position(|p| *p == csv) {
+            self.dashboard.open(i);
+        }
+        if let Some(p) = self.domains.iter_mut().find(|p| p.name() == f.domain) {
+            p.offer_checkpoint(
+                &f.task,
+                &f.dir
+                    .join("checkpoints")
+                    .join(format!("{}-seed{}", f.task, f.seed)),
+            );
+        }
     }
 
     /// Records the inspected demo with its abduction to `recordings/` and opens it in Rerun.

@@ -151,7 +151,7 @@ impl<D: Domain> RolloutViewer<D> {
             1,
             move |p: &Progress| {
                 let ep = episode::<D>(task, variant, seed, i);
-                let (kb, cap) = task_kb::<D>(task)?;
+                let (mut kb, cap) = task_kb::<D>(task)?;
                 let mut tables = None;
                 let r = match agent {
                     Agent::Expert => {
@@ -162,6 +162,12 @@ impl<D: Domain> RolloutViewer<D> {
                         rollout(&mut ExpertPolicy::<D>::new(plan), &ep, cap)
                     }
                     Agent::Learned(method) => {
+                        // The KB the checkpoint was trained with, where it carries one.
+                        let own = ckpt.join(crate::agent::checkpoint::KB_FILE);
+                        if let Ok(text) = std::fs::read_to_string(&own) {
+                            kb = crate::catalogue::parse_kb(&text, &own.display().to_string())
+                                .map_err(|e| e.to_string())?;
+                        }
                         let trained = crate::agent::checkpoint::load(&ckpt, &kb)
                             .map_err(|e| e.to_string())?;
                         let mut policy = crate::policy::from_checkpoint(&trained, method, &kb)

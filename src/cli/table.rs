@@ -254,21 +254,10 @@ pub fn run(a: &TableArgs) -> Result<()> {
     if !a.merge.is_empty() {
         return merge(a, &experiment);
     }
-    let mut cfg = if a.quick {
-        TableConfig::quick()
-    } else {
-        let mut c = TableConfig::full();
-        let t = &manifest.training;
-        let b = &mut c.behaviour;
-        b.epochs = t.epochs.unwrap_or(b.epochs);
-        b.dt_epochs = t.dt_epochs.unwrap_or(b.dt_epochs);
-        b.abil_dt_epochs = t.abil_dt_epochs.unwrap_or(b.abil_dt_epochs);
-        c
-    };
-    cfg.avoid_repeats = match a.repeats {
-        Some(r) => r == Repeats::Avoid,
-        None => manifest.acting.avoid_repeats,
-    };
+    let mut cfg = TableConfig::of_manifest(&manifest, a.quick);
+    if let Some(r) = a.repeats {
+        cfg.avoid_repeats = r == Repeats::Avoid;
+    }
     if !a.tasks.is_empty() {
         cfg.tasks = a.tasks.clone();
     }

@@ -51,6 +51,10 @@ pub struct TableConfig {
     /// the manifest's `[acting]`).
     #[serde(default, skip_serializing_if = "is_false")]
     pub avoid_repeats: bool,
+    /// Set from outside to stop the run at its next phase (the workbench's Cancel): it then
+    /// returns [`TableError::Cancelled`] and writes nothing.
+    #[serde(skip)]
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// Reports of runs that act as the authors do keep the layout they had before the option.
@@ -74,6 +78,7 @@ impl TableConfig {
             grounding_noise_in: NoiseScope::Both,
             checkpoints: None,
             avoid_repeats: false,
+            cancel: None,
         }
     }
     /// Small enough for tests and CI.
@@ -100,7 +105,28 @@ impl TableConfig {
             grounding_noise_in: NoiseScope::Both,
             checkpoints: None,
             avoid_repeats: false,
+            cancel: None,
         }
+    }
+}
+
+impl TableConfig {
+    /// The protocol a domain's manifest asks for: the quick one or the full one with its
+    /// `[training]` epochs, and its `[acting]` either way.
+    pub fn of_manifest(m: &crate::domain::manifest::Manifest, quick: bool) -> TableConfig {
+        let mut c = if quick {
+            TableConfig::quick()
+        } else {
+            let mut c = TableConfig::full();
+            let t = &m.training;
+            let b = &mut c.behaviour;
+            b.epochs = t.epochs.unwrap_or(b.epochs);
+            b.dt_epochs = t.dt_epochs.unwrap_or(b.dt_epochs);
+            b.abil_dt_epochs = t.abil_dt_epochs.unwrap_or(b.abil_dt_epochs);
+            c
+        };
+        c.avoid_repeats = m.acting.avoid_repeats;
+        c
     }
 }
 
@@ -225,6 +251,8 @@ pub enum TableError {
     Abduce(#[from] crate::abduce::AbduceError),
     #[error(transparent)]
     Checkpoint(#[from] crate::agent::checkpoint::CheckpointError),
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// How `--grounding-acc A` makes the perception wrong (the paper does not say how it injected
@@ -410,7 +438,20 @@ pub fn run<D: Domain>(
     let mut ground_per = Vec::new();
     let mut weights = Vec::new();
     let mut phases = PhaseSeconds::default();
+    // Between phases: stop when asked to, and say what comes next.
+    let phase = |what: String| -> Result<(), TableError> {
+        if cfg
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+        {
+            return Err(TableError::Cancelled);
+        }
+        progress.set_message(what);
+        Ok(())
+    };
     for &seed in &cfg.seeds {
+        phase(format!("seed {seed}: demos"))?;
         let mut lap_t = std::time::Instant::now();
         let hidden = indicatif::ProgressBar::hidden();
         // Demos come from the task's first variant (the training one), in the default rules.
@@ -421,6 +462,7 @@ pub fn run<D: Domain>(
         let ds = generate(&demos_of(cfg.demos, seed), &hidden)?;
         let held_out = generate(&demos_of(100, seed + 1000), &hidden)?;
         phases.demos += lap(&mut lap_t);
+        phase(format!("seed {seed}: perception"))?;
         let pcfg = PerceptionConfig {
             seed,
             ..cfg.perception.clone()
@@ -437,6 +479,7 @@ pub fn run<D: Domain>(
         ground.push(g.accuracy);
         ground_per.push(g.per_predicate);
         phases.perception += lap(&mut lap_t);
+        phase(format!("seed {seed}: abduction"))?;
         let abductions: Vec<_> = if has(Method::AbilBc) || has(Method::AbilDt) {
             let mut ab = Abductor::new(kb)?;
             ds.demos
@@ -457,6 +500,7 @@ pub fn run<D: Domain>(
             Vec::new()
         };
         phases.segmentation += lap(&mut lap_t);
+        phase(format!("seed {seed}: behaviour fits"))?;
         let bcfg = BehaviourConfig {
             seed,
             ..cfg.behaviour.clone()
@@ -495,6 +539,7 @@ pub fn run<D: Domain>(
             }
         });
         phases.behaviour += lap(&mut lap_t);
+        phase(format!("seed {seed}: evaluation"))?;
         let modules: Vec<_> = abil_bc
             .iter()
             .chain(abil_dt.iter())
