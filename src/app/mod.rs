@@ -408,9 +408,21 @@ pub const ERROR: Color32 = Color32::from_rgb(220, 80, 80);
 
 /// Frame times (ms) of the inspector scrubbing a demo of `steps` steps, headless: layout and
 /// tessellation per frame, the GPU upload excluded. `abil bench --gui` prints them.
-pub fn bench_scrub(steps: usize, frames: usize) -> Result<ScrubBench, String> {
-    let dir = std::env::temp_dir().join(format!("abil-bench-{}", std::process::id()));
+pub fn bench_scrub(steps: usize, frames: usize, training: bool) -> Result<ScrubBench, String> {
+    let dir = std::env::temp_dir().join(format!(
+        "abil-bench-{}-{}",
+        std::process::id(),
+        training as u8
+    ));
     let mut wb = Workbench::new(Options::in_dir(&dir));
+    if training {
+        // A full-size run in the background, as the Train section starts it (cancelled after).
+        wb.train.quick = false;
+        wb.train.demos = 1000;
+        wb.train.methods = crate::policy::Method::ALL.to_vec();
+        let run = wb.domains[0].train_fn();
+        wb.train.start(run, None);
+    }
     let demo = long_demo(steps)?;
     let header = crate::demos::DatasetHeader {
         domain: "babyai".into(),
@@ -461,7 +473,13 @@ pub fn bench_scrub(steps: usize, frames: usize) -> Result<ScrubBench, String> {
             times.push(t0.elapsed().as_secs_f64() * 1e3);
         }
     }
+    // Cancelled, not waited for: it stops at its next phase, and the process ends before that.
+    let trained = wb.train.busy();
+    wb.train.cancel();
     let _ = std::fs::remove_dir_all(&dir);
+    if training && !trained {
+        return Err("the background training run ended before the frames did".into());
+    }
     let r = wb
         .panels::<crate::babyai::BabyAi>()
         .inspector

@@ -59,24 +59,31 @@ pub fn run(args: &BenchArgs) -> Result<()> {
 }
 
 fn gui(steps: usize) -> Result<()> {
-    let b = abil::app::bench_scrub(steps, 120).map_err(anyhow::Error::msg)?;
-    let times = b.frame_ms;
-    let mut sorted = times.clone();
-    sorted.sort_by(f64::total_cmp);
-    let q = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
-    println!(
-        "workbench inspector, a demo of {} states × {} atoms, scrubbing (headless: layout + tessellation, one frame per seek)",
-        b.states, b.atoms
-    );
-    println!("| frames | mean ms | p50 ms | p95 ms | max ms | target |");
-    println!("|---:|---:|---:|---:|---:|---:|");
-    println!(
-        "| {} | {:.2} | {:.2} | {:.2} | {:.2} | ≤ 16 |",
-        times.len(),
-        times.iter().sum::<f64>() / times.len().max(1) as f64,
-        q(0.5),
-        q(0.95),
-        q(1.0)
-    );
+    let mut rows = Vec::new();
+    for (training, what) in [(false, "idle"), (true, "training in the background")] {
+        let b = abil::app::bench_scrub(steps, 120, training).map_err(anyhow::Error::msg)?;
+        if rows.is_empty() {
+            println!(
+                "workbench inspector, a demo of {} states × {} atoms, scrubbing (headless: layout + tessellation, one frame per seek)",
+                b.states, b.atoms
+            );
+        }
+        rows.push((what, b.frame_ms));
+    }
+    println!("| while | frames | mean ms | p50 ms | p95 ms | max ms | target |");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    for (what, times) in rows {
+        let mut sorted = times.clone();
+        sorted.sort_by(f64::total_cmp);
+        let q = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
+        println!(
+            "| {what} | {} | {:.2} | {:.2} | {:.2} | {:.2} | p95 ≤ 16 |",
+            times.len(),
+            times.iter().sum::<f64>() / times.len().max(1) as f64,
+            q(0.5),
+            q(0.95),
+            q(1.0)
+        );
+    }
     Ok(())
 }
