@@ -330,17 +330,34 @@ fn dashboard_plots_a_report_and_names_a_broken_one() {
     }
     std::fs::write(runs.join("a/table.csv"), csv).unwrap();
     std::fs::write(runs.join("b/table.csv"), format!("{head}100,pickup\n")).unwrap();
+    // Another run of the same table (before a KB edit, say), to compare with.
+    std::fs::create_dir_all(runs.join("c")).unwrap();
+    std::fs::write(
+        runs.join("c/table.csv"),
+        format!("{head}500,pickup,pickup,basic,ABIL-BC,0.45,0,1,0.001\n"),
+    )
+    .unwrap();
     let (mut wb, _) = workbench(dir.path());
     wb.tab = Tab::Dashboard;
     let mut h = harness(wb);
     h.run_steps(3);
-    assert_eq!(h.state().dashboard.reports.len(), 2);
+    assert_eq!(h.state().dashboard.reports.len(), 3);
     assert_eq!(h.state().dashboard.rows.len(), 4);
     h.get_by_label("Success rate (500 demos)");
     h.get_by_label("Success and grounding accuracy vs number of demos");
     // Both budgets' rows are in the table.
     h.get_by_label("0.700");
     h.get_by_label("0.800");
+    // Side by side with the other run: its success and the difference, row by row.
+    h.state_mut().dashboard.compare_with(Some(2));
+    h.run_steps(2);
+    h.get_by_label("compared: success");
+    h.get_by_label("0.450");
+    h.get_by_label("+0.350");
+    h.get_by_label(
+        "Success rate: this report (500 demos, solid) beside the compared one (500 demos, dim)",
+    );
+    h.state_mut().dashboard.compare_with(None);
     h.state_mut().dashboard.open(1);
     h.run_steps(2);
     let err = h.state().dashboard.error.clone().unwrap();

@@ -58,6 +58,9 @@ pub struct Dashboard {
     pub current: Option<usize>,
     pub rows: Vec<Row>,
     pub error: Option<String>,
+    /// A second report shown beside the first (before and after a KB edit, say).
+    pub compare: Option<usize>,
+    compare_rows: Vec<Row>,
     scanned: bool,
 }
 
@@ -69,6 +72,8 @@ impl Dashboard {
             current: None,
             rows: Vec::new(),
             error: None,
+            compare: None,
+            compare_rows: Vec::new(),
             scanned: false,
         }
     }
@@ -119,6 +124,25 @@ impl Dashboard {
         }
     }
 
+    /// Shows report `i` beside the current one (`None`: alone).
+    pub fn compare_with(&mut self, i: Option<usize>) {
+        self.compare = i;
+        self.compare_rows.clear();
+        let Some(p) = i.and_then(|i| self.reports.get(i)) else {
+            return;
+        };
+        match std::fs::read_to_string(p)
+            .map_err(|e| format!("{}: {e}", p.display()))
+            .and_then(|t| parse_csv(&t, &p.display().to_string()))
+        {
+            Ok(rows) => self.compare_rows = rows,
+            Err(e) => {
+                self.compare = None;
+                self.error = Some(e);
+            }
+        }
+    }
+
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         if !self.scanned {
             self.scan();
@@ -143,6 +167,32 @@ impl Dashboard {
                 });
             if let Some(i) = pick {
                 self.open(i);
+            }
+            let other = self
+                .compare
+                .and_then(|i| self.reports.get(i))
+                .map_or("none".to_string(), |p| p.display().to_string());
+            let mut pick = None;
+            egui::ComboBox::from_label("compare with")
+                .selected_text(other)
+                .show_ui(ui, |ui| {
+                    if ui
+                        .selectable_label(self.compare.is_none(), "none")
+                        .clicked()
+                    {
+                        pick = Some(None);
+                    }
+                    for (i, p) in self.reports.iter().enumerate() {
+                        if ui
+                            .selectable_label(self.compare == Some(i), p.display().to_string())
+                            .clicked()
+                        {
+                            pick = Some(Some(i));
+                        }
+                    }
+                });
+            if let Some(c) = pick {
+                self.compare_with(c);
             }
             if ui.button("Rescan").clicked() {
                 self.scan();
@@ -177,6 +227,11 @@ impl Dashboard {
                     ] {
                         ui.strong(h);
                     }
+                    let comparing = !self.compare_rows.is_empty();
+                    if comparing {
+                        ui.strong("compared: success");
+                        ui.strong("Δ");
+                    }
                     ui.end_row();
                     for r in &self.rows {
                         ui.label(r.demos.to_string());
@@ -187,6 +242,24 @@ impl Dashboard {
                         ui.label(format!("{:.3}", r.std));
                         ui.label(format!("{:.3}", r.grounding));
                         ui.label(format!("{:.2}", r.seconds_per_episode * 1e3));
+                        if comparing {
+                            let o = self.compare_rows.iter().find(|o| {
+                                o.demos == r.demos
+                                    && o.task == r.task
+                                    && o.variant == r.variant
+                                    && o.method == r.method
+                            });
+                            match o {
+                                Some(o) => {
+                                    ui.label(format!("{:.3}", o.mean));
+                                    ui.label(format!("{:+.3}", r.mean - o.mean));
+                                }
+                                None => {
+                                    ui.label("—");
+                                    ui.label("");
+                                }
+                            }
+                        }
                         ui.end_row();
                     }
                 });
@@ -208,16 +281,42 @@ impl Dashboard {
     fn success_plot(&self, ui: &mut egui::Ui) {
         let budget = self.rows.iter().map(|r| r.demos).max().unwrap_or(0);
         let rows: Vec<&Row> = self.rows.iter().filter(|r| r.demos == budget).collect();
+        // The compared report at its own largest budget, dimmed beside each of this one's bars.
+        let other_budget = self.compare_rows.iter().map(|r| r.demos).max().unwrap_or(0);
+        let other: Vec<&Row> = self
+            .compare_rows
+            .iter()
+            .filter(|r| r.demos == other_budget)
+            .collect();
         let mut groups: Vec<String> = Vec::new();
-        for r in &rows {
+        for r in rows.iter().chain(&other) {
             let g = format!("{}-{}", r.task, r.variant);
             if !groups.contains(&g) {
                 groups.push(g);
             }
         }
-        let methods = self.methods();
-        let w = 0.8 / methods.len().max(1) as f64;
-        ui.strong(format!("Success rate ({budget} demos)"));
+        let mut methods = self.methods();
+        for r in &other {
+            if !methods.contains(&r.method) {
+                methods.push(r.method.clone());
+            }
+        }
+        let series: Vec<(&[&Row], &str, u8)> = if other.is_empty() {
+            vec![(&rows[..], "", 255)]
+        } else {
+            vec![
+                (&rows[..], " (this)", 255),
+                (&other[..], " (compared)", 110),
+            ]
+        };
+        let w = 0.8 / (methods.len() * series.len()).max(1) as f64;
+        if other.is_empty() {
+            ui.strong(format!("Success rate ({budget} demos)"));
+        } else {
+            ui.strong(format!(
+                "Success rate: this report ({budget} demos, solid) beside the compared one ({other_budget} demos, dim)"
+            ));
+        }
         let labels = groups.clone();
         Plot::new("success")
             .height(220.0)
@@ -235,22 +334,27 @@ impl Dashboard {
             })
             .show(ui, |p| {
                 for (k, m) in methods.iter().enumerate() {
-                    let bars: Vec<Bar> = rows
-                        .iter()
-                        .filter(|r| r.method == *m)
-                        .filter_map(|r| {
-                            let g = groups
-                                .iter()
-                                .position(|g| *g == format!("{}-{}", r.task, r.variant))?;
-                            let x = g as f64 - 0.4 + w * (k as f64 + 0.5);
-                            Some(
-                                Bar::new(x, r.mean)
-                                    .width(w * 0.95)
-                                    .name(format!("{m} {}", groups[g])),
-                            )
-                        })
-                        .collect();
-                    p.bar_chart(BarChart::new(m.clone(), bars).color(super::widgets::palette(k)));
+                    for (j, (rows, suffix, alpha)) in series.iter().enumerate() {
+                        let slot = (k * series.len() + j) as f64;
+                        let bars: Vec<Bar> = rows
+                            .iter()
+                            .filter(|r| r.method == *m)
+                            .filter_map(|r| {
+                                let g = groups
+                                    .iter()
+                                    .position(|g| *g == format!("{}-{}", r.task, r.variant))?;
+                                let x = g as f64 - 0.4 + w * (slot + 0.5);
+                                Some(
+                                    Bar::new(x, r.mean)
+                                        .width(w * 0.95)
+                                        .name(format!("{m}{suffix} {}", groups[g])),
+                                )
+                            })
+                            .collect();
+                        let c = super::widgets::palette(k);
+                        let c = Color32::from_rgba_unmultiplied(c.r(), c.g(), c.b(), *alpha);
+                        p.bar_chart(BarChart::new(format!("{m}{suffix}"), bars).color(c));
+                    }
                 }
             });
     }
