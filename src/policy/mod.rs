@@ -345,8 +345,9 @@ pub struct AbilPolicy<'k> {
     tried: Tried,
     /// Compiled node conditions per mission parameters.
     compiled: std::collections::HashMap<Vec<(String, String)>, std::rc::Rc<NodeConditions>>,
-    /// Remaining plan length from each node and the out-edges a plan of that length starts
-    /// with, the planner's own first (the KB's alternatives: pick from the floor or the table).
+    /// Remaining plan length from each node and its out-edges that lead on to a goal, shortest
+    /// plan first, the planner's own first among the shortest (the KB's alternatives: pick from
+    /// the floor or the table; go to the cabinet to open it, or straight in when it is open).
     plans: Vec<Option<(usize, Vec<usize>)>>,
 }
 
@@ -368,19 +369,25 @@ impl<'k> AbilPolicy<'k> {
             .enumerate()
             .map(|(n, first)| {
                 let &(len, edge) = first.as_ref()?;
-                let mut alts = vec![edge];
+                // Every out-edge that leads on to a goal, shortest plan first (the planner's own
+                // first among the shortest).
+                let mut alts: Vec<(usize, usize)> = vec![(len, edge)];
                 for e in kb.out_edges(n) {
                     let t = kb.edge_target(e);
                     let rest = if kb.is_goal(t) {
-                        0
+                        Some(0)
                     } else {
-                        firsts[t].map_or(usize::MAX, |(l, _)| l)
+                        firsts[t].map(|(l, _)| l)
                     };
-                    if e != edge && rest.saturating_add(1) == len {
-                        alts.push(e);
+                    if let Some(rest) = rest
+                        && e != edge
+                        && rest + 1 >= len
+                    {
+                        alts.push((rest + 1, e));
                     }
                 }
-                Some((len, alts))
+                alts.sort_by_key(|&(l, _)| l);
+                Some((len, alts.into_iter().map(|(_, e)| e).collect()))
             })
             .collect();
         AbilPolicy {
@@ -579,9 +586,10 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
         // The operator's arguments are bound jointly with the node's variables: the binding that
         // best satisfies both the node's condition now and the target's as it will hold once the
         // operator has run (given atoms relaxed). A node alone under-constrains its variables
-        // (Put's start says only that a and b are apart). Where the KB offers alternatives of the
-        // same length (a book picked from the floor or from the table), the first whose target
-        // can hold is taken, in the planner's order, else the one that comes closest.
+        // (Put's start says only that a and b are apart). Where the KB offers alternatives (a
+        // book picked from the floor or from the table; the cabinet gone to to put the plate in,
+        // or to open it first), the shortest whose target can hold is taken, else the one that
+        // comes closest.
         let mut best: Option<(f32, usize, Vec<usize>)> = None;
         for &edge in &alts {
             let arg_vars = arg_vars_of(edge);
