@@ -18,6 +18,8 @@ export ABIL_WORKBENCH_STATE=$(mktemp -d)
 export LIBGL_ALWAYS_SOFTWARE=1
 for tab in kb demos rollouts dashboard; do
   KB=(); [ "$tab" = kb ] && KB=(--kb kbs/babyai/put.kb)
+  # The dashboard on the committed reports (Table 1 first), not on whatever runs/ holds here.
+  [ "$tab" = dashboard ] && KB=(--runs assets/reports)
   "$BIN" gui --tab "$tab" "${KB[@]}" >/dev/null 2>&1 &
   APP=$!
   sleep "${WAIT:-6}"
