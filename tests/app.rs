@@ -16,17 +16,29 @@ fn harness(wb: Workbench) -> Harness<'static, Workbench> {
 
 /// A workbench whose files all live in `dir`, editing a copy of the bundled Pickup KB.
 fn workbench(dir: &Path) -> (Workbench, std::path::PathBuf) {
-    let kb_path = dir.join("pickup.kb");
+    workbench_on(dir, "babyai/pickup.kb")
+}
+
+/// A workbench whose files all live in `dir`, editing a copy of the bundled KB `kbs/<kb>`.
+fn workbench_on(dir: &Path, kb: &str) -> (Workbench, std::path::PathBuf) {
+    let kb_path = dir.join(Path::new(kb).file_name().unwrap());
     if !kb_path.exists() {
         let (_, text) = abil::catalogue::BUNDLED
             .iter()
-            .find(|(p, _)| p.ends_with("pickup.kb"))
+            .find(|(p, _)| p.ends_with(kb))
             .unwrap();
         std::fs::write(&kb_path, text).unwrap();
     }
     let mut opts = Options::in_dir(dir);
     opts.kb = Some(kb_path.clone());
     (Workbench::new(opts), kb_path)
+}
+
+/// The BabyAI inspector of the harness's workbench.
+fn inspector<'h>(
+    h: &'h Harness<'static, Workbench>,
+) -> &'h abil::app::inspector::Inspector<BabyAi> {
+    &h.state().panels::<BabyAi>().inspector
 }
 
 #[test]
@@ -225,15 +237,8 @@ fn inspector_scrubs_a_demo_and_reabducts_after_an_edit() {
     // Sort by perception errors: worst first.
     h.get_by_label("perception errors").click();
     h.run_steps(2);
-    let res = &h
-        .state()
-        .panels::<BabyAi>()
-        .inspector
-        .results
-        .as_ref()
-        .unwrap()
-        .1;
-    let order = h.state().panels::<BabyAi>().inspector.order().to_vec();
+    let res = &inspector(&h).results.as_ref().unwrap().1;
+    let order = inspector(&h).order().to_vec();
     let errs: Vec<usize> = order.iter().map(|&i| res[i].perception_errors).collect();
     assert!(errs.windows(2).all(|w| w[0] >= w[1]), "{errs:?}");
 
@@ -255,14 +260,7 @@ fn inspector_scrubs_a_demo_and_reabducts_after_an_edit() {
     h.state_mut().panels_mut::<BabyAi>().inspector.wait();
     h.run_steps(2);
     assert!(h.query_by_label("KB edited since this abduction").is_none());
-    let kb = &h
-        .state()
-        .panels::<BabyAi>()
-        .inspector
-        .results
-        .as_ref()
-        .unwrap()
-        .0;
+    let kb = &inspector(&h).results.as_ref().unwrap().0;
     assert_eq!(
         kb.nodes[1].condition.to_string().matches("is-").count(),
         1,
@@ -371,15 +369,7 @@ fn dashboard_plots_a_report_and_names_a_broken_one() {
 fn a_household_kb_brings_up_the_household_inspector_and_rollouts() {
     use abil::envs::minibehavior::MiniBehavior;
     let dir = tempfile::tempdir().unwrap();
-    let kb_path = dir.path().join("sorting-books.kb");
-    let (_, text) = abil::catalogue::BUNDLED
-        .iter()
-        .find(|(p, _)| p.ends_with("minibehavior/sorting-books.kb"))
-        .unwrap();
-    std::fs::write(&kb_path, text).unwrap();
-    let mut opts = Options::in_dir(dir.path());
-    opts.kb = Some(kb_path);
-    let mut wb = Workbench::new(opts);
+    let (mut wb, _) = workbench_on(dir.path(), "minibehavior/sorting-books.kb");
     wb.tab = Tab::Demos;
     wb.panels_mut::<MiniBehavior>().inspector.gen_count = 4;
     let mut h = harness(wb);

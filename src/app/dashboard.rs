@@ -109,10 +109,7 @@ impl Dashboard {
     pub fn open(&mut self, i: usize) {
         let Some(p) = self.reports.get(i) else { return };
         self.current = Some(i);
-        match std::fs::read_to_string(p)
-            .map_err(|e| format!("{}: {e}", p.display()))
-            .and_then(|t| parse_csv(&t, &p.display().to_string()))
-        {
+        match read_report(p) {
             Ok(rows) => {
                 self.rows = rows;
                 self.error = None;
@@ -131,10 +128,7 @@ impl Dashboard {
         let Some(p) = i.and_then(|i| self.reports.get(i)) else {
             return;
         };
-        match std::fs::read_to_string(p)
-            .map_err(|e| format!("{}: {e}", p.display()))
-            .and_then(|t| parse_csv(&t, &p.display().to_string()))
-        {
+        match read_report(p) {
             Ok(rows) => self.compare_rows = rows,
             Err(e) => {
                 self.compare = None;
@@ -148,50 +142,16 @@ impl Dashboard {
             self.scan();
         }
         ui.horizontal(|ui| {
-            let current = self
-                .current
-                .and_then(|i| self.reports.get(i))
-                .map_or("no report".to_string(), |p| p.display().to_string());
-            let mut pick = None;
-            egui::ComboBox::from_label("report")
-                .selected_text(current)
-                .show_ui(ui, |ui| {
-                    for (i, p) in self.reports.iter().enumerate() {
-                        if ui
-                            .selectable_label(self.current == Some(i), p.display().to_string())
-                            .clicked()
-                        {
-                            pick = Some(i);
-                        }
-                    }
-                });
-            if let Some(i) = pick {
+            if let Some(Some(i)) = report_picker(ui, "report", &self.reports, self.current, None) {
                 self.open(i);
             }
-            let other = self
-                .compare
-                .and_then(|i| self.reports.get(i))
-                .map_or("none".to_string(), |p| p.display().to_string());
-            let mut pick = None;
-            egui::ComboBox::from_label("compare with")
-                .selected_text(other)
-                .show_ui(ui, |ui| {
-                    if ui
-                        .selectable_label(self.compare.is_none(), "none")
-                        .clicked()
-                    {
-                        pick = Some(None);
-                    }
-                    for (i, p) in self.reports.iter().enumerate() {
-                        if ui
-                            .selectable_label(self.compare == Some(i), p.display().to_string())
-                            .clicked()
-                        {
-                            pick = Some(Some(i));
-                        }
-                    }
-                });
-            if let Some(c) = pick {
+            if let Some(c) = report_picker(
+                ui,
+                "compare with",
+                &self.reports,
+                self.compare,
+                Some("none"),
+            ) {
                 self.compare_with(c);
             }
             if ui.button("Rescan").clicked() {
@@ -441,4 +401,46 @@ mod tests {
         let err = parse_csv("h\n1,p,p,b,BC,x,0,0,0\n", "t.csv").unwrap_err();
         assert!(err.contains("`x` is not a number"), "{err}");
     }
+}
+
+/// A report file's rows.
+fn read_report(p: &std::path::Path) -> Result<Vec<Row>, String> {
+    std::fs::read_to_string(p)
+        .map_err(|e| format!("{}: {e}", p.display()))
+        .and_then(|t| parse_csv(&t, &p.display().to_string()))
+}
+
+/// A combo box over `reports` with `selected` shown (and a `none` entry when given); returns the
+/// pick when the user made one.
+fn report_picker(
+    ui: &mut egui::Ui,
+    label: &str,
+    reports: &[PathBuf],
+    selected: Option<usize>,
+    none: Option<&str>,
+) -> Option<Option<usize>> {
+    let text = selected
+        .and_then(|i| reports.get(i))
+        .map_or(none.unwrap_or("no report").to_string(), |p| {
+            p.display().to_string()
+        });
+    let mut pick = None;
+    egui::ComboBox::from_label(label)
+        .selected_text(text)
+        .show_ui(ui, |ui| {
+            if let Some(n) = none
+                && ui.selectable_label(selected.is_none(), n).clicked()
+            {
+                pick = Some(None);
+            }
+            for (i, p) in reports.iter().enumerate() {
+                if ui
+                    .selectable_label(selected == Some(i), p.display().to_string())
+                    .clicked()
+                {
+                    pick = Some(Some(i));
+                }
+            }
+        });
+    pick
 }

@@ -4,7 +4,7 @@
 //! picture; clicking a node asks to seek to the steps spent in it.
 
 use crate::kb::KnowledgeBase;
-use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke, vec2};
+use egui::{Align2, Color32, FontId, Rect, Sense, Stroke, vec2};
 
 /// What to light up: the current node and edge (indices into the KB) and which nodes were
 /// visited up to now.
@@ -83,8 +83,8 @@ pub fn kb_graph(
         let (pa, pb) = (rects[a].center(), rects[b].center());
         let dir = (pb - pa).normalized();
         let normal = vec2(-dir.y, dir.x) * (twin * 9.0);
-        let start = clip(rects[a], pa, dir) + normal;
-        let end = clip(rects[b], pb, -dir) + normal;
+        let start = super::widgets::clip(rects[a], pa, pb) + normal;
+        let end = super::widgets::clip(rects[b], pb, pa) + normal;
         let on = lit.edge == Some(k);
         let stroke = if on {
             Stroke::new(2.5, LIT)
@@ -146,21 +146,6 @@ pub fn kb_graph(
         );
     }
     clicked
-}
-
-/// Where the ray from `centre` along `dir` leaves `r`.
-fn clip(r: Rect, centre: Pos2, dir: egui::Vec2) -> Pos2 {
-    let tx = if dir.x.abs() > 1e-6 {
-        (r.width() / 2.0) / dir.x.abs()
-    } else {
-        f32::MAX
-    };
-    let ty = if dir.y.abs() > 1e-6 {
-        (r.height() / 2.0) / dir.y.abs()
-    } else {
-        f32::MAX
-    };
-    centre + dir * tx.min(ty)
 }
 
 /// The first step at or after `from` (else the first at all) whose state is in node `node`.

@@ -172,7 +172,7 @@ impl TrainPanel {
             };
             let r = run(&manifest, &x, &cfg, &[cfg.demos], &load, &mut Shared(bar));
             let doc = r.map_err(|e| e.to_string())?;
-            write(&doc, &dir)?;
+            doc.write(&dir)?;
             p.inc();
             Ok(Finished {
                 dir,
@@ -330,18 +330,4 @@ fn next_dir(parent: &Path, stem: &str) -> PathBuf {
         .map(|n| parent.join(format!("{stem}-{n}")))
         .find(|p| !p.exists())
         .expect("some n is free")
-}
-
-/// The report as the CLI writes it: Markdown, CSV and JSON, each atomically.
-fn write(doc: &TableDoc, dir: &Path) -> Result<(), String> {
-    let json = doc.to_json().map_err(|e| e.to_string())?;
-    for (name, text) in [
-        ("table.md", doc.to_markdown()),
-        ("table.csv", doc.to_csv()),
-        ("table.json", json),
-    ] {
-        crate::fsio::write_atomic(&dir.join(name), text.as_bytes())
-            .map_err(|e| format!("{}: {e}", dir.join(name).display()))?;
-    }
-    Ok(())
 }

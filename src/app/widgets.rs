@@ -86,6 +86,23 @@ impl GridView {
     }
 }
 
+/// Where the segment from `from` (the centre of `r`) towards `to` leaves `r`: where an edge of
+/// a graph drawing meets its node's box.
+pub fn clip(r: egui::Rect, from: egui::Pos2, to: egui::Pos2) -> egui::Pos2 {
+    let d = to - from;
+    let tx = if d.x.abs() > 1e-3 {
+        (r.width() / 2.0) / d.x.abs()
+    } else {
+        f32::MAX
+    };
+    let ty = if d.y.abs() > 1e-3 {
+        (r.height() / 2.0) / d.y.abs()
+    } else {
+        f32::MAX
+    };
+    from + d * tx.min(ty).min(1.0)
+}
+
 /// A step scrubber with play/pause and single steps. `t` is in `0..n`. Returns true if `t`
 /// changed.
 pub struct Timeline {

@@ -215,9 +215,7 @@ fn run_in<D: abil::domain::Domain>(
 
 /// Writes `doc` as Markdown, CSV and JSON under `out_dir`.
 fn write(doc: &abil::pipeline::TableDoc, out_dir: &std::path::Path) -> Result<()> {
-    abil::fsio_write(&out_dir.join("table.md"), doc.to_markdown().as_bytes())?;
-    abil::fsio_write(&out_dir.join("table.csv"), doc.to_csv().as_bytes())?;
-    abil::fsio_write(&out_dir.join("table.json"), doc.to_json()?.as_bytes())?;
+    doc.write(out_dir).map_err(anyhow::Error::msg)?;
     eprintln!("wrote {}/table.{{md,csv,json}}", out_dir.display());
     Ok(())
 }

@@ -166,6 +166,22 @@ fn word(v: &impl Serialize) -> String {
 }
 
 impl TableDoc {
+    /// Writes `table.md`, `table.csv` and `table.json` under `dir`, each atomically (what
+    /// `abil table` and the workbench's Train section leave behind).
+    pub fn write(&self, dir: &std::path::Path) -> Result<(), String> {
+        let json = self.to_json().map_err(|e| e.to_string())?;
+        for (name, text) in [
+            ("table.md", self.to_markdown()),
+            ("table.csv", self.to_csv()),
+            ("table.json", json),
+        ] {
+            let p = dir.join(name);
+            crate::fsio::write_atomic(&p, text.as_bytes())
+                .map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+        Ok(())
+    }
+
     /// Every budget's table beside the paper's numbers (a heading per budget when there are
     /// several).
     pub fn to_markdown(&self) -> String {

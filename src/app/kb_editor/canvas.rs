@@ -6,6 +6,7 @@
 
 use super::KbEditor;
 use crate::app::kb_doc::{Item, Statement};
+use crate::app::widgets::clip;
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke, Vec2, pos2, vec2};
 
 const NODE_H: f32 = 34.0;
@@ -265,20 +266,4 @@ impl KbEditor {
             self.delete_selected();
         }
     }
-}
-
-/// Where the segment from `from` (the centre of `r`) towards `to` leaves `r`.
-fn clip(r: Rect, from: Pos2, to: Pos2) -> Pos2 {
-    let d = to - from;
-    let tx = if d.x.abs() > 1e-3 {
-        (r.width() / 2.0) / d.x.abs()
-    } else {
-        f32::MAX
-    };
-    let ty = if d.y.abs() > 1e-3 {
-        (r.height() / 2.0) / d.y.abs()
-    } else {
-        f32::MAX
-    };
-    from + d * tx.min(ty).min(1.0)
 }
