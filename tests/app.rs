@@ -467,6 +467,18 @@ fn a_run_trained_from_the_window_lands_on_the_dashboard_and_plays_in_the_rollout
     assert!(f.dir.join("table.json").exists() && csv.exists());
     let dash = &h.state().dashboard;
     assert_eq!(dash.current.map(|i| &dash.reports[i]), Some(&csv));
+    // The dashboard has the run's loss curves: the perception's rounds and each module's epochs,
+    // which fall.
+    let fits = &dash.curves[0].fits;
+    let names: Vec<&str> = fits.iter().map(|f| f.fit.as_str()).collect();
+    assert!(names.contains(&"perception"), "{names:?}");
+    let modules: Vec<_> = fits.iter().filter(|f| f.fit.starts_with("ABIL-BC ")).collect();
+    assert!(!modules.is_empty(), "{names:?}");
+    for m in modules {
+        let (first, last) = (m.losses[0], *m.losses.last().unwrap());
+        assert!(m.losses.len() > 1 && last < first, "{}: {:?}", m.fit, m.losses);
+    }
+    h.get_by_label("Loss per epoch");
     let ckpt = f.dir.join("checkpoints/pickup-seed0");
     let kb = std::fs::read_to_string(ckpt.join("kb.kb")).unwrap();
     assert!(

@@ -1,10 +1,66 @@
 //! The evaluation dashboard: the reports `abil table` writes (`runs/*/table.csv`) as a table and as
 //! plots: success per task and method, and success and grounding accuracy against the number of
-//! demos when the report holds a data-budget sweep.
+//! demos when the report holds a data-budget sweep; and the loss curve of every fit of a run (from
+//! the `table.json` beside the CSV), the compared run's dimmed beside them.
 
+use crate::eval::table::FitCurve;
 use egui::Color32;
-use egui_plot::{Bar, BarChart, Legend, Line, Plot, PlotPoints};
+use egui_plot::{Bar, BarChart, Legend, Line, LineStyle, Plot, PlotPoints};
 use std::path::{Path, PathBuf};
+
+/// The loss curves of one training task at one data budget.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CurveGroup {
+    pub demos: u64,
+    pub task: String,
+    pub fits: Vec<FitCurve>,
+}
+
+impl CurveGroup {
+    fn seeds(&self) -> Vec<u64> {
+        let mut s: Vec<u64> = self.fits.iter().map(|f| f.seed).collect();
+        s.dedup();
+        s
+    }
+}
+
+/// The curves in the `table.json` beside a `table.csv`: none when there is no such file or it
+/// keeps none (a report written before curves were kept); an error naming the file when it is
+/// not a report.
+pub fn read_curves(csv: &Path) -> Result<Vec<CurveGroup>, String> {
+    #[derive(serde::Deserialize)]
+    struct Doc {
+        runs: Vec<Run>,
+    }
+    #[derive(serde::Deserialize)]
+    struct Run {
+        demos: u64,
+        reports: Vec<Report>,
+    }
+    #[derive(serde::Deserialize)]
+    struct Report {
+        task: String,
+        #[serde(default)]
+        fits: Vec<FitCurve>,
+    }
+    let p = csv.with_file_name("table.json");
+    let Ok(text) = std::fs::read_to_string(&p) else {
+        return Ok(Vec::new());
+    };
+    let doc: Doc = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?;
+    Ok(doc
+        .runs
+        .into_iter()
+        .flat_map(|run| {
+            run.reports.into_iter().map(move |r| CurveGroup {
+                demos: run.demos,
+                task: r.task,
+                fits: r.fits,
+            })
+        })
+        .filter(|g| !g.fits.is_empty())
+        .collect())
+}
 
 /// One row of `table.csv`.
 #[derive(Clone, Debug, PartialEq)]
@@ -61,6 +117,11 @@ pub struct Dashboard {
     /// A second report shown beside the first (before and after a KB edit, say).
     pub compare: Option<usize>,
     compare_rows: Vec<Row>,
+    /// The shown report's loss curves, and the compared one's.
+    pub curves: Vec<CurveGroup>,
+    compare_curves: Vec<CurveGroup>,
+    /// Which group and seed the loss plot shows.
+    pub curve_pick: (usize, u64),
     scanned: bool,
 }
 
@@ -74,6 +135,9 @@ impl Dashboard {
             error: None,
             compare: None,
             compare_rows: Vec::new(),
+            curves: Vec::new(),
+            compare_curves: Vec::new(),
+            curve_pick: (0, 0),
             scanned: false,
         }
     }
@@ -119,12 +183,19 @@ impl Dashboard {
                 self.error = Some(e);
             }
         }
+        self.curves = read_curves(p).unwrap_or_else(|e| {
+            self.error = Some(e);
+            Vec::new()
+        });
+        let seed = self.curves.first().and_then(|g| g.seeds().first().copied());
+        self.curve_pick = (0, seed.unwrap_or(0));
     }
 
     /// Shows report `i` beside the current one (`None`: alone).
     pub fn compare_with(&mut self, i: Option<usize>) {
         self.compare = i;
         self.compare_rows.clear();
+        self.compare_curves.clear();
         let Some(p) = i.and_then(|i| self.reports.get(i)) else {
             return;
         };
@@ -133,7 +204,12 @@ impl Dashboard {
             Err(e) => {
                 self.compare = None;
                 self.error = Some(e);
+                return;
             }
+        }
+        match read_curves(p) {
+            Ok(c) => self.compare_curves = c,
+            Err(e) => self.error = Some(e),
         }
     }
 
@@ -171,6 +247,7 @@ impl Dashboard {
         egui::ScrollArea::vertical().show(ui, |ui| {
             self.success_plot(ui);
             self.budget_plot(ui);
+            self.loss_plot(ui);
             ui.add_space(8.0);
             egui::Grid::new("report-table")
                 .striped(true)
@@ -319,6 +396,78 @@ impl Dashboard {
             });
     }
 
+    /// The shown group and seed's loss curves, one line per fit (x: epoch, or round for the
+    /// perception), with the compared report's curves of the same task, budget, seed and fit
+    /// dashed beside them.
+    fn loss_plot(&mut self, ui: &mut egui::Ui) {
+        ui.add_space(8.0);
+        if self.curves.is_empty() {
+            ui.weak("No loss curves in this report (written before curves were kept, or by a merge of such reports).");
+            return;
+        }
+        let (mut gi, mut seed) = self.curve_pick;
+        gi = gi.min(self.curves.len() - 1);
+        ui.horizontal(|ui| {
+            ui.strong("Loss per epoch");
+            let name = |g: &CurveGroup| format!("{} · {} demos", g.task, g.demos);
+            egui::ComboBox::from_id_salt("curve-group")
+                .selected_text(name(&self.curves[gi]))
+                .show_ui(ui, |ui| {
+                    for (i, g) in self.curves.iter().enumerate() {
+                        ui.selectable_value(&mut gi, i, name(g));
+                    }
+                });
+            let seeds = self.curves[gi].seeds();
+            if !seeds.contains(&seed) {
+                seed = seeds.first().copied().unwrap_or(0);
+            }
+            egui::ComboBox::from_id_salt("curve-seed")
+                .selected_text(format!("seed {seed}"))
+                .show_ui(ui, |ui| {
+                    for s in seeds {
+                        ui.selectable_value(&mut seed, s, format!("seed {s}"));
+                    }
+                });
+        });
+        self.curve_pick = (gi, seed);
+        let g = &self.curves[gi];
+        let other = self
+            .compare_curves
+            .iter()
+            .find(|o| o.task == g.task && o.demos == g.demos);
+        let points = |f: &FitCurve| -> PlotPoints {
+            f.losses
+                .iter()
+                .enumerate()
+                .map(|(e, &l)| [(e + 1) as f64, l as f64])
+                .collect::<Vec<_>>()
+                .into()
+        };
+        Plot::new("losses")
+            .height(220.0)
+            .legend(Legend::default())
+            .include_y(0.0)
+            .allow_scroll(false)
+            .x_axis_label("epoch (perception: round)")
+            .show(ui, |p| {
+                for (k, f) in g.fits.iter().filter(|f| f.seed == seed).enumerate() {
+                    let c = super::widgets::palette(k);
+                    p.line(Line::new(f.fit.clone(), points(f)).color(c).width(2.0));
+                    let twin = other
+                        .and_then(|o| o.fits.iter().find(|x| x.seed == seed && x.fit == f.fit));
+                    if let Some(t) = twin {
+                        let dim = Color32::from_rgba_unmultiplied(c.r(), c.g(), c.b(), 130);
+                        p.line(
+                            Line::new(format!("{} (compared)", f.fit), points(t))
+                                .color(dim)
+                                .style(LineStyle::dashed_loose())
+                                .width(1.5),
+                        );
+                    }
+                }
+            });
+    }
+
     /// Success and grounding against the number of demos, when the report is a budget sweep.
     fn budget_plot(&self, ui: &mut egui::Ui) {
         let mut budgets: Vec<u64> = self.rows.iter().map(|r| r.demos).collect();
@@ -388,6 +537,24 @@ impl Dashboard {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn curves_come_from_the_json_beside_the_csv() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = dir.path().join("table.csv");
+        assert_eq!(read_curves(&csv).unwrap(), Vec::new(), "no JSON: no curves");
+        let json = r#"{"config": {}, "runs": [{"demos": 50, "reports": [
+            {"task": "pickup", "fits": [{"seed": 0, "fit": "BC", "losses": [1.0, 0.5]}]},
+            {"task": "old"}]}]}"#;
+        std::fs::write(dir.path().join("table.json"), json).unwrap();
+        let c = read_curves(&csv).unwrap();
+        assert_eq!(c.len(), 1, "a report without curves adds no group");
+        assert_eq!((c[0].demos, c[0].task.as_str()), (50, "pickup"));
+        assert_eq!(c[0].fits[0].losses, vec![1.0, 0.5]);
+        std::fs::write(dir.path().join("table.json"), "{").unwrap();
+        let e = read_curves(&csv).unwrap_err();
+        assert!(e.contains("table.json"), "{e}");
+    }
 
     #[test]
     fn csv_rows_and_errors() {

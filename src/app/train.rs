@@ -303,7 +303,7 @@ impl TrainPanel {
                 });
                 ui.add(
                     egui::ProgressBar::new(pos as f32 / len as f32)
-                        .desired_width(200.0)
+                        .desired_width(420.0)
                         .text(msg),
                 );
                 if ui.button("Cancel").clicked() {

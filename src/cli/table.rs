@@ -185,7 +185,16 @@ struct Console {
 
 impl abil::pipeline::Observer for Console {
     fn bar(&mut self, steps: u64) -> indicatif::ProgressBar {
-        progress_bar(self.show, steps)
+        let bar = progress_bar(self.show, steps);
+        // The phase, or the fit running and its last epoch's loss.
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed:>4} [{bar:30}] {pos}/{len} {wide_msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        bar
     }
     fn done(&mut self, r: &abil::eval::table::TaskReport, demos: usize) {
         eprintln!(

@@ -9,7 +9,7 @@ use crate::domain::Domain;
 use crate::domain::manifest::PaperRow;
 use crate::kb::KnowledgeBase;
 use crate::learn::behaviour::{
-    BcJob, BehaviourConfig, HeadKind, Module, ModuleJob, fit_bc, fit_module, fit_modules,
+    Baseline, BcJob, BehaviourConfig, HeadKind, Module, ModuleJob, fit_bc_stats, fit_module_stats,
     prepare_bc, prepare_modules,
 };
 use crate::learn::perception::{PerceptionConfig, TablePerception, grounding, train};
@@ -161,6 +161,20 @@ pub struct TaskReport {
     /// Wall time by phase over the seeds: demos, perception (rounds of abduction and fitting), the
     /// abduction the modules train on, behaviour fitting (two threads), evaluation.
     pub phase_seconds: PhaseSeconds,
+    /// The loss curve of every fit, per seed: the perception (one point per round) and each
+    /// network (one per epoch). Absent from reports written before curves were kept.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fits: Vec<FitCurve>,
+}
+
+/// One fit's training loss.
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct FitCurve {
+    pub seed: u64,
+    /// `perception`, a baseline's method (`BC`, `DT`), or a method and operator (`ABIL-BC goto`).
+    pub fit: String,
+    /// Mean loss per epoch (per round for the perception).
+    pub losses: Vec<f32>,
 }
 
 #[derive(Clone, Debug, Default, Serialize, serde::Deserialize)]
@@ -328,13 +342,53 @@ fn lap(t: &mut std::time::Instant) -> f64 {
     s
 }
 
-type Baseline = (crate::agent::modules::BaselineHead, Vec<String>);
 type Fits = (
     Option<Vec<Module>>,
     Option<Baseline>,
     Option<Vec<Module>>,
     Option<Baseline>,
 );
+
+/// A fit's curve under its name (`ABIL-BC <operator>`, `BC` …).
+fn curve(seed: u64, fit: String, stats: crate::learn::behaviour::FitStats) -> FitCurve {
+    FitCurve {
+        seed,
+        fit,
+        losses: stats.losses,
+    }
+}
+
+/// Fits a list of modules in order, keeping each one's curve.
+fn fit_modules_curves(
+    jobs: Vec<ModuleJob>,
+    method: Method,
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+    curves: &std::sync::Mutex<Vec<FitCurve>>,
+) -> Vec<Module> {
+    jobs.into_iter()
+        .map(|j| {
+            let (m, stats) = fit_module_stats(j, cfg, progress);
+            let c = curve(cfg.seed, format!("{} {}", method.name(), m.op), stats);
+            curves.lock().expect("curves").push(c);
+            m
+        })
+        .collect()
+}
+
+/// Fits a baseline, keeping its curve.
+fn fit_bc_curve(
+    job: BcJob,
+    method: Method,
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+    curves: &std::sync::Mutex<Vec<FitCurve>>,
+) -> Baseline {
+    let (b, stats) = fit_bc_stats(job, cfg, progress);
+    let c = curve(cfg.seed, method.name().to_string(), stats);
+    curves.lock().expect("curves").push(c);
+    b
+}
 
 /// Fits every network on two threads from one queue, the most expensive first (longest
 /// processing time first), so neither core idles while the other has two fits left. Each fit has
@@ -349,6 +403,7 @@ fn fit_queued(
     ),
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
+    curves: &std::sync::Mutex<Vec<FitCurve>>,
 ) -> Fits {
     enum Job {
         AbilBc(usize, ModuleJob),
@@ -386,11 +441,12 @@ fn fit_queued(
             let Some((_, job)) = queue.lock().expect("queue").pop() else {
                 break;
             };
+            let one = |j, m| fit_modules_curves(vec![j], m, cfg, progress, curves).remove(0);
             let d = match job {
-                Job::AbilBc(i, j) => Done::AbilBc(i, fit_module(j, cfg, progress)),
-                Job::AbilDt(i, j) => Done::AbilDt(i, fit_module(j, cfg, progress)),
-                Job::Bc(j) => Done::Bc(fit_bc(j, cfg, progress)),
-                Job::Dt(j) => Done::Dt(fit_bc(j, cfg, progress)),
+                Job::AbilBc(i, j) => Done::AbilBc(i, one(j, Method::AbilBc)),
+                Job::AbilDt(i, j) => Done::AbilDt(i, one(j, Method::AbilDt)),
+                Job::Bc(j) => Done::Bc(fit_bc_curve(j, Method::Bc, cfg, progress, curves)),
+                Job::Dt(j) => Done::Dt(fit_bc_curve(j, Method::Dt, cfg, progress, curves)),
             };
             done.lock().expect("results").push(d);
         }
@@ -438,6 +494,7 @@ pub fn run<D: Domain>(
     let mut ground_per = Vec::new();
     let mut weights = Vec::new();
     let mut phases = PhaseSeconds::default();
+    let curves = std::sync::Mutex::new(Vec::new());
     // Between phases: stop when asked to, and say what comes next.
     let phase = |what: String| -> Result<(), TableError> {
         if cfg
@@ -467,7 +524,12 @@ pub fn run<D: Domain>(
             seed,
             ..cfg.perception.clone()
         };
-        let (pnet, tables, _) = train(kb, &ds, &pcfg, progress)?;
+        let (pnet, tables, rounds) = train(kb, &ds, &pcfg, progress)?;
+        curves.lock().expect("curves").push(FitCurve {
+            seed,
+            fit: "perception".into(),
+            losses: rounds.iter().map(|r| r.final_loss).collect(),
+        });
         let forced = cfg
             .forced_grounding
             .map(|acc| force_grounding(&tables, acc, cfg.grounding_noise, seed));
@@ -522,12 +584,21 @@ pub fn run<D: Domain>(
         let abil_dt_jobs = jobs_for(HeadKind::Dt)?;
         let dt_job = has(Method::Dt).then(|| prepare_bc(kb, &ds, &bcfg, HeadKind::Dt));
         let dropout = bcfg.dt_dropout > 0.0 || bcfg.abil_dt_dropout > 0.0;
-        let fit_abil = |j: Option<_>| j.map(|j| fit_modules(j, &bcfg, progress));
-        let fit_base = |j: Option<_>| j.map(|j| fit_bc(j, &bcfg, progress));
+        let fit_abil =
+            |j: Option<_>, m| j.map(|j| fit_modules_curves(j, m, &bcfg, progress, &curves));
+        let fit_base = |j: Option<_>, m| j.map(|j| fit_bc_curve(j, m, &bcfg, progress, &curves));
         let (abil_bc, bc, abil_dt, dt) = std::thread::scope(|sc| {
             if dropout {
-                let t = sc.spawn(|| (fit_abil(abil_dt_jobs), fit_base(dt_job)));
-                let (abil_bc, bc) = (fit_abil(abil_bc_jobs), fit_base(bc_job));
+                let t = sc.spawn(|| {
+                    (
+                        fit_abil(abil_dt_jobs, Method::AbilDt),
+                        fit_base(dt_job, Method::Dt),
+                    )
+                });
+                let (abil_bc, bc) = (
+                    fit_abil(abil_bc_jobs, Method::AbilBc),
+                    fit_base(bc_job, Method::Bc),
+                );
                 let (abil_dt, dt) = t.join().expect("DT training panicked");
                 (abil_bc, bc, abil_dt, dt)
             } else {
@@ -535,6 +606,7 @@ pub fn run<D: Domain>(
                     (abil_bc_jobs, bc_job, abil_dt_jobs, dt_job),
                     &bcfg,
                     progress,
+                    &curves,
                 )
             }
         });
@@ -640,6 +712,12 @@ pub fn run<D: Domain>(
         weights,
         train_seconds: t0.elapsed().as_secs_f64(),
         phase_seconds: phases,
+        fits: {
+            // Two threads fit in either order: sort each seed's curves into a fixed order.
+            let mut c = curves.into_inner().expect("curves");
+            c.sort_by(|a, b| (a.seed, &a.fit).cmp(&(b.seed, &b.fit)));
+            c
+        },
     })
 }
 

@@ -329,6 +329,9 @@ fn pool(into: &mut TaskReport, r: TaskReport) {
     into.grounding_per_predicate
         .extend(r.grounding_per_predicate);
     into.weights.extend(r.weights);
+    into.fits.extend(r.fits);
+    into.fits
+        .sort_by(|a, b| (a.seed, &a.fit).cmp(&(b.seed, &b.fit)));
     into.train_seconds += r.train_seconds;
     let (p, q) = (&mut into.phase_seconds, r.phase_seconds);
     p.demos += q.demos;
@@ -369,6 +372,11 @@ mod tests {
                     weights: vec![vec![seed]],
                     train_seconds: 10.0,
                     phase_seconds: PhaseSeconds::default(),
+                    fits: vec![crate::eval::table::FitCurve {
+                        seed,
+                        fit: "BC".into(),
+                        losses: vec![1.0, 0.5],
+                    }],
                 }],
             }],
         }
@@ -391,6 +399,8 @@ mod tests {
         assert!((fetch.cells[0].mean - 0.75).abs() < 1e-12);
         assert!((fetch.cells[0].std - 0.25).abs() < 1e-12);
         assert_eq!(fetch.weights.len(), 2);
+        let seeds: Vec<u64> = fetch.fits.iter().map(|f| f.seed).collect();
+        assert_eq!(seeds, vec![0, 1], "each seed's loss curves are kept");
         assert!((fetch.train_seconds - 20.0).abs() < 1e-12);
         // Round trip through the JSON `abil table` writes.
         let back: TableDoc = serde_json::from_str(&m.to_json().unwrap()).unwrap();

@@ -135,6 +135,13 @@ pub struct FitStats {
     pub examples: usize,
     pub seconds: f64,
     pub products: Vec<crate::nn::fused::Product>,
+    /// Mean training loss of each epoch.
+    pub losses: Vec<f32>,
+}
+
+/// Shows a fit's last epoch on the progress bar's message: which network, the epoch and its loss.
+fn show_epoch(progress: &indicatif::ProgressBar, label: &str, epoch: usize, of: usize, loss: f32) {
+    progress.set_message(format!("{label}: epoch {epoch}/{of}, loss {loss:.3}"));
 }
 
 /// The shared loop: shuffled mini-batches (seeded; windows of one length each for a DT head), AdamW
@@ -150,7 +157,7 @@ fn fit_limited<M: burn::module::Module>(
     (cfg, (kind, config)): (&BehaviourConfig, (NetKind, &BehaviourNetConfig)),
     progress: &indicatif::ProgressBar,
     logits: impl Fn(&M, BatchTensors) -> Tensor<2>,
-    limit: Option<usize>,
+    (limit, label): (Option<usize>, &str),
 ) -> (M, FitStats) {
     let dropout = head == HeadKind::Dt && cfg.dropout_of(abil) > 0.0;
     let mut stats = FitStats::default();
@@ -165,7 +172,7 @@ fn fit_limited<M: burn::module::Module>(
                 (head, abil),
                 cfg,
                 progress,
-                (limit, &mut stats),
+                (limit, label, &mut stats),
             );
             stats.seconds = t0.elapsed().as_secs_f64();
             let net = params.write(net.valid().to_device(&crate::nn::inference_device()));
@@ -179,7 +186,9 @@ fn fit_limited<M: burn::module::Module>(
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
     let ce = CrossEntropyLossConfig::new().init(&device);
-    'epochs: for _ in 0..epochs {
+    'epochs: for epoch in 0..epochs {
+        let mut sum = 0.0;
+        let mut n = 0usize;
         for chunk in batches(examples, cfg.batch, windows, &mut rng) {
             if limit.is_some_and(|l| stats.steps >= l) {
                 break 'epochs;
@@ -194,11 +203,16 @@ fn fit_limited<M: burn::module::Module>(
             );
             let rows = batch_rows(&ex, windows, spec);
             let loss = ce.forward(logits(&net, batch_tensors(&rows, &device)), target);
+            sum += loss.clone().into_scalar::<f32>() as f64;
+            n += 1;
             let grads = GradientsParams::from_grads(loss.backward(), &net);
             net = optim.step(cfg.lr, net, grads);
             stats.steps += 1;
             stats.examples += ex.len();
         }
+        let mean = (sum / n.max(1) as f64) as f32;
+        stats.losses.push(mean);
+        show_epoch(progress, label, epoch + 1, epochs, mean);
         progress.inc(1);
     }
     stats.seconds = t0.elapsed().as_secs_f64();
@@ -213,14 +227,17 @@ fn fit_fused(
     (head, abil): (HeadKind, bool),
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
-    (limit, stats): (Option<usize>, &mut FitStats),
+    (limit, label, stats): (Option<usize>, &str, &mut FitStats),
 ) -> Params {
     let windows = head == HeadKind::Dt;
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let mut optim = AdamW::new(&params, 5e-4);
     let mut grads = params.zeros_like();
     let mut caches = Caches::default();
-    'epochs: for _ in 0..cfg.epochs_of(head, abil) {
+    let epochs = cfg.epochs_of(head, abil);
+    'epochs: for epoch in 0..epochs {
+        let mut sum = 0.0;
+        let mut n = 0usize;
         for chunk in batches(examples, cfg.batch, windows, &mut rng) {
             if limit.is_some_and(|l| stats.steps >= l) {
                 break 'epochs;
@@ -228,18 +245,24 @@ fn fit_fused(
             let ex: Vec<&Example> = chunk.iter().map(|&i| &examples[i]).collect();
             let rows = batch_rows(&ex, windows, spec);
             grads.fill_zero();
-            if stats.steps == 0 {
-                let (_, log) = crate::nn::fused::logging_products(|| {
+            let loss = if stats.steps == 0 {
+                let (loss, log) = crate::nn::fused::logging_products(|| {
                     net.loss_and_grads(&params, &mut grads, &rows, &mut caches)
                 });
                 stats.products = log;
+                loss
             } else {
-                net.loss_and_grads(&params, &mut grads, &rows, &mut caches);
-            }
+                net.loss_and_grads(&params, &mut grads, &rows, &mut caches)
+            };
+            sum += loss as f64;
+            n += 1;
             optim.step(cfg.lr, &mut params, &grads);
             stats.steps += 1;
             stats.examples += ex.len();
         }
+        let mean = (sum / n.max(1) as f64) as f32;
+        stats.losses.push(mean);
+        show_epoch(progress, label, epoch + 1, epochs, mean);
         progress.inc(1);
     }
     params
@@ -269,7 +292,7 @@ pub(super) fn fit_module_limited(
                 (cfg, (NetKind::Module, &config)),
                 progress,
                 |net, b| net.forward(b.scene, b.bound),
-                limit,
+                (limit, &format!("seed {} · ABIL-BC {op}", cfg.seed)),
             );
             (ModuleHead::Bc(net), stats)
         }
@@ -281,7 +304,7 @@ pub(super) fn fit_module_limited(
                 (cfg, (NetKind::ModuleDt, &config)),
                 progress,
                 |net, b| net.forward(b.scene, b.bound, b.prev),
-                limit,
+                (limit, &format!("seed {} · ABIL-DT {op}", cfg.seed)),
             );
             (ModuleHead::Dt(net), stats)
         }
@@ -312,7 +335,7 @@ pub(super) fn fit_bc_limited(
                 (cfg, (NetKind::Bc, &config)),
                 progress,
                 |net, b| net.forward(b.scene, b.goal),
-                limit,
+                (limit, &format!("seed {} · BC", cfg.seed)),
             );
             (BaselineHead::Bc(net), stats)
         }
@@ -324,7 +347,7 @@ pub(super) fn fit_bc_limited(
                 (cfg, (NetKind::Dt, &config)),
                 progress,
                 |net, b| net.forward(b.scene, b.goal, b.prev),
-                limit,
+                (limit, &format!("seed {} · DT", cfg.seed)),
             );
             (BaselineHead::Dt(net), stats)
         }

@@ -269,6 +269,15 @@ pub fn fit_module(
     fit::fit_module_limited(job, cfg, progress, None).0
 }
 
+/// [`fit_module`], with what the fit did (its loss per epoch among it).
+pub fn fit_module_stats(
+    job: ModuleJob,
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+) -> (Module, FitStats) {
+    fit::fit_module_limited(job, cfg, progress, None)
+}
+
 /// Relative cost of a fit, for scheduling: examples × epochs, a DT head about three times a BC
 /// head's per example (it encodes two states and runs the transformer), a baseline's scene
 /// encoder about 1.5 times a module's pair of encoders.
@@ -379,6 +388,18 @@ pub fn fit_bc(
 ) -> (BaselineHead, Vec<String>) {
     fit::fit_bc_limited(job, cfg, progress, None).0
 }
+
+/// [`fit_bc`], with what the fit did (its loss per epoch among it).
+pub fn fit_bc_stats(
+    job: BcJob,
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+) -> (Baseline, FitStats) {
+    fit::fit_bc_limited(job, cfg, progress, None)
+}
+
+/// A fitted baseline and its action names.
+pub type Baseline = (BaselineHead, Vec<String>);
 
 #[cfg(test)]
 mod tests {
