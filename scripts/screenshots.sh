@@ -59,6 +59,23 @@ if [ -d assets/reports/budgets-minibehavior ]; then
   kill "$APP" 2>/dev/null || true
   wait "$APP" 2>/dev/null || true
 fi
+# Two quick Pickup runs (100 and 300 demos) compared on the dashboard, with their loss curves;
+# then the Train section mid-run (a frame a few seconds after it starts).
+rm -rf runs/compare
+"$BIN" table babyai --quick --tasks pickup --demos 100 --out-dir runs/compare/pickup-100-demos -q
+"$BIN" table babyai --quick --tasks pickup --demos 300 --out-dir runs/compare/pickup-300-demos -q
+"$BIN" gui --tab dashboard --runs runs/compare --compare runs/compare/pickup-300-demos >/dev/null 2>&1 &
+APP=$!
+sleep "${WAIT:-6}"
+import -window root "$OUT/dashboard-compare.png"
+kill "$APP" 2>/dev/null || true
+wait "$APP" 2>/dev/null || true
+"$BIN" gui --tab dashboard --runs runs/compare --train >/dev/null 2>&1 &
+APP=$!
+sleep "${WAIT_TRAIN:-2}"
+import -window root "$OUT/train-running.png"
+kill "$APP" 2>/dev/null || true
+wait "$APP" 2>/dev/null || true
 if command -v rerun >/dev/null 2>&1; then
   "$BIN" record demo --demos runs/workbench/babyai/pickup-basic-100.abd --demo 0 -o recordings/screenshot-demo.rrd
   rerun --bind 127.0.0.1 --window-size 1400x900 --screenshot-to "$OUT/rerun.png" recordings/screenshot-demo.rrd >/dev/null 2>&1 || true

@@ -347,15 +347,27 @@ fn dashboard_plots_a_report_and_names_a_broken_one() {
     h.get_by_label("0.700");
     h.get_by_label("0.800");
     // Side by side with the other run: its success and the difference, row by row.
-    h.state_mut().dashboard.compare_with(Some(2));
+    h.state_mut().dashboard.compare_path(&runs.join("c"));
+    assert_eq!(h.state().dashboard.compare, Some(2));
     h.run_steps(2);
     h.get_by_label("compared: success");
-    h.get_by_label("0.450");
+    // The 500-demo row against the compared run's 500 demos; the 100-demo row against its
+    // largest budget (it has no 100).
+    assert_eq!(h.get_all_by_label("0.450").count(), 2);
     h.get_by_label("+0.350");
+    h.get_by_label("+0.250");
     h.get_by_label(
         "Success rate: this report (500 demos, solid) beside the compared one (500 demos, dim)",
     );
     h.state_mut().dashboard.compare_with(None);
+    h.state_mut()
+        .dashboard
+        .compare_path(&dir.path().join("elsewhere"));
+    let err = h.state().dashboard.error.clone().unwrap();
+    assert!(
+        err.contains("elsewhere/table.csv: not a report under"),
+        "{err}"
+    );
     h.state_mut().dashboard.open(1);
     h.run_steps(2);
     let err = h.state().dashboard.error.clone().unwrap();
@@ -472,11 +484,19 @@ fn a_run_trained_from_the_window_lands_on_the_dashboard_and_plays_in_the_rollout
     let fits = &dash.curves[0].fits;
     let names: Vec<&str> = fits.iter().map(|f| f.fit.as_str()).collect();
     assert!(names.contains(&"perception"), "{names:?}");
-    let modules: Vec<_> = fits.iter().filter(|f| f.fit.starts_with("ABIL-BC ")).collect();
+    let modules: Vec<_> = fits
+        .iter()
+        .filter(|f| f.fit.starts_with("ABIL-BC "))
+        .collect();
     assert!(!modules.is_empty(), "{names:?}");
     for m in modules {
         let (first, last) = (m.losses[0], *m.losses.last().unwrap());
-        assert!(m.losses.len() > 1 && last < first, "{}: {:?}", m.fit, m.losses);
+        assert!(
+            m.losses.len() > 1 && last < first,
+            "{}: {:?}",
+            m.fit,
+            m.losses
+        );
     }
     h.get_by_label("Loss per epoch");
     let ckpt = f.dir.join("checkpoints/pickup-seed0");

@@ -213,6 +213,33 @@ impl Dashboard {
         }
     }
 
+    /// Compares with the report at `p` (a `table.csv` or the folder holding one); an error on the
+    /// dashboard when the runs folder has no such report.
+    pub fn compare_path(&mut self, p: &Path) {
+        if !self.scanned {
+            self.scan();
+        }
+        let csv = if p.extension().is_some_and(|e| e == "csv") {
+            p.to_path_buf()
+        } else {
+            p.join("table.csv")
+        };
+        let same = |r: &PathBuf| match (r.canonicalize(), csv.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => *r == csv,
+        };
+        match self.reports.iter().position(same) {
+            Some(i) => self.compare_with(Some(i)),
+            None => {
+                self.error = Some(format!(
+                    "{}: not a report under {} (compare needs a table.csv there)",
+                    csv.display(),
+                    self.runs_dir.display()
+                ))
+            }
+        }
+    }
+
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         if !self.scanned {
             self.scan();
@@ -280,12 +307,7 @@ impl Dashboard {
                         ui.label(format!("{:.3}", r.grounding));
                         ui.label(format!("{:.2}", r.seconds_per_episode * 1e3));
                         if comparing {
-                            let o = self.compare_rows.iter().find(|o| {
-                                o.demos == r.demos
-                                    && o.task == r.task
-                                    && o.variant == r.variant
-                                    && o.method == r.method
-                            });
+                            let o = self.compared_row(r);
                             match o {
                                 Some(o) => {
                                     ui.label(format!("{:.3}", o.mean));
@@ -301,6 +323,22 @@ impl Dashboard {
                     }
                 });
         });
+    }
+
+    /// The compared report's row for `r`'s task, variant and method: at `r`'s budget when it has
+    /// that one, else at its largest (two runs with different numbers of demos compare).
+    fn compared_row(&self, r: &Row) -> Option<&Row> {
+        let same = |o: &&Row| o.task == r.task && o.variant == r.variant && o.method == r.method;
+        self.compare_rows
+            .iter()
+            .filter(same)
+            .find(|o| o.demos == r.demos)
+            .or_else(|| {
+                self.compare_rows
+                    .iter()
+                    .filter(same)
+                    .max_by_key(|o| o.demos)
+            })
     }
 
     fn methods(&self) -> Vec<String> {
@@ -431,10 +469,24 @@ impl Dashboard {
         });
         self.curve_pick = (gi, seed);
         let g = &self.curves[gi];
+        // The compared run's curves of the same task, at the same budget when it has it.
         let other = self
             .compare_curves
             .iter()
-            .find(|o| o.task == g.task && o.demos == g.demos);
+            .filter(|o| o.task == g.task)
+            .find(|o| o.demos == g.demos)
+            .or_else(|| {
+                self.compare_curves
+                    .iter()
+                    .filter(|o| o.task == g.task)
+                    .max_by_key(|o| o.demos)
+            });
+        if let Some(o) = other {
+            ui.weak(format!(
+                "solid: this report; dashed: the compared one ({} · {} demos)",
+                o.task, o.demos
+            ));
+        }
         let points = |f: &FitCurve| -> PlotPoints {
             f.losses
                 .iter()

@@ -273,6 +273,31 @@ impl Workbench {
             .collect()
     }
 
+    /// Starts the Train section's run as it is set (`abil gui --train`): the chosen experiment's
+    /// domain's pipeline, with the editor's KB when that is ticked.
+    pub fn start_training(&mut self) {
+        let domain = crate::catalogue::experiment(&self.train.experiment)
+            .map(|(m, _)| m.domain)
+            .unwrap_or_default();
+        let run = self
+            .domains_fns()
+            .into_iter()
+            .find(|(n, _)| *n == domain)
+            .map(|(_, f)| f);
+        match run {
+            Some(run) => {
+                let kb = self.editor.kb.clone();
+                self.train.start(run, kb);
+            }
+            None => {
+                self.train.error = Some(format!(
+                    "experiment `{}`: no such experiment, or its domain has no panels",
+                    self.train.experiment
+                ))
+            }
+        }
+    }
+
     /// Takes a finished training run in: the dashboard opens its report and the rollout viewer
     /// of its domain offers its checkpoints.
     pub fn poll_training(&mut self) {
@@ -360,7 +385,16 @@ impl eframe::App for Workbench {
 }
 
 /// Opens the window (`abil`, `abil gui`).
-pub fn run(options: Options, tab: Tab) -> Result<(), String> {
+/// What the window does on opening, besides showing `tab`.
+#[derive(Clone, Debug, Default)]
+pub struct Launch {
+    /// Start the Train section's run (its defaults) at once.
+    pub train: bool,
+    /// The dashboard compares its report with this `table.csv` (or the folder holding one).
+    pub compare: Option<PathBuf>,
+}
+
+pub fn run(options: Options, tab: Tab, launch: Launch) -> Result<(), String> {
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("ABIL Workbench")
@@ -374,6 +408,12 @@ pub fn run(options: Options, tab: Tab) -> Result<(), String> {
             cc.egui_ctx.set_visuals(egui::Visuals::dark());
             let mut wb = Workbench::new(options);
             wb.tab = tab;
+            if let Some(c) = &launch.compare {
+                wb.dashboard.compare_path(c);
+            }
+            if launch.train {
+                wb.start_training();
+            }
             Ok(Box::new(wb))
         }),
     )

@@ -17,6 +17,13 @@ pub struct GuiArgs {
     /// [default: runs].
     #[arg(long)]
     runs: Option<PathBuf>,
+    /// Start the dashboard's Train run (its defaults: BabyAI Pickup, ABIL-BC and BC, 100 demos,
+    /// quick) as the window opens.
+    #[arg(long)]
+    train: bool,
+    /// Compare the dashboard's report with this one (a `table.csv` under --runs, or its folder).
+    #[arg(long)]
+    compare: Option<PathBuf>,
 }
 
 /// `--tab`: the workbench's panels.
@@ -46,5 +53,9 @@ pub fn run(a: &GuiArgs) -> Result<()> {
     if let Some(r) = &a.runs {
         opts.runs_dir = r.clone();
     }
-    abil::app::run(opts, a.tab.into()).map_err(anyhow::Error::msg)
+    let launch = abil::app::Launch {
+        train: a.train,
+        compare: a.compare.clone(),
+    };
+    abil::app::run(opts, a.tab.into(), launch).map_err(anyhow::Error::msg)
 }
