@@ -515,6 +515,17 @@ fn a_run_trained_from_the_window_lands_on_the_dashboard_and_plays_in_the_rollout
     let r = rv.rollout.as_ref().unwrap();
     assert!(r.decisions.iter().all(|d| d.node.is_some()));
     assert!(r.success, "the trained agent picks the object up");
+    // Acting on a belief: each step carries the posterior over the KB's nodes, drawn as a lane.
+    rv.acting = abil::policy::Acting::Filter;
+    rv.run();
+    rv.wait();
+    let r = rv.rollout.as_ref().unwrap();
+    assert!(r.success, "the same agent on its belief");
+    let nodes = rv.kb.as_ref().unwrap().nodes.len();
+    assert!(r.decisions.iter().all(|d| d.belief.len() == nodes));
+    h.state_mut().tab = Tab::Rollouts;
+    h.run_steps(3);
+    h.get_by_label("Belief over the KB's nodes, step by step (click a step to seek):");
 }
 
 #[test]

@@ -13,7 +13,12 @@ pub struct Lit {
     pub node: Option<usize>,
     pub edge: Option<usize>,
     pub visited: Vec<bool>,
+    /// The agent's belief over the nodes, when it keeps one (a bar under each node).
+    pub belief: Vec<f32>,
 }
+
+/// The colour of belief (bars under the nodes, the belief lane).
+pub const BELIEF: Color32 = Color32::from_rgb(90, 200, 230);
 
 const NODE_H: f32 = 22.0;
 const LIT: Color32 = Color32::from_rgb(255, 210, 70);
@@ -108,7 +113,10 @@ pub fn kb_graph(
         let id = ui.id().with(("kb-node", i));
         let resp = ui
             .interact(*r, id, Sense::click())
-            .on_hover_text(format!("{}: {}", n.name, n.condition));
+            .on_hover_text(match lit.belief.get(i) {
+                Some(b) => format!("{}: {}\nbelief {b:.3}", n.name, n.condition),
+                None => format!("{}: {}", n.name, n.condition),
+            });
         resp.widget_info(|| {
             egui::WidgetInfo::labeled(egui::WidgetType::Button, true, format!("node {}", n.name))
         });
@@ -123,6 +131,13 @@ pub fn kb_graph(
             ui.visuals().widgets.inactive.bg_fill
         };
         painter.rect_filled(*r, 4.0, fill);
+        if let Some(&b) = lit.belief.get(i) {
+            let bar = Rect::from_min_size(
+                r.left_bottom() + vec2(0.0, 1.0),
+                vec2(r.width() * b.clamp(0.0, 1.0), 3.0),
+            );
+            painter.rect_filled(bar, 1.0, BELIEF);
+        }
         let named = |list: &[(String, _)]| list.iter().any(|(x, _)| *x == n.name);
         if named(&kb.goals) || named(&kb.starts) {
             painter.rect_stroke(

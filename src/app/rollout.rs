@@ -44,6 +44,9 @@ pub struct RolloutViewer<D: Domain> {
     /// Checkpoint folder of the learned agents (`abil table <experiment> --checkpoints` writes
     /// them).
     pub checkpoint: String,
+    /// How an ABIL agent picks its node and binding, and the reading error its belief assumes.
+    pub acting: crate::policy::Acting,
+    pub reading_error: f32,
     pub rollout: Option<Rollout<D>>,
     /// The KB the rollout's task ran with (drawn beside it).
     pub kb: Option<KnowledgeBase>,
@@ -98,6 +101,8 @@ impl<D: Domain> RolloutViewer<D> {
             episode: 0,
             agent,
             checkpoint,
+            acting: crate::policy::Acting::Greedy,
+            reading_error: 0.1,
             rollout: None,
             kb: None,
             tables: None,
@@ -138,6 +143,7 @@ impl<D: Domain> RolloutViewer<D> {
     pub fn run(&mut self) {
         let (task, variant, seed, i, agent) =
             (self.task, self.variant, self.seed, self.episode, self.agent);
+        let (acting, reading_error) = (self.acting, self.reading_error);
         let ckpt = PathBuf::from(self.checkpoint.trim());
         self.error = None;
         self.message = None;
@@ -176,6 +182,7 @@ impl<D: Domain> RolloutViewer<D> {
                         let manifest =
                             crate::catalogue::manifest(D::NAME).map_err(|e| e.to_string())?;
                         policy.avoid_repeats(manifest.acting.avoid_repeats);
+                        policy.set_acting(acting, reading_error);
                         tables = Some(trained.tables.clone());
                         rollout(policy.as_mut(), &ep, cap)
                     }
@@ -228,7 +235,12 @@ impl<D: Domain> RolloutViewer<D> {
             self.episode
         ));
         let rec = crate::record::to_file("abil-rollout", &path).map_err(|e| e.to_string())?;
-        crate::record::rollout(&rec, r).map_err(|e| e.to_string())?;
+        let nodes: Vec<String> = self
+            .kb
+            .iter()
+            .flat_map(|kb| kb.nodes.iter().map(|n| n.name.clone()))
+            .collect();
+        crate::record::rollout(&rec, r, &nodes).map_err(|e| e.to_string())?;
         rec.flush_blocking().map_err(|e| e.to_string())?;
         drop(rec);
         self.message = Some(super::open_in_rerun(&path));
@@ -254,6 +266,26 @@ impl<D: Domain> RolloutViewer<D> {
                 let l = ui.label("checkpoint:");
                 ui.add(egui::TextEdit::singleline(&mut self.checkpoint).desired_width(260.0))
                     .labelled_by(l.id);
+            }
+            if matches!(self.agent, Agent::Learned(m) if m.is_abil()) {
+                use crate::policy::Acting;
+                ui.label("acting:");
+                egui::ComboBox::from_id_salt("acting")
+                    .selected_text(self.acting.name())
+                    .show_ui(ui, |ui| {
+                        for a in [Acting::Greedy, Acting::Filter] {
+                            ui.selectable_value(&mut self.acting, a, a.name());
+                        }
+                    });
+                if self.acting == Acting::Filter {
+                    ui.add(
+                        egui::DragValue::new(&mut self.reading_error)
+                            .range(0.001..=0.5)
+                            .speed(0.005)
+                            .prefix("reading error "),
+                    )
+                    .on_hover_text("how often the belief takes one reading to be wrong");
+                }
             }
             ui.label("task:");
             egui::ComboBox::from_id_salt("task")
@@ -398,13 +430,25 @@ impl<D: Domain> RolloutViewer<D> {
             }
             ui.add_space(6.0);
             ui.label("The KB as the agent perceives it (click a node to seek to its next visit):");
+            let belief = r
+                .decisions
+                .get(self.t)
+                .map(|d| d.belief.clone())
+                .unwrap_or_default();
             let lit = super::kb_view::Lit {
                 node,
                 edge,
                 visited,
+                belief,
             };
             if let Some(n) = super::kb_view::kb_graph(ui, kb, &lit, (110.0, 320.0))
                 && let Some(t) = super::kb_view::seek_node(&nodes, n, self.t + 1)
+            {
+                self.t = t;
+                self.timeline.playing = false;
+            }
+            if r.decisions.iter().any(|d| !d.belief.is_empty())
+                && let Some(t) = belief_lane(ui, kb, &r.decisions, self.t)
             {
                 self.t = t;
                 self.timeline.playing = false;
@@ -494,4 +538,68 @@ fn perceived<D: Domain>(
                 .text(format!("{p} {v:.2}")),
         );
     }
+}
+
+/// The belief over the KB's nodes along the episode: a row per node, a column per step, the
+/// cell's brightness its posterior, the current step framed; click a column to seek to it.
+fn belief_lane<D: Domain>(
+    ui: &mut egui::Ui,
+    kb: &KnowledgeBase,
+    decisions: &[crate::policy::Decision<D>],
+    now: usize,
+) -> Option<usize> {
+    ui.add_space(4.0);
+    ui.label("Belief over the KB's nodes, step by step (click a step to seek):");
+    let rows = kb.nodes.len();
+    let row_h = 12.0;
+    let label_w = kb.nodes.iter().map(|n| n.name.len()).max().unwrap_or(4) as f32 * 7.0 + 8.0;
+    let width = ui.available_width().clamp(200.0, 1100.0);
+    let (area, resp) = ui.allocate_exact_size(
+        egui::vec2(width, row_h * rows as f32 + 4.0),
+        egui::Sense::click(),
+    );
+    let painter = ui.painter_at(area);
+    painter.rect_filled(area, 2.0, ui.visuals().extreme_bg_color);
+    let steps = decisions.len().max(1);
+    let col_w = (area.width() - label_w) / steps as f32;
+    let font = egui::FontId::monospace(10.0);
+    for (i, n) in kb.nodes.iter().enumerate() {
+        let y = area.top() + 2.0 + i as f32 * row_h;
+        painter.text(
+            egui::pos2(area.left() + 4.0, y + row_h / 2.0),
+            egui::Align2::LEFT_CENTER,
+            &n.name,
+            font.clone(),
+            ui.visuals().text_color(),
+        );
+        for (t, d) in decisions.iter().enumerate() {
+            let b = d.belief.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0);
+            if b <= 0.0 {
+                continue;
+            }
+            let c = super::kb_view::BELIEF;
+            let cell = egui::Rect::from_min_size(
+                egui::pos2(area.left() + label_w + t as f32 * col_w, y),
+                egui::vec2(col_w.max(1.0), row_h - 1.0),
+            );
+            painter.rect_filled(
+                cell,
+                0.0,
+                Color32::from_rgba_unmultiplied(c.r(), c.g(), c.b(), (b * 255.0) as u8),
+            );
+        }
+    }
+    let x = area.left() + label_w + now as f32 * col_w;
+    painter.rect_stroke(
+        egui::Rect::from_min_size(
+            egui::pos2(x, area.top()),
+            egui::vec2(col_w.max(2.0), area.height()),
+        ),
+        0.0,
+        egui::Stroke::new(1.5, Color32::WHITE),
+        egui::StrokeKind::Inside,
+    );
+    let picked = resp.interact_pointer_pos().filter(|_| resp.clicked())?;
+    let t = ((picked.x - area.left() - label_w) / col_w).floor();
+    (t >= 0.0).then(|| (t as usize).min(steps - 1))
 }

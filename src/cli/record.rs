@@ -59,6 +59,12 @@ pub enum RecordCommand {
         seed: u64,
         #[arg(long, default_value_t = 3)]
         episodes: usize,
+        /// ABIL agents: `filter` acts on a belief over the KB's state (logged as
+        /// `kb/belief/<node>`), readings taken to be wrong with probability --reading-error.
+        #[arg(long)]
+        filter: bool,
+        #[arg(long, default_value_t = 0.1)]
+        reading_error: f32,
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
@@ -185,6 +191,8 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
             checkpoint,
             seed,
             episodes,
+            filter,
+            reading_error,
             output,
         } => {
             use abil::policy::{ExpertPolicy, Policy};
@@ -210,6 +218,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                 }
             };
             let rec = abil::record::to_file("abil-rollout", &path)?;
+            let node_names: Vec<String> = kb.nodes.iter().map(|n| n.name.clone()).collect();
             let mut successes = 0;
             let mut expert = abil::babyai::BabyAi::expert();
             for i in 0..episodes {
@@ -229,10 +238,13 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                                 .unwrap_or_default(),
                         )),
                     };
+                if filter {
+                    policy.set_acting(abil::policy::Acting::Filter, reading_error);
+                }
                 let r = abil::eval::rollout(policy.as_mut(), &ep, entry.eval_cap);
                 successes += r.success as usize;
                 rec.set_time_sequence("episode", i as i64);
-                abil::record::rollout(&rec, &r)?;
+                abil::record::rollout(&rec, &r, &node_names)?;
             }
             eprintln!("{agent_name}: {successes}/{episodes} episodes succeeded");
             (path, rec)

@@ -61,6 +61,11 @@ pub struct TableArgs {
     /// manifest's `[acting] avoid_repeats`.
     #[arg(long, value_parser = Choice::<Repeats>::new("repeats"))]
     repeats: Option<Repeats>,
+    /// How ABIL policies pick their node and binding: `greedy` (from each step's readings, the
+    /// paper's get_op; the default) or `filter` (on a belief over the KB's state kept over the
+    /// episode, the baseline acting where it is flat)
+    #[arg(long, value_parser = Choice::<ActingArg>::new("acting"))]
+    acting: Option<ActingArg>,
     /// Merge these reports (`table.json` of runs of this experiment, e.g. one task or seed per
     /// process) into one, pooling each task's seeds, instead of training.
     #[arg(long, num_args = 1.., value_name = "TABLE_JSON")]
@@ -137,6 +142,13 @@ impl From<GroundingNoise> for abil::eval::table::GroundingNoise {
 enum Repeats {
     Avoid,
     Repeat,
+}
+
+/// `--acting`, for [`abil::policy::Acting`].
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ActingArg {
+    Greedy,
+    Filter,
 }
 
 /// `--trainer`, for [`abil::learn::behaviour::Trainer`].
@@ -262,6 +274,12 @@ pub fn run(a: &TableArgs) -> Result<()> {
         return merge(a, &experiment);
     }
     let mut cfg = TableConfig::of_manifest(&manifest, a.quick);
+    if let Some(x) = a.acting {
+        cfg.acting = match x {
+            ActingArg::Greedy => abil::policy::Acting::Greedy,
+            ActingArg::Filter => abil::policy::Acting::Filter,
+        };
+    }
     if let Some(r) = a.repeats {
         cfg.avoid_repeats = r == Repeats::Avoid;
     }

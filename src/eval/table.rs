@@ -51,6 +51,10 @@ pub struct TableConfig {
     /// the manifest's `[acting]`).
     #[serde(default, skip_serializing_if = "is_false")]
     pub avoid_repeats: bool,
+    /// How ABIL policies pick their node and binding: greedily per step (the paper's get_op) or
+    /// on a belief kept over the episode ([`crate::policy::belief`]).
+    #[serde(default, skip_serializing_if = "is_greedy")]
+    pub acting: crate::policy::Acting,
     /// Set from outside to stop the run at its next phase (the workbench's Cancel): it then
     /// returns [`TableError::Cancelled`] and writes nothing.
     #[serde(skip)]
@@ -60,6 +64,10 @@ pub struct TableConfig {
 /// Reports of runs that act as the authors do keep the layout they had before the option.
 fn is_false(b: &bool) -> bool {
     !*b
+}
+
+fn is_greedy(a: &crate::policy::Acting) -> bool {
+    *a == crate::policy::Acting::Greedy
 }
 
 impl TableConfig {
@@ -78,6 +86,7 @@ impl TableConfig {
             grounding_noise_in: NoiseScope::Both,
             checkpoints: None,
             avoid_repeats: false,
+            acting: crate::policy::Acting::Greedy,
             cancel: None,
         }
     }
@@ -105,6 +114,7 @@ impl TableConfig {
             grounding_noise_in: NoiseScope::Both,
             checkpoints: None,
             avoid_repeats: false,
+            acting: crate::policy::Acting::Greedy,
             cancel: None,
         }
     }
@@ -165,6 +175,10 @@ pub struct TaskReport {
     /// network (one per epoch). Absent from reports written before curves were kept.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub fits: Vec<FitCurve>,
+    /// Per seed, with `--acting filter`: the reading error the belief assumed, estimated from
+    /// the acting perception's own readings on the training demos.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reading_error: Vec<f32>,
 }
 
 /// One fit's training loss.
@@ -495,6 +509,7 @@ pub fn run<D: Domain>(
     let mut weights = Vec::new();
     let mut phases = PhaseSeconds::default();
     let curves = std::sync::Mutex::new(Vec::new());
+    let mut reading_errors = Vec::new();
     // Between phases: stop when asked to, and say what comes next.
     let phase = |what: String| -> Result<(), TableError> {
         if cfg
@@ -647,14 +662,40 @@ pub fn run<D: Domain>(
                 BcPolicy::new(kb, net, actions).avoiding_repeats(cfg.avoid_repeats)
             })
         };
+        // The belief's reading error, from the acting perception's own readings on the training
+        // demos (no labels).
+        let reading_error = match cfg.acting {
+            crate::policy::Acting::Filter => crate::policy::belief::estimate_reading_error::<D>(
+                kb,
+                act_tables,
+                ds.demos.iter().take(100).map(|d| d.states()),
+            ),
+            crate::policy::Acting::Greedy => crate::policy::belief::MIN_ERROR,
+        };
+        if cfg.acting == crate::policy::Acting::Filter {
+            reading_errors.push(reading_error);
+        }
+        let fallback = |net: &Option<crate::learn::behaviour::Baseline>| {
+            net.as_ref().map(|(net, actions)| {
+                BcPolicy::new(kb, net.clone(), actions.clone()).avoiding_repeats(cfg.avoid_repeats)
+            })
+        };
+        let (bc_fallback, dt_fallback) = (fallback(&bc), fallback(&dt));
         let (mut bc_policy, mut dt_policy) = (baseline(bc), baseline(dt));
         for (k, e) in proto.evals.iter().enumerate() {
             let (etask, variant, ekb, cap) = (e.task, e.variant, e.kb, e.cap);
             for (mi, m) in Method::ALL.into_iter().enumerate() {
-                let abil_policy = |mods: &Option<Vec<crate::agent::modules::Module>>| {
+                let abil_policy = |mods: &Option<Vec<crate::agent::modules::Module>>,
+                                   head: HeadKind| {
+                    let fallback = match head {
+                        HeadKind::Bc => &bc_fallback,
+                        HeadKind::Dt => &dt_fallback,
+                    };
                     mods.as_ref().map(|mods| {
                         AbilPolicy::new(ekb, act_tables.clone(), mods.clone())
                             .avoiding_repeats(cfg.avoid_repeats)
+                            .acting(cfg.acting, reading_error)
+                            .with_fallback(fallback.clone())
                     })
                 };
                 let r = match m {
@@ -664,10 +705,10 @@ pub fn run<D: Domain>(
                     Method::Dt => dt_policy
                         .as_mut()
                         .map(|p| evaluate::<D>(p, etask, variant, cfg.episodes, seed + 1, cap)),
-                    Method::AbilBc => abil_policy(&abil_bc).map(|mut p| {
+                    Method::AbilBc => abil_policy(&abil_bc, HeadKind::Bc).map(|mut p| {
                         evaluate::<D>(&mut p, etask, variant, cfg.episodes, seed + 1, cap)
                     }),
-                    Method::AbilDt => abil_policy(&abil_dt).map(|mut p| {
+                    Method::AbilDt => abil_policy(&abil_dt, HeadKind::Dt).map(|mut p| {
                         evaluate::<D>(&mut p, etask, variant, cfg.episodes, seed + 1, cap)
                     }),
                 };
@@ -718,6 +759,7 @@ pub fn run<D: Domain>(
             c.sort_by(|a, b| (a.seed, &a.fit).cmp(&(b.seed, &b.fit)));
             c
         },
+        reading_error: reading_errors,
     })
 }
 
@@ -782,6 +824,20 @@ pub fn markdown(reports: &[TaskReport]) -> String {
                 .collect();
             s += &format!(" {g:.4} | {} |\n", ms.join(" / "));
         }
+    }
+    let errors: Vec<String> = reports
+        .iter()
+        .filter(|r| !r.reading_error.is_empty())
+        .map(|r| {
+            let e: Vec<String> = r.reading_error.iter().map(|e| format!("{e:.3}")).collect();
+            format!("{} {}", r.task, e.join(" / "))
+        })
+        .collect();
+    if !errors.is_empty() {
+        s += &format!(
+            "\nActing on a belief; the reading error it assumed per seed (from the perception's own readings): {}.\n",
+            errors.join(", ")
+        );
     }
     s
 }

@@ -330,6 +330,7 @@ fn pool(into: &mut TaskReport, r: TaskReport) {
         .extend(r.grounding_per_predicate);
     into.weights.extend(r.weights);
     into.fits.extend(r.fits);
+    into.reading_error.extend(r.reading_error);
     into.fits
         .sort_by(|a, b| (a.seed, &a.fit).cmp(&(b.seed, &b.fit)));
     into.train_seconds += r.train_seconds;
@@ -377,6 +378,7 @@ mod tests {
                         fit: "BC".into(),
                         losses: vec![1.0, 0.5],
                     }],
+                    reading_error: Vec::new(),
                 }],
             }],
         }

@@ -13,6 +13,9 @@ use crate::nn::policy::{SceneBatch, scene_batch};
 use burn::prelude::*;
 use serde::Serialize;
 
+pub mod belief;
+pub use belief::{Acting, Belief};
+
 /// The learned policies of Table 1 (PDSketch aside).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub enum Method {
@@ -98,6 +101,8 @@ pub struct Decision<D: Domain> {
     pub action: Option<D::Action>,
     /// The acting module's action distribution (empty for a primitive or the expert).
     pub probs: Vec<(String, f32)>,
+    /// With [`Acting::Filter`]: the posterior over the KB's nodes, in file order (else empty).
+    pub belief: Vec<f32>,
 }
 
 impl<D: Domain> Default for Decision<D> {
@@ -108,6 +113,7 @@ impl<D: Domain> Default for Decision<D> {
             objects: Vec::new(),
             action: None,
             probs: Vec::new(),
+            belief: Vec::new(),
         }
     }
 }
@@ -132,6 +138,9 @@ pub trait Policy<D: Domain> {
     /// the episode ([`Tried`]); off by default (the authors' argmax). Policies without a network
     /// ignore it.
     fn avoid_repeats(&mut self, _on: bool) {}
+    /// How a KB-driven policy picks its node and binding ([`Acting`]), on readings each wrong
+    /// with probability `error`; the others ignore it.
+    fn set_acting(&mut self, _acting: Acting, _error: f32) {}
 }
 
 /// The actions a policy has taken from each state of the episode, by the state's hash, for
@@ -226,6 +235,7 @@ fn argmax(v: &[f32]) -> usize {
 }
 
 /// The BC or DT baseline (after its network's head).
+#[derive(Clone)]
 pub struct BcPolicy<'k> {
     pub kb: &'k KnowledgeBase,
     pub net: BaselineHead,
@@ -320,6 +330,38 @@ impl<D: Domain> AtomValues<f32> for OneState<'_, D> {
     }
 }
 
+/// Atom values on one state as the belief holds them: static learned atoms from every reading of
+/// the episode so far, changing learned ones from this step's reading no surer than `1 − ε`, given
+/// ones exact.
+struct BeliefView<'a, D: Domain> {
+    now: OneState<'a, D>,
+    belief: &'a Belief,
+    is_static: &'a [bool],
+}
+
+impl<D: Domain> AtomValues<f32> for BeliefView<'_, D> {
+    fn n_objects(&self) -> usize {
+        self.now.n_objects()
+    }
+    fn atom(&self, pred: u16, args: &[usize]) -> f32 {
+        let p = self.now.atom(pred, args);
+        if !self.now.learned[pred as usize] {
+            return p;
+        }
+        let id = |o: usize| self.now.scene.objects.get(o).map(|x| x.id);
+        if self.is_static[pred as usize]
+            && let [o] = args
+            && let Some(q) = id(*o).and_then(|id| self.belief.static_prob(pred, id))
+        {
+            return q;
+        }
+        self.belief.dynamic(p)
+    }
+    fn constant(&self, value: f32) -> f32 {
+        value
+    }
+}
+
 /// The step before, where a DT module acted: its edge, scene and action.
 struct History {
     edge: usize,
@@ -349,7 +391,32 @@ pub struct AbilPolicy<'k> {
     /// plan first, the planner's own first among the shortest (the KB's alternatives: pick from
     /// the floor or the table; go to the cabinet to open it, or straight in when it is open).
     plans: Vec<Option<(usize, Vec<usize>)>>,
+    /// Greedy (this step's readings) or on the belief kept over the episode.
+    pub acting: Acting,
+    belief: Belief,
+    /// Per predicate: static in the KB (`learned static`).
+    is_static: Vec<bool>,
+    /// The baseline that acts where the belief is flat, or an irreversible primitive is not sure
+    /// enough (filter only), and whether it acted last step.
+    fallback: Option<(BcPolicy<'k>, bool)>,
+    /// The action executed last step (a primitive edge may have fired).
+    last_action: Option<String>,
+    /// Whether this step's state is new to the episode (filter: its readings are evidence).
+    new_state: bool,
 }
+
+/// A node whose posterior is at least this share of the largest is plausible; the most advanced
+/// plausible node is acted from (a node's condition is usually stronger than its predecessor's,
+/// so the two are even where the stronger one's learned atoms are even odds).
+pub const PLAUSIBLE: f32 = 0.45;
+
+/// Below this value of its binding (on the belief), an irreversible primitive waits: the
+/// fallback acts, or the operator that leads to the node, for one more look.
+pub const PRIMITIVE_CONFIDENCE: f32 = 0.9;
+
+/// A perception whose readings are wrong this often or more (the belief's reading error) tells
+/// nothing: the belief stays flat, and the fallback acts.
+pub const FLAT_ERROR: f32 = 0.4;
 
 impl<'k> AbilPolicy<'k> {
     pub fn new(kb: &'k KnowledgeBase, tables: Tables, modules: Vec<Module>) -> AbilPolicy<'k> {
@@ -400,7 +467,99 @@ impl<'k> AbilPolicy<'k> {
             learned: kb.spec.learned_mask(),
             compiled: Default::default(),
             plans,
+            acting: Acting::Greedy,
+            belief: Belief::new(belief::MIN_ERROR),
+            is_static: kb
+                .spec
+                .predicates
+                .iter()
+                .map(|p| kb.predicate(&p.name).is_some_and(|d| d.is_static))
+                .collect(),
+            fallback: None,
+            last_action: None,
+            new_state: false,
         }
+    }
+
+    /// This policy acting greedily or on a belief that takes each reading to be wrong with
+    /// probability `error` ([`belief::reading_error`] estimates it).
+    pub fn acting(mut self, acting: Acting, error: f32) -> AbilPolicy<'k> {
+        self.set_acting(acting, error);
+        self
+    }
+
+    /// [`Self::acting`] in place.
+    pub fn set_acting(&mut self, acting: Acting, error: f32) {
+        self.acting = acting;
+        // The KB's exclusive groups of static learned predicates (one colour, one type).
+        let spec = &self.kb.spec;
+        let groups = self
+            .kb
+            .constraints
+            .iter()
+            .filter_map(|c| {
+                let exactly = match c.kind {
+                    crate::kb::ConstraintKind::ExactlyOne => true,
+                    crate::kb::ConstraintKind::AtMostOne => false,
+                    _ => return None,
+                };
+                let preds: Vec<u16> = c
+                    .preds
+                    .iter()
+                    .filter_map(|(name, _)| spec.predicate(name).map(|(i, _)| i as u16))
+                    .filter(|&i| self.is_static[i as usize] && self.learned[i as usize])
+                    .collect();
+                (preds.len() == c.preds.len()).then_some((preds, exactly))
+            })
+            .collect();
+        self.belief = Belief::new(error).with_groups(groups);
+    }
+
+    /// The baseline that acts where the belief is flat (with [`Acting::Filter`]).
+    pub fn with_fallback(mut self, fallback: Option<BcPolicy<'k>>) -> AbilPolicy<'k> {
+        self.fallback = fallback.map(|f| (f, false));
+        self
+    }
+
+    /// Where the agent can be now if it was in node `m` a step ago, with weights: staying put,
+    /// any node down a chain of learned edges (halving per edge), and the target of a primitive
+    /// edge from any of those whose action was just executed.
+    fn reach(&self, m: usize) -> Vec<(usize, f32)> {
+        let mut out = vec![(m, 1.0f32)];
+        let mut frontier = vec![m];
+        let mut w = 1.0;
+        while !frontier.is_empty() {
+            w *= 0.5;
+            let mut next = Vec::new();
+            for &n in &frontier {
+                for e in self.kb.out_edges(n) {
+                    let t = self.kb.edge_target(e);
+                    if matches!(self.kb.edges[e].behaviour, Behaviour::Learned { .. })
+                        && !out.iter().any(|o| o.0 == t)
+                    {
+                        out.push((t, w));
+                        next.push(t);
+                    }
+                }
+            }
+            frontier = next;
+        }
+        if let Some(a) = &self.last_action {
+            let from: Vec<usize> = out.iter().map(|o| o.0).collect();
+            for n in from {
+                for e in self.kb.out_edges(n) {
+                    let t = self.kb.edge_target(e);
+                    if matches!(&self.kb.edges[e].behaviour, Behaviour::Primitive { action, .. } if action == a)
+                    {
+                        match out.iter_mut().find(|o| o.0 == t) {
+                            Some(o) => o.1 = o.1.max(1.0),
+                            None => out.push((t, 1.0)),
+                        }
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// This policy, avoiding repeated actions or not ([`Tried`]).
@@ -439,24 +598,17 @@ impl<'k> AbilPolicy<'k> {
 
     /// The best binding of `vars` (others fixed in `slots`) over the candidate objects `cands`, for
     /// the conjunction (fuzzy min) of `terms`; returns its value.
-    fn bind<D: Domain>(
-        &self,
+    fn bind(
         terms: &[&Expr],
-        (s, scene): (&D::State, &Scene),
+        view: &impl AtomValues<f32>,
         slots: &mut Vec<usize>,
         vars: &[usize],
         cands: &[usize],
     ) -> f32 {
-        let view: OneState<D> = OneState {
-            state: s,
-            scene,
-            tables: &self.tables,
-            learned: &self.learned,
-        };
         let value = |sl: &mut Vec<usize>| {
             terms
                 .iter()
-                .map(|e| eval(e, sl, &view))
+                .map(|e| eval(e, sl, view))
                 .fold(f32::MAX, f32::min)
         };
         if vars.is_empty() || cands.is_empty() {
@@ -536,13 +688,131 @@ fn vars_in(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
 
 /// The KB's operator selection and argument binding read only the domain's scene, given atoms and
 /// the mission's parameters: ABIL acts in any domain.
+impl AbilPolicy<'_> {
+    /// [`Self::bind`] on this step's readings (greedy) or on the belief (filter).
+    fn value<D: Domain>(
+        &self,
+        terms: &[&Expr],
+        (s, scene): (&D::State, &Scene),
+        slots: &mut Vec<usize>,
+        (vars, cands): (&[usize], &[usize]),
+    ) -> f32 {
+        let now: OneState<D> = OneState {
+            state: s,
+            scene,
+            tables: &self.tables,
+            learned: &self.learned,
+        };
+        if self.acting == Acting::Filter {
+            let view = BeliefView {
+                now,
+                belief: &self.belief,
+                is_static: &self.is_static,
+            };
+            Self::bind(terms, &view, slots, vars, cands)
+        } else {
+            Self::bind(terms, &now, slots, vars, cands)
+        }
+    }
+
+    /// The node to act from, and its binding: greedily, the most advanced node whose condition
+    /// holds on this step's readings; on the belief, after this step's readings are added, the
+    /// most advanced of the nodes whose posterior is at least half the largest.
+    fn choose_node<D: Domain>(
+        &mut self,
+        exprs: &[Expr],
+        (s, now): (&D::State, &Scene),
+        cands: &[usize],
+    ) -> (usize, Vec<usize>) {
+        let n_vars = self.kb.vars.len();
+        let filter = self.acting == Acting::Filter;
+        self.new_state = filter && self.belief.first_visit(D::noise_hash(0, s));
+        if self.new_state {
+            // Every static learned atom of every object the variables range over, in a state not
+            // seen before this episode.
+            for (pred, &st) in self.is_static.iter().enumerate() {
+                if !(st && self.learned[pred] && self.kb.spec.predicates[pred].arity == 1) {
+                    continue;
+                }
+                for &o in cands {
+                    let p = self.tables.prob::<D>(s, now, pred as u16, &[o]);
+                    self.belief.observe(pred as u16, now.objects[o].id, p);
+                }
+            }
+        }
+        let mut best: Option<(usize, usize, Vec<usize>)> = None; // (remaining, node, slots)
+        let mut like = vec![0.0f32; exprs.len()];
+        let mut bound = vec![Vec::new(); exprs.len()];
+        for (n, e) in exprs.iter().enumerate() {
+            let remaining = self.plans[n].as_ref().map(|(l, _)| *l);
+            // Greedily, nodes no more advanced than the best so far need no look.
+            if !filter
+                && (remaining.is_none()
+                    || best.as_ref().is_some_and(|c| remaining.unwrap_or(0) >= c.0))
+            {
+                continue;
+            }
+            let mut vars = Vec::new();
+            vars_in(e, n_vars, &mut vars);
+            let mut slots = vec![cands[0]; n_vars];
+            let v = self.value::<D>(&[e], (s, now), &mut slots, (&vars, cands));
+            like[n] = v;
+            if let (false, Some(r)) = (filter, remaining)
+                && v > self.kb.threshold
+            {
+                best = Some((r, n, slots.clone()));
+            }
+            bound[n] = slots;
+        }
+        if filter {
+            let reach: Vec<Vec<(usize, f32)>> = (0..exprs.len()).map(|m| self.reach(m)).collect();
+            self.belief.step(&reach, &like);
+            let b = &self.belief.nodes;
+            let top = b.iter().copied().fold(0.0f32, f32::max);
+            best = None;
+            for n in 0..exprs.len() {
+                let Some(r) = self.plans[n].as_ref().map(|(l, _)| *l) else {
+                    continue;
+                };
+                if b[n] <= 0.0 || b[n] < PLAUSIBLE * top {
+                    continue;
+                }
+                let better = best
+                    .as_ref()
+                    .is_none_or(|c| r < c.0 || (r == c.0 && b[n] > b[c.1]));
+                if better {
+                    best = Some((r, n, bound[n].clone()));
+                }
+            }
+        }
+        match best {
+            Some((_, n, sl)) => (n, sl),
+            None => (self.kb.start_index(), vec![cands[0]; n_vars]),
+        }
+    }
+}
+
+/// The KB's operator selection and argument binding read only the domain's scene, given atoms and
+/// the mission's parameters: ABIL acts in any domain.
 impl<D: Domain> Policy<D> for AbilPolicy<'_> {
     fn reset(&mut self) {
         self.history = None;
         self.tried.reset();
+        self.belief.reset();
+        self.last_action = None;
+        if let Some((f, active)) = &mut self.fallback {
+            Policy::<D>::reset(f);
+            *active = false;
+        }
     }
     fn avoid_repeats(&mut self, on: bool) {
         self.tried.on = on;
+        if let Some((f, _)) = &mut self.fallback {
+            Policy::<D>::avoid_repeats(f, on);
+        }
+    }
+    fn set_acting(&mut self, acting: Acting, error: f32) {
+        AbilPolicy::set_acting(self, acting, error);
     }
     fn act(&mut self, s: &D::State, mission: &D::Mission) -> Decision<D> {
         let params = D::mission_params(mission);
@@ -552,27 +822,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
         let now = D::scene(s);
         // Variables range over the scene's objects but the scenery, as for the networks.
         let cands = features::behaviour_objects(&now);
-        // Evaluate every node with its best binding; the most advanced one that holds wins.
-        let mut choice: Option<(usize, usize, Vec<usize>)> = None; // (remaining, node, slots)
-        for (n, e) in exprs.iter().enumerate() {
-            let Some((remaining, _)) = self.plans[n].as_ref().map(|(l, a)| (*l, a)) else {
-                continue;
-            };
-            if choice.as_ref().is_some_and(|c| remaining >= c.0) {
-                continue;
-            }
-            let mut vars = Vec::new();
-            vars_in(e, n_vars, &mut vars);
-            let mut slots = vec![cands[0]; n_vars];
-            let v = self.bind::<D>(&[e], (s, &now), &mut slots, &vars, &cands);
-            if v > self.kb.threshold {
-                choice = Some((remaining, n, slots));
-            }
-        }
-        let (node, mut slots) = match choice {
-            Some((_, n, sl)) => (n, sl),
-            None => (self.kb.start_index(), vec![cands[0]; n_vars]),
-        };
+        let (node, mut slots) = self.choose_node::<D>(exprs, (s, &now), &cands);
         let Some(alts) = self.plans[node].as_ref().map(|(_, a)| a.clone()) else {
             return Decision::default();
         };
@@ -610,12 +860,11 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             // The target as the operator will leave it: what it must make true of the given atoms
             // (facing the object) relaxed, what must stay false (the book not yet on the shelf)
             // read as it is now.
-            let v = self.bind::<D>(
+            let v = self.value::<D>(
                 &[&exprs[node], &conditions.after[target]],
                 (s, &now),
                 &mut sl,
-                &vars,
-                &cands,
+                (&vars, &cands),
             );
             if best.as_ref().is_none_or(|b| v > b.0) {
                 best = Some((v, edge, sl));
@@ -624,10 +873,53 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                 break;
             }
         }
-        let Some((_, edge, bound)) = best else {
+        let Some((value, mut edge, bound)) = best else {
             return Decision::default();
         };
         slots = bound;
+        let belief = if self.acting == Acting::Filter {
+            self.belief.nodes.clone()
+        } else {
+            Vec::new()
+        };
+        // On the belief: where it is flat, the fallback acts; an irreversible primitive not sure
+        // enough gives way to the learned operator that leads to its node (one more step, one
+        // more reading).
+        if self.acting == Acting::Filter {
+            let primitive = matches!(self.kb.edges[edge].behaviour, Behaviour::Primitive { .. });
+            let flat = self.belief.error >= FLAT_ERROR;
+            // Only while looking again can tell more: in a state seen before the readings are the
+            // same, and waiting would go round in circles.
+            let unsure = primitive && value < PRIMITIVE_CONFIDENCE && self.new_state;
+            if flat {
+                if let Some((f, active)) = &mut self.fallback {
+                    if !*active {
+                        Policy::<D>::reset(f);
+                    }
+                    *active = true;
+                    let d: Decision<D> = f.act(s, mission);
+                    self.history = None;
+                    self.last_action = d.action.map(|a| D::action_name(a).to_string());
+                    return Decision {
+                        node: Some(self.kb.nodes[node].name.clone()),
+                        operator: Some("fallback (flat belief)".into()),
+                        belief,
+                        ..d
+                    };
+                }
+            }
+            if unsure
+                && let Some(e) = (0..self.kb.edges.len()).find(|&e| {
+                    self.kb.edge_target(e) == node
+                        && matches!(self.kb.edges[e].behaviour, Behaviour::Learned { .. })
+                })
+            {
+                edge = e;
+            }
+            if let Some((_, active)) = &mut self.fallback {
+                *active = false;
+            }
+        }
         let e = &self.kb.edges[edge];
         let arg_vars = arg_vars_of(edge);
         let objects: Vec<usize> = arg_vars.iter().map(|&v| slots[v]).collect();
@@ -688,6 +980,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             }),
         };
         self.history = history;
+        self.last_action = action.map(|a| D::action_name(a).to_string());
         Decision {
             node: Some(self.kb.nodes[node].name.clone()),
             operator: Some(e.label()),
@@ -697,6 +990,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                 .collect(),
             action,
             probs,
+            belief,
         }
     }
 }

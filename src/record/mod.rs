@@ -181,8 +181,13 @@ pub fn demo<D: Domain>(
 }
 
 /// Logs one rollout on the current `episode`: grid, decisions (node, operator, bound objects,
-/// action and its probabilities) and the outcome.
-pub fn rollout<D: Domain>(rec: &RecordingStream, r: &Rollout<D>) -> RecordingStreamResult<()> {
+/// action and its probabilities, and the belief over the KB's nodes when the policy keeps one:
+/// `kb/belief/<node>`, `nodes` the KB's node names in file order) and the outcome.
+pub fn rollout<D: Domain>(
+    rec: &RecordingStream,
+    r: &Rollout<D>,
+    nodes: &[String],
+) -> RecordingStreamResult<()> {
     let names = r.worlds.first().map(D::object_names).unwrap_or_default();
     for (t, w) in r.worlds.iter().enumerate() {
         rec.set_time_sequence("step", t as i64);
@@ -204,6 +209,9 @@ pub fn rollout<D: Domain>(rec: &RecordingStream, r: &Rollout<D>) -> RecordingStr
         }
         for (a, p) in &d.probs {
             rec.log(format!("policy/p/{a}"), &rerun::Scalars::single(*p as f64))?;
+        }
+        for (n, b) in nodes.iter().zip(&d.belief) {
+            rec.log(format!("kb/belief/{n}"), &rerun::Scalars::single(*b as f64))?;
         }
     }
     let text = format!(

@@ -115,6 +115,7 @@ impl<D: Domain> Inspector<D> {
                 node: r.nodes.get(self.t).copied(),
                 edge: r.ops.get(self.t).copied(),
                 visited: visited(kb.nodes.len(), &r.nodes[..=self.t.min(r.nodes.len() - 1)]),
+                belief: Vec::new(),
             };
             if let Some(n) = crate::app::kb_view::kb_graph(ui, kb, &lit, (110.0, 320.0))
                 && let Some(t) = crate::app::kb_view::seek_node(&r.nodes, n, self.t + 1)

@@ -1,0 +1,323 @@
+//! Acting on a belief over the KB's state: the online form of abduction. Where the greedy policy
+//! re-derives its node and binding from each step's readings alone (the authors' `get_op`), the
+//! filter keeps, across the steps of an episode,
+//! - per object, the log-odds of each static learned atom (colours, types): every step's reading
+//!   adds its evidence, at most `ln((1 − ε) / ε)` for a reading wrong with probability `ε`, so one
+//!   wrong reading does not outvote the ones before it;
+//! - a posterior over the KB's nodes: a forward filter whose transitions are staying put or the
+//!   KB's edges (a learned edge any step, a primitive edge only when its action was just
+//!   executed), whose evidence is each node's condition on the belief's atom values, given atoms
+//!   exact (a node whose given atoms are false has no weight).
+//!
+//! No task name: the belief reads the KB and the perception only.
+
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+
+/// How an ABIL policy picks its node and binding each step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Acting {
+    /// From this step's readings alone (the paper's get_op).
+    #[default]
+    Greedy,
+    /// From the belief kept over the episode ([`Belief`]).
+    Filter,
+}
+
+impl Acting {
+    pub fn name(self) -> &'static str {
+        match self {
+            Acting::Greedy => "greedy",
+            Acting::Filter => "filter",
+        }
+    }
+}
+
+/// The smallest reading error the belief assumes: even a perfect perception's readings are not
+/// taken as certain, so that evidence can still turn.
+pub const MIN_ERROR: f32 = 1e-3;
+
+/// Mass that leaks to every node each step, so that a belief misled by a run of wrong readings
+/// can recover.
+pub const LEAK: f32 = 0.01;
+
+/// The belief of one episode.
+#[derive(Clone, Debug)]
+pub struct Belief {
+    /// The assumed probability that one reading is wrong.
+    pub error: f32,
+    /// Accumulated log-odds of static atoms, by (predicate, object id).
+    statics: HashMap<(u16, u32), f32>,
+    /// The posterior over the KB's nodes after the last step; empty before the first.
+    pub nodes: Vec<f32>,
+    /// Groups of static predicates of which exactly one (`true`) or at most one (`false`) holds
+    /// of each object (the KB's `exactly-one` / `at-most-one` constraints): their readings are
+    /// evidence for one hypothesis, which member holds.
+    groups: Vec<(Vec<u16>, bool)>,
+    /// The states whose readings are in: a state seen again reads the same (its readings are one
+    /// draw), so it adds no evidence.
+    seen: std::collections::HashSet<u64>,
+}
+
+fn logit(p: f32) -> f32 {
+    let p = p.clamp(1e-6, 1.0 - 1e-6);
+    (p / (1.0 - p)).ln()
+}
+
+fn sigmoid(x: f32) -> f32 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+impl Belief {
+    /// A belief for readings each wrong with probability `error` (clamped to
+    /// `[MIN_ERROR, 0.5]`).
+    pub fn new(error: f32) -> Belief {
+        Belief {
+            error: error.clamp(MIN_ERROR, 0.5),
+            statics: HashMap::new(),
+            nodes: Vec::new(),
+            groups: Vec::new(),
+            seen: Default::default(),
+        }
+    }
+
+    /// This belief, with groups of static predicates that exclude each other (`exactly`: one of
+    /// them holds; else at most one).
+    pub fn with_groups(mut self, groups: Vec<(Vec<u16>, bool)>) -> Belief {
+        self.groups = groups;
+        self
+    }
+
+    pub fn reset(&mut self) {
+        self.statics.clear();
+        self.nodes.clear();
+        self.seen.clear();
+    }
+
+    /// Whether the state hashed `key` is new this episode (its readings are then evidence);
+    /// records it.
+    pub fn first_visit(&mut self, key: u64) -> bool {
+        self.seen.insert(key)
+    }
+
+    /// The most one reading can say, in log-odds: `ln((1 − ε) / ε)`.
+    pub fn cap(&self) -> f32 {
+        ((1.0 - self.error) / self.error).ln()
+    }
+
+    /// One step's reading `p` of static atom `pred(object)`.
+    pub fn observe(&mut self, pred: u16, object: u32, p: f32) {
+        let cap = self.cap();
+        *self.statics.entry((pred, object)).or_default() += logit(p).clamp(-cap, cap);
+    }
+
+    /// P(`pred(object)`) from every reading so far; `None` before the first. A predicate of a
+    /// group is one hypothesis among the group's: with each reading wrong independently, the
+    /// likelihood of "member k holds" is a constant times `exp(l_k)` (`l_k` the member's summed
+    /// log-odds), so the posterior is their softmax (uniform prior; at most one: "none" has
+    /// `l = 0`). Alone, it is `sigmoid(l)`.
+    pub fn static_prob(&self, pred: u16, object: u32) -> Option<f32> {
+        let l = *self.statics.get(&(pred, object))?;
+        let p = match self.groups.iter().find(|(g, _)| g.contains(&pred)) {
+            Some((g, exactly)) => {
+                let ls: Vec<f32> = g
+                    .iter()
+                    .map(|&q| self.statics.get(&(q, object)).copied().unwrap_or(0.0))
+                    .chain((!exactly).then_some(0.0))
+                    .collect();
+                let m = ls.iter().copied().fold(l, f32::max);
+                (l - m).exp() / ls.iter().map(|x| (x - m).exp()).sum::<f32>()
+            }
+            None => sigmoid(l),
+        };
+        Some(p.clamp(MIN_ERROR, 1.0 - MIN_ERROR))
+    }
+
+    /// A reading of a changing atom, as evidence: this step's reading, no surer than `1 − ε`.
+    pub fn dynamic(&self, p: f32) -> f32 {
+        p.clamp(self.error, 1.0 - self.error)
+    }
+
+    /// One step of the forward filter over the nodes. `reach[m]`: the nodes the agent can be in
+    /// now if it was in `m` a step ago, with weights (staying put among them); `like[n]`: the
+    /// evidence for node `n` now. The first step has no past: the posterior is the evidence.
+    pub fn step(&mut self, reach: &[Vec<(usize, f32)>], like: &[f32]) {
+        let n = like.len();
+        let mut post = vec![0.0f32; n];
+        if self.nodes.len() == n {
+            let mut prior = vec![0.0f32; n];
+            for (m, &b) in self.nodes.iter().enumerate() {
+                let total: f32 = reach[m].iter().map(|r| r.1).sum();
+                if total <= 0.0 {
+                    continue;
+                }
+                for &(to, w) in &reach[m] {
+                    prior[to] += b * w / total;
+                }
+            }
+            for (p, l) in post.iter_mut().zip(prior.iter()).zip(like) {
+                let (p, &prior) = p;
+                *p = ((1.0 - LEAK) * prior + LEAK / n as f32) * l;
+            }
+        } else {
+            post.copy_from_slice(like);
+        }
+        let z: f32 = post.iter().sum();
+        self.nodes = if z > 0.0 {
+            post.iter().map(|p| p / z).collect()
+        } else {
+            vec![1.0 / n.max(1) as f32; n]
+        };
+    }
+}
+
+/// The reading error of a perception estimated without labels: how often two readings of the same
+/// static atom of the same object, at two steps of a demo, disagree. With each reading wrong
+/// independently with probability ε, they agree with probability `(1 − ε)² + ε²`, so
+/// `ε = (1 − √(2·agree − 1)) / 2`. `readings`: per (demo, predicate, object) the readings along
+/// the demo. A perception whose errors stay put (the same object always misread) agrees with
+/// itself and reads as exact: the filter cannot see such errors.
+pub fn reading_error(readings: impl IntoIterator<Item = Vec<bool>>) -> f32 {
+    let (mut agree, mut pairs) = (0.0f64, 0.0f64);
+    for r in readings {
+        let n = r.len() as f64;
+        if n < 2.0 {
+            continue;
+        }
+        let t = r.iter().filter(|&&b| b).count() as f64;
+        let f = n - t;
+        agree += t * (t - 1.0) / 2.0 + f * (f - 1.0) / 2.0;
+        pairs += n * (n - 1.0) / 2.0;
+    }
+    if pairs == 0.0 {
+        return MIN_ERROR;
+    }
+    let a = (agree / pairs).max(0.5);
+    (((1.0 - (2.0 * a - 1.0).sqrt()) / 2.0) as f32).clamp(MIN_ERROR, 0.5)
+}
+
+/// [`reading_error`] of `tables` on demos (their states, in order): every static learned unary
+/// atom of the KB on every object the policy's variables range over, at every step.
+pub fn estimate_reading_error<D: crate::domain::Domain>(
+    kb: &crate::kb::KnowledgeBase,
+    tables: &crate::agent::tables::Tables,
+    demos: impl Iterator<Item = Vec<D::State>>,
+) -> f32 {
+    let preds: Vec<u16> = kb
+        .spec
+        .predicates
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| {
+            p.arity == 1
+                && p.kind == crate::domain::PredicateKind::Learned
+                && kb.predicate(&p.name).is_some_and(|d| d.is_static)
+        })
+        .map(|(i, _)| i as u16)
+        .collect();
+    let mut readings = Vec::new();
+    for states in demos {
+        let mut per: std::collections::BTreeMap<(u16, u32), Vec<bool>> = Default::default();
+        for st in &states {
+            let scene = D::scene(st);
+            for o in crate::agent::features::behaviour_objects(&scene) {
+                for &p in &preds {
+                    per.entry((p, scene.objects[o].id))
+                        .or_default()
+                        .push(tables.prob::<D>(st, &scene, p, &[o]) > 0.5);
+                }
+            }
+        }
+        readings.extend(per.into_values());
+    }
+    reading_error(readings)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn static_evidence_adds_up_capped_per_reading() {
+        // ε = 0.1: each reading says at most ln 9 ≈ 2.197.
+        let mut b = Belief::new(0.1);
+        assert!((b.cap() - 9f32.ln()).abs() < 1e-6);
+        assert_eq!(b.static_prob(3, 7), None);
+        b.observe(3, 7, 0.99); // logit 4.6, capped at ln 9
+        assert!((b.static_prob(3, 7).unwrap() - 0.9).abs() < 1e-5);
+        b.observe(3, 7, 0.99);
+        // Two readings: odds 81 : 1.
+        assert!((b.static_prob(3, 7).unwrap() - 81.0 / 82.0).abs() < 1e-5);
+        // One flipped reading takes back one: odds 9 : 1 again, still true.
+        b.observe(3, 7, 0.01);
+        assert!((b.static_prob(3, 7).unwrap() - 0.9).abs() < 1e-5);
+        // A soft reading adds its own log-odds: logit(0.75) = ln 3.
+        b.observe(3, 7, 0.75);
+        assert!((b.static_prob(3, 7).unwrap() - 27.0 / 28.0).abs() < 1e-5);
+        assert_eq!(b.static_prob(3, 8), None, "other objects are apart");
+        assert_eq!(b.dynamic(0.999), 0.9);
+    }
+
+    #[test]
+    fn exclusive_predicates_share_their_evidence() {
+        // Three colours, exactly one each. One step: red reads true, green and blue false, at
+        // ε = 0.25 (each reading ±ln 3). P(red) = 3 / (3 + 1/3 + 1/3) = 9/11.
+        let mut b = Belief::new(0.25).with_groups(vec![(vec![0, 1, 2], true)]);
+        for (q, p) in [(0, 1.0), (1, 0.0), (2, 0.0)] {
+            b.observe(q, 5, p);
+        }
+        assert!((b.static_prob(0, 5).unwrap() - 9.0 / 11.0).abs() < 1e-5);
+        assert!((b.static_prob(1, 5).unwrap() - 1.0 / 11.0).abs() < 1e-5);
+        // Alone, red would be 3/4: the others' readings are evidence for it too.
+        let mut alone = Belief::new(0.25);
+        alone.observe(0, 5, 1.0);
+        assert!((alone.static_prob(0, 5).unwrap() - 0.75).abs() < 1e-5);
+        // At most one: "none" is a hypothesis with l = 0: P(red) = 3 / (3 + 2/3 + 1).
+        let mut b = Belief::new(0.25).with_groups(vec![(vec![0, 1, 2], false)]);
+        for (q, p) in [(0, 1.0), (1, 0.0), (2, 0.0)] {
+            b.observe(q, 5, p);
+        }
+        assert!((b.static_prob(0, 5).unwrap() - 3.0 / (3.0 + 2.0 / 3.0 + 1.0)).abs() < 1e-5);
+    }
+
+    #[test]
+    fn the_node_filter_is_prior_times_evidence() {
+        // Two nodes: a → b by an edge. From a: stay (weight 1) or go to b (weight 1).
+        let reach = vec![vec![(0, 1.0), (1, 1.0)], vec![(1, 1.0)]];
+        let mut b = Belief::new(0.1);
+        b.step(&reach, &[1.0, 0.5]);
+        // The first step is the evidence, normalised: 2/3, 1/3.
+        assert!((b.nodes[0] - 2.0 / 3.0).abs() < 1e-6);
+        // Second step, evidence 1 for both. Prior: a gets 2/3 · 1/2 = 1/3; b gets 1/3 + 1/3.
+        // With the leak: 0.99 · prior + 0.005.
+        b.step(&reach, &[1.0, 1.0]);
+        let pa = 0.99 * (1.0 / 3.0) + 0.005;
+        let pb = 0.99 * (2.0 / 3.0) + 0.005;
+        assert!((b.nodes[0] - pa / (pa + pb)).abs() < 1e-6, "{:?}", b.nodes);
+        // A node ruled out by exact evidence has no weight, whatever came before.
+        b.step(&reach, &[1.0, 0.0]);
+        assert_eq!(b.nodes, vec![1.0, 0.0]);
+    }
+
+    #[test]
+    fn the_reading_error_comes_back_from_agreement() {
+        // Per object 10 readings, 8 right and 2 wrong (ε = 0.2 in the sample): 28 + 1 = 29 of
+        // the 45 pairs agree, and the estimate is 0.231 (pairs of one object are not independent).
+        let r: Vec<Vec<bool>> = (0..50)
+            .map(|k| {
+                let mut v = vec![k % 2 == 0; 10];
+                v[0] = !v[0];
+                v[1] = !v[1];
+                v
+            })
+            .collect();
+        let e = reading_error(r);
+        let by_hand = (1.0 - (2.0 * 29.0 / 45.0 - 1.0f32).sqrt()) / 2.0; // 0.231
+        assert!((e - by_hand).abs() < 1e-5, "{e}");
+        // Readings that always agree: the floor. Coin flips: 0.5.
+        assert_eq!(reading_error(vec![vec![true; 5]; 3]), MIN_ERROR);
+        let coin: Vec<Vec<bool>> = vec![vec![true, false, true, false]; 10];
+        assert!(reading_error(coin) > 0.45);
+    }
+}

@@ -1,0 +1,127 @@
+//! Acting on a belief over the KB's state (`--acting filter`) on a trained Pickup agent: with
+//! exact readings it decides as the greedy policy does, step for step; one wrong reading of the
+//! target's colour turns the greedy policy to another object and leaves the filter's binding
+//! where it was.
+
+use abil::domain::Domain;
+use abil::envs::babyai::BabyAi;
+use abil::policy::{AbilPolicy, Acting, Decision, Policy};
+use std::process::Command;
+
+/// A quick Pickup run's checkpoint (ABIL-BC and BC).
+fn trained(dir: &std::path::Path) -> (abil::kb::KnowledgeBase, abil::agent::checkpoint::Trained) {
+    let o = Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args([
+            "table",
+            "babyai",
+            "--quick",
+            "--tasks",
+            "pickup",
+            "--methods",
+        ])
+        .args(["abil-bc", "--checkpoints", "-q", "--out-dir"])
+        .arg(dir)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let kb = abil::catalogue::bundled("kbs/babyai/pickup.kb").unwrap();
+    let t = abil::agent::checkpoint::load(&dir.join("checkpoints/pickup-seed0"), &kb).unwrap();
+    (kb, t)
+}
+
+fn same(a: &Decision<BabyAi>, b: &Decision<BabyAi>) -> bool {
+    (&a.node, &a.operator, &a.objects, a.action) == (&b.node, &b.operator, &b.objects, b.action)
+}
+
+#[test]
+fn the_filter_decides_as_greedy_on_exact_readings_and_holds_its_binding_through_one_wrong_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (kb, t) = trained(dir.path());
+    let modules = t.modules.clone().unwrap();
+    let task = BabyAi::task_from_name("pickup").unwrap();
+    let variant = BabyAi::variants(task)[0];
+    let new = |acting, error| {
+        AbilPolicy::new(&kb, t.tables.clone(), modules.clone()).acting(acting, error)
+    };
+
+    // Exact readings (the floor of the reading error): the same decision at every step.
+    let (mut greedy, mut filter) = (new(Acting::Greedy, 0.0), new(Acting::Filter, 0.0));
+    for i in 0..20 {
+        let ep = abil::eval::episode::<BabyAi>(task, variant, 1, i);
+        let r = abil::eval::rollout::<BabyAi>(&mut greedy, &ep, 64);
+        Policy::<BabyAi>::reset(&mut filter);
+        for (t, (w, g)) in r.worlds.iter().zip(&r.decisions).enumerate() {
+            let f: Decision<BabyAi> = filter.act(&BabyAi::observe(w), &ep.mission);
+            assert!(
+                same(g, &f),
+                "episode {i}, step {t}: greedy {g:?}, filter {f:?}"
+            );
+            assert_eq!(f.belief.len(), kb.nodes.len());
+            assert!((f.belief.iter().sum::<f32>() - 1.0).abs() < 1e-4);
+        }
+    }
+
+    // One wrong reading: the target's colour read false for one step, in the middle of going to
+    // it (readings wrong one time in ten assumed).
+    let mut flipped_greedy = 0;
+    for i in 0..40 {
+        let ep = abil::eval::episode::<BabyAi>(task, variant, 1, i);
+        let mut greedy = new(Acting::Greedy, 0.0);
+        let mut filter = new(Acting::Filter, 0.1);
+        Policy::<BabyAi>::reset(&mut filter);
+        let mut w = ep.world.clone();
+        let colour = &BabyAi::mission_params(&ep.mission)
+            .into_iter()
+            .find(|(k, _)| k == "C")
+            .unwrap()
+            .1;
+        let pred = kb.spec.predicate(&format!("is-{colour}")).unwrap().0 as u16;
+        let column = t
+            .tables
+            .heads
+            .unary
+            .iter()
+            .position(|&p| p == pred)
+            .unwrap();
+        let n = t.tables.heads.unary.len();
+        for step in 0..6 {
+            let s = BabyAi::observe(&w);
+            let before: Decision<BabyAi> = filter.act(&s, &ep.mission);
+            let Some(a) = before.action else { break };
+            if step == 3 && before.operator.as_deref() == Some("goto(o)") {
+                // The next state, with the bound object's colour misread in it.
+                let mut next = w.clone();
+                BabyAi::step(&mut next, a);
+                let s2 = BabyAi::observe(&next);
+                let scene = BabyAi::scene(&s2);
+                let o = scene
+                    .objects
+                    .iter()
+                    .find(|o| o.id as usize == before.objects[0])
+                    .unwrap();
+                let code = t.tables.code(o);
+                let clean_g: Decision<BabyAi> = greedy.act(&s2, &ep.mission);
+                for p in [&mut greedy, &mut filter] {
+                    let v = &mut p.tables.unary[code * n + column];
+                    *v = 1.0 - *v;
+                }
+                let (g2, f2): (Decision<BabyAi>, Decision<BabyAi>) =
+                    (greedy.act(&s2, &ep.mission), filter.act(&s2, &ep.mission));
+                if g2.objects != clean_g.objects || g2.node != clean_g.node {
+                    flipped_greedy += 1;
+                }
+                assert_eq!(
+                    f2.objects, before.objects,
+                    "episode {i}: the filter kept its object through one wrong reading"
+                );
+                break;
+            }
+            BabyAi::step(&mut w, a);
+        }
+    }
+    assert!(
+        flipped_greedy > 0,
+        "the wrong reading turns the greedy policy away somewhere (else the test shows nothing)"
+    );
+}
