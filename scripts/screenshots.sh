@@ -63,7 +63,7 @@ fi
 # then the Train section mid-run (a frame a few seconds after it starts).
 rm -rf runs/compare
 "$BIN" table babyai --quick --tasks pickup --demos 100 --out-dir runs/compare/pickup-100-demos -q
-"$BIN" table babyai --quick --tasks pickup --demos 300 --out-dir runs/compare/pickup-300-demos -q
+"$BIN" table babyai --quick --tasks pickup --demos 300 --out-dir runs/compare/pickup-300-demos -q --checkpoints
 "$BIN" gui --tab dashboard --runs runs/compare --compare runs/compare/pickup-300-demos >/dev/null 2>&1 &
 APP=$!
 sleep "${WAIT:-6}"
@@ -74,6 +74,14 @@ wait "$APP" 2>/dev/null || true
 APP=$!
 sleep "${WAIT_TRAIN:-2}"
 import -window root "$OUT/train-running.png"
+kill "$APP" 2>/dev/null || true
+wait "$APP" 2>/dev/null || true
+# That run's ABIL-BC agent acting on its belief: the belief on the KB graph and as a lane.
+"$BIN" gui --tab rollouts --filter --checkpoint runs/compare/pickup-300-demos/checkpoints/pickup-seed0 >/dev/null 2>&1 &
+APP=$!
+sleep "${WAIT:-6}"
+sleep 4
+import -window root "$OUT/rollouts-belief.png"
 kill "$APP" 2>/dev/null || true
 wait "$APP" 2>/dev/null || true
 if command -v rerun >/dev/null 2>&1; then

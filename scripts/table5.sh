@@ -22,6 +22,7 @@ for repeats in avoid repeat; do
 done
 for repeats in avoid repeat; do
   for acting in filter greedy; do
+    [ "${ONLY_ACTING:-}" ] && [ "$acting" != "$ONLY_ACTING" ] && continue
     run "a1-$acting-$repeats" --methods abil-bc,abil-dt --acting "$acting" --repeats "$repeats"
     for noise in reading code; do
       for a in 0.9 0.75 0.5; do

@@ -26,7 +26,9 @@ fn without_timings(v: serde_json::Value) -> serde_json::Value {
     match v {
         serde_json::Value::Object(m) => serde_json::Value::Object(
             m.into_iter()
-                .filter(|(k, _)| !k.contains("seconds") && k != "paper")
+                // Loss curves came after the saved runs (two runs of one seed keep equal ones:
+                // tests/learning.rs).
+                .filter(|(k, _)| !k.contains("seconds") && k != "paper" && k != "fits")
                 .map(|(k, v)| (k, without_timings(v)))
                 .collect(),
         ),

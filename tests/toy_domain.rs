@@ -519,7 +519,7 @@ fn the_generic_evaluation_runs_corridor_policies() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("corridor.rrd");
     let rec = abil::record::to_file("abil-test", &path).unwrap();
-    abil::record::rollout(&rec, &r).unwrap();
+    abil::record::rollout(&rec, &r, &[]).unwrap();
     let ds = dataset(Task::Unlock, Variant::Short);
     abil::record::demo(&rec, &ds.demos[0], None, None).unwrap();
     rec.flush_blocking().unwrap();

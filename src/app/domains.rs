@@ -43,6 +43,8 @@ pub trait DomainPanels: Any {
     fn train_fn(&self) -> super::train::TrainFn;
     /// A run trained `task`'s checkpoints under `dir`: the rollout viewer switches to them.
     fn offer_checkpoint(&mut self, task: &str, dir: &Path);
+    /// How the rollout viewer's ABIL agents act.
+    fn set_acting(&mut self, acting: crate::policy::Acting);
     fn as_any(&self) -> &dyn Any;
     fn as_any_mut(&mut self) -> &mut dyn Any;
 }
@@ -121,6 +123,9 @@ impl<D: Domain> DomainPanels for Panels<D> {
         };
         self.inspector.follow_task(task);
         self.rollouts.follow_task(task);
+    }
+    fn set_acting(&mut self, acting: crate::policy::Acting) {
+        self.rollouts.acting = acting;
     }
     fn train_fn(&self) -> super::train::TrainFn {
         crate::pipeline::run::<D>

@@ -273,6 +273,23 @@ impl Workbench {
             .collect()
     }
 
+    /// Offers checkpoint folder `dir` (`<task>-seed<k>`) to the rollout viewer of the domain its
+    /// `kb.kb` names (else the shown one), and shows that domain.
+    pub fn offer_checkpoint(&mut self, dir: &Path) {
+        let kb = std::fs::read_to_string(dir.join(crate::agent::checkpoint::KB_FILE))
+            .ok()
+            .and_then(|t| crate::catalogue::parse_kb(&t, "kb.kb").ok());
+        if let Some(kb) = kb {
+            self.show_domain(&kb.domain);
+        }
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let task = name.rsplit_once("-seed").map_or(name.as_str(), |(t, _)| t);
+        self.domains[self.domain].offer_checkpoint(task, dir);
+    }
+
     /// Starts the Train section's run as it is set (`abil gui --train`): the chosen experiment's
     /// domain's pipeline, with the editor's KB when that is ticked.
     pub fn start_training(&mut self) {
@@ -392,6 +409,11 @@ pub struct Launch {
     pub train: bool,
     /// The dashboard compares its report with this `table.csv` (or the folder holding one).
     pub compare: Option<PathBuf>,
+    /// How the rollout viewer's ABIL agents act.
+    pub acting: crate::policy::Acting,
+    /// A checkpoint folder (`<task>-seed<k>`, as `abil table --checkpoints` writes) for the
+    /// rollout viewer of the domain its KB names.
+    pub checkpoint: Option<PathBuf>,
 }
 
 pub fn run(options: Options, tab: Tab, launch: Launch) -> Result<(), String> {
@@ -413,6 +435,12 @@ pub fn run(options: Options, tab: Tab, launch: Launch) -> Result<(), String> {
             }
             if launch.train {
                 wb.start_training();
+            }
+            for d in &mut wb.domains {
+                d.set_acting(launch.acting);
+            }
+            if let Some(c) = &launch.checkpoint {
+                wb.offer_checkpoint(c);
             }
             Ok(Box::new(wb))
         }),

@@ -24,6 +24,14 @@ pub struct GuiArgs {
     /// Compare the dashboard's report with this one (a `table.csv` under --runs, or its folder).
     #[arg(long)]
     compare: Option<PathBuf>,
+    /// The rollout viewer's ABIL agents act on a belief over the KB's state (its lane shown)
+    /// instead of greedily.
+    #[arg(long)]
+    filter: bool,
+    /// A checkpoint folder for the rollout viewer (`<task>-seed<k>`, as `abil table
+    /// --checkpoints` writes): its agent plays that task.
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
 }
 
 /// `--tab`: the workbench's panels.
@@ -56,6 +64,12 @@ pub fn run(a: &GuiArgs) -> Result<()> {
     let launch = abil::app::Launch {
         train: a.train,
         compare: a.compare.clone(),
+        acting: if a.filter {
+            abil::policy::Acting::Filter
+        } else {
+            abil::policy::Acting::Greedy
+        },
+        checkpoint: a.checkpoint.clone(),
     };
     abil::app::run(opts, a.tab.into(), launch).map_err(anyhow::Error::msg)
 }

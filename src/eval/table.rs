@@ -556,6 +556,19 @@ pub fn run<D: Domain>(
         ground.push(g.accuracy);
         ground_per.push(g.per_predicate);
         phases.perception += lap(&mut lap_t);
+        // The belief's reading error, from the acting perception's own readings on the training
+        // demos (no labels).
+        let reading_error = match cfg.acting {
+            crate::policy::Acting::Filter => crate::policy::belief::estimate_reading_error::<D>(
+                kb,
+                act_tables,
+                ds.demos.iter().take(100).map(|d| d.states()),
+            ),
+            crate::policy::Acting::Greedy => crate::policy::belief::MIN_ERROR,
+        };
+        if cfg.acting == crate::policy::Acting::Filter {
+            reading_errors.push(reading_error);
+        }
         phase(format!("seed {seed}: abduction"))?;
         let abductions: Vec<_> = if has(Method::AbilBc) || has(Method::AbilDt) {
             let mut ab = Abductor::new(kb)?;
@@ -595,9 +608,18 @@ pub fn run<D: Domain>(
             })
         };
         let abil_bc_jobs = jobs_for(HeadKind::Bc)?;
-        let bc_job = has(Method::Bc).then(|| prepare_bc(kb, &ds, &bcfg, HeadKind::Bc));
+        // Acting on a belief over readings no better than chance, the baseline acts instead: it
+        // is trained for that even where its own column is not asked for.
+        let fallback_needed = |m: Method| {
+            cfg.acting == crate::policy::Acting::Filter
+                && reading_error >= crate::policy::FLAT_ERROR
+                && has(m)
+        };
+        let bc_job = (has(Method::Bc) || fallback_needed(Method::AbilBc))
+            .then(|| prepare_bc(kb, &ds, &bcfg, HeadKind::Bc));
         let abil_dt_jobs = jobs_for(HeadKind::Dt)?;
-        let dt_job = has(Method::Dt).then(|| prepare_bc(kb, &ds, &bcfg, HeadKind::Dt));
+        let dt_job = (has(Method::Dt) || fallback_needed(Method::AbilDt))
+            .then(|| prepare_bc(kb, &ds, &bcfg, HeadKind::Dt));
         let dropout = bcfg.dt_dropout > 0.0 || bcfg.abil_dt_dropout > 0.0;
         let fit_abil =
             |j: Option<_>, m| j.map(|j| fit_modules_curves(j, m, &bcfg, progress, &curves));
@@ -662,19 +684,6 @@ pub fn run<D: Domain>(
                 BcPolicy::new(kb, net, actions).avoiding_repeats(cfg.avoid_repeats)
             })
         };
-        // The belief's reading error, from the acting perception's own readings on the training
-        // demos (no labels).
-        let reading_error = match cfg.acting {
-            crate::policy::Acting::Filter => crate::policy::belief::estimate_reading_error::<D>(
-                kb,
-                act_tables,
-                ds.demos.iter().take(100).map(|d| d.states()),
-            ),
-            crate::policy::Acting::Greedy => crate::policy::belief::MIN_ERROR,
-        };
-        if cfg.acting == crate::policy::Acting::Filter {
-            reading_errors.push(reading_error);
-        }
         let fallback = |net: &Option<crate::learn::behaviour::Baseline>| {
             net.as_ref().map(|(net, actions)| {
                 BcPolicy::new(kb, net.clone(), actions.clone()).avoiding_repeats(cfg.avoid_repeats)
@@ -684,7 +693,7 @@ pub fn run<D: Domain>(
         let (mut bc_policy, mut dt_policy) = (baseline(bc), baseline(dt));
         for (k, e) in proto.evals.iter().enumerate() {
             let (etask, variant, ekb, cap) = (e.task, e.variant, e.kb, e.cap);
-            for (mi, m) in Method::ALL.into_iter().enumerate() {
+            for (mi, m) in Method::ALL.into_iter().enumerate().filter(|&(_, m)| has(m)) {
                 let abil_policy = |mods: &Option<Vec<crate::agent::modules::Module>>,
                                    head: HeadKind| {
                     let fallback = match head {

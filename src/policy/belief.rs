@@ -36,7 +36,7 @@ impl Acting {
 
 /// The smallest reading error the belief assumes: even a perfect perception's readings are not
 /// taken as certain, so that evidence can still turn.
-pub const MIN_ERROR: f32 = 1e-3;
+pub const MIN_ERROR: f32 = 1e-6;
 
 /// Mass that leaks to every node each step, so that a belief misled by a run of wrong readings
 /// can recover.
@@ -51,14 +51,16 @@ pub struct Belief {
     statics: HashMap<(u16, u32), f32>,
     /// The posterior over the KB's nodes after the last step; empty before the first.
     pub nodes: Vec<f32>,
-    /// Groups of static predicates of which exactly one (`true`) or at most one (`false`) holds
-    /// of each object (the KB's `exactly-one` / `at-most-one` constraints): their readings are
-    /// evidence for one hypothesis, which member holds.
-    groups: Vec<(Vec<u16>, bool)>,
     /// The states whose readings are in: a state seen again reads the same (its readings are one
     /// draw), so it adds no evidence.
     seen: std::collections::HashSet<u64>,
+    /// In how many states each object was read.
+    looks: HashMap<u32, u32>,
 }
+
+/// After this many looks at an object, looking again is not expected to settle it (its readings
+/// disagree with each other the same way each time: errors that stay put).
+pub const ENOUGH_LOOKS: u32 = 3;
 
 fn logit(p: f32) -> f32 {
     let p = p.clamp(1e-6, 1.0 - 1e-6);
@@ -77,22 +79,26 @@ impl Belief {
             error: error.clamp(MIN_ERROR, 0.5),
             statics: HashMap::new(),
             nodes: Vec::new(),
-            groups: Vec::new(),
             seen: Default::default(),
+            looks: HashMap::new(),
         }
-    }
-
-    /// This belief, with groups of static predicates that exclude each other (`exactly`: one of
-    /// them holds; else at most one).
-    pub fn with_groups(mut self, groups: Vec<(Vec<u16>, bool)>) -> Belief {
-        self.groups = groups;
-        self
     }
 
     pub fn reset(&mut self) {
         self.statics.clear();
         self.nodes.clear();
         self.seen.clear();
+        self.looks.clear();
+    }
+
+    /// Counts one more look at `object` (a state whose readings of it are in).
+    pub fn looked_at(&mut self, object: u32) {
+        *self.looks.entry(object).or_default() += 1;
+    }
+
+    /// In how many states `object` was read.
+    pub fn looks(&self, object: u32) -> u32 {
+        self.looks.get(&object).copied().unwrap_or(0)
     }
 
     /// Whether the state hashed `key` is new this episode (its readings are then evidence);
@@ -112,26 +118,13 @@ impl Belief {
         *self.statics.entry((pred, object)).or_default() += logit(p).clamp(-cap, cap);
     }
 
-    /// P(`pred(object)`) from every reading so far; `None` before the first. A predicate of a
-    /// group is one hypothesis among the group's: with each reading wrong independently, the
-    /// likelihood of "member k holds" is a constant times `exp(l_k)` (`l_k` the member's summed
-    /// log-odds), so the posterior is their softmax (uniform prior; at most one: "none" has
-    /// `l = 0`). Alone, it is `sigmoid(l)`.
+    /// P(`pred(object)`) from every reading so far; `None` before the first. Each atom on its
+    /// own: the KB's exclusive groups (one colour) are not used, since an error that stays put
+    /// (two colours read true of one object, every time) would then make the true colour look
+    /// doubtful for ever.
     pub fn static_prob(&self, pred: u16, object: u32) -> Option<f32> {
         let l = *self.statics.get(&(pred, object))?;
-        let p = match self.groups.iter().find(|(g, _)| g.contains(&pred)) {
-            Some((g, exactly)) => {
-                let ls: Vec<f32> = g
-                    .iter()
-                    .map(|&q| self.statics.get(&(q, object)).copied().unwrap_or(0.0))
-                    .chain((!exactly).then_some(0.0))
-                    .collect();
-                let m = ls.iter().copied().fold(l, f32::max);
-                (l - m).exp() / ls.iter().map(|x| (x - m).exp()).sum::<f32>()
-            }
-            None => sigmoid(l),
-        };
-        Some(p.clamp(MIN_ERROR, 1.0 - MIN_ERROR))
+        Some(sigmoid(l).clamp(1e-6, 1.0 - 1e-6))
     }
 
     /// A reading of a changing atom, as evidence: this step's reading, no surer than `1 − ε`.
@@ -257,28 +250,6 @@ mod tests {
         assert!((b.static_prob(3, 7).unwrap() - 27.0 / 28.0).abs() < 1e-5);
         assert_eq!(b.static_prob(3, 8), None, "other objects are apart");
         assert_eq!(b.dynamic(0.999), 0.9);
-    }
-
-    #[test]
-    fn exclusive_predicates_share_their_evidence() {
-        // Three colours, exactly one each. One step: red reads true, green and blue false, at
-        // ε = 0.25 (each reading ±ln 3). P(red) = 3 / (3 + 1/3 + 1/3) = 9/11.
-        let mut b = Belief::new(0.25).with_groups(vec![(vec![0, 1, 2], true)]);
-        for (q, p) in [(0, 1.0), (1, 0.0), (2, 0.0)] {
-            b.observe(q, 5, p);
-        }
-        assert!((b.static_prob(0, 5).unwrap() - 9.0 / 11.0).abs() < 1e-5);
-        assert!((b.static_prob(1, 5).unwrap() - 1.0 / 11.0).abs() < 1e-5);
-        // Alone, red would be 3/4: the others' readings are evidence for it too.
-        let mut alone = Belief::new(0.25);
-        alone.observe(0, 5, 1.0);
-        assert!((alone.static_prob(0, 5).unwrap() - 0.75).abs() < 1e-5);
-        // At most one: "none" is a hypothesis with l = 0: P(red) = 3 / (3 + 2/3 + 1).
-        let mut b = Belief::new(0.25).with_groups(vec![(vec![0, 1, 2], false)]);
-        for (q, p) in [(0, 1.0), (1, 0.0), (2, 0.0)] {
-            b.observe(q, 5, p);
-        }
-        assert!((b.static_prob(0, 5).unwrap() - 3.0 / (3.0 + 2.0 / 3.0 + 1.0)).abs() < 1e-5);
     }
 
     #[test]

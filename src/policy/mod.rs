@@ -491,28 +491,7 @@ impl<'k> AbilPolicy<'k> {
     /// [`Self::acting`] in place.
     pub fn set_acting(&mut self, acting: Acting, error: f32) {
         self.acting = acting;
-        // The KB's exclusive groups of static learned predicates (one colour, one type).
-        let spec = &self.kb.spec;
-        let groups = self
-            .kb
-            .constraints
-            .iter()
-            .filter_map(|c| {
-                let exactly = match c.kind {
-                    crate::kb::ConstraintKind::ExactlyOne => true,
-                    crate::kb::ConstraintKind::AtMostOne => false,
-                    _ => return None,
-                };
-                let preds: Vec<u16> = c
-                    .preds
-                    .iter()
-                    .filter_map(|(name, _)| spec.predicate(name).map(|(i, _)| i as u16))
-                    .filter(|&i| self.is_static[i as usize] && self.learned[i as usize])
-                    .collect();
-                (preds.len() == c.preds.len()).then_some((preds, exactly))
-            })
-            .collect();
-        self.belief = Belief::new(error).with_groups(groups);
+        self.belief = Belief::new(error);
     }
 
     /// The baseline that acts where the belief is flat (with [`Acting::Filter`]).
@@ -598,37 +577,47 @@ impl<'k> AbilPolicy<'k> {
 
     /// The best binding of `vars` (others fixed in `slots`) over the candidate objects `cands`, for
     /// the conjunction (fuzzy min) of `terms`; returns its value.
-    fn bind(
+    /// Ties on `view` (a belief's values saturate near 0 and 1) are broken by `tie`'s values
+    /// (this step's readings), when given.
+    fn bind<V: AtomValues<f32>, W: AtomValues<f32>>(
         terms: &[&Expr],
-        view: &impl AtomValues<f32>,
+        (view, tie): (&V, Option<&W>),
         slots: &mut Vec<usize>,
         vars: &[usize],
         cands: &[usize],
     ) -> f32 {
         let value = |sl: &mut Vec<usize>| {
-            terms
+            let first = terms
                 .iter()
                 .map(|e| eval(e, sl, view))
-                .fold(f32::MAX, f32::min)
+                .fold(f32::MAX, f32::min);
+            let second = match tie {
+                Some(t) => terms
+                    .iter()
+                    .map(|e| eval(e, sl, t))
+                    .fold(f32::MAX, f32::min),
+                None => 0.0,
+            };
+            (first, second)
         };
         if vars.is_empty() || cands.is_empty() {
-            return value(slots);
+            return value(slots).0;
         }
-        let mut best = (f32::MIN, slots.clone());
+        let mut best = ((f32::MIN, f32::MIN), slots.clone());
         let mut idx = vec![0usize; vars.len()];
         loop {
             for (k, &v) in vars.iter().enumerate() {
                 slots[v] = cands[idx[k]];
             }
             let val = value(slots);
-            if val > best.0 {
+            if val.0 > best.0.0 || (val.0 == best.0.0 && val.1 > best.0.1) {
                 best = (val, slots.clone());
             }
             let mut k = 0;
             loop {
                 if k == vars.len() {
                     *slots = best.1;
-                    return best.0;
+                    return best.0.0;
                 }
                 idx[k] += 1;
                 if idx[k] < cands.len() {
@@ -689,6 +678,12 @@ fn vars_in(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
 /// The KB's operator selection and argument binding read only the domain's scene, given atoms and
 /// the mission's parameters: ABIL acts in any domain.
 impl AbilPolicy<'_> {
+    /// Whether this step's node and binding come from the belief: acting on it, with readings
+    /// better than chance (else the fallback acts, or without one the greedy rule).
+    fn on_belief(&self) -> bool {
+        self.acting == Acting::Filter && self.belief.error < FLAT_ERROR
+    }
+
     /// [`Self::bind`] on this step's readings (greedy) or on the belief (filter).
     fn value<D: Domain>(
         &self,
@@ -703,15 +698,20 @@ impl AbilPolicy<'_> {
             tables: &self.tables,
             learned: &self.learned,
         };
-        if self.acting == Acting::Filter {
-            let view = BeliefView {
-                now,
+        if self.on_belief() {
+            let view: BeliefView<D> = BeliefView {
+                now: OneState {
+                    state: s,
+                    scene,
+                    tables: &self.tables,
+                    learned: &self.learned,
+                },
                 belief: &self.belief,
                 is_static: &self.is_static,
             };
-            Self::bind(terms, &view, slots, vars, cands)
+            Self::bind(terms, (&view, Some(&now)), slots, vars, cands)
         } else {
-            Self::bind(terms, &now, slots, vars, cands)
+            Self::bind(terms, (&now, None::<&OneState<D>>), slots, vars, cands)
         }
     }
 
@@ -725,7 +725,7 @@ impl AbilPolicy<'_> {
         cands: &[usize],
     ) -> (usize, Vec<usize>) {
         let n_vars = self.kb.vars.len();
-        let filter = self.acting == Acting::Filter;
+        let filter = self.on_belief();
         self.new_state = filter && self.belief.first_visit(D::noise_hash(0, s));
         if self.new_state {
             // Every static learned atom of every object the variables range over, in a state not
@@ -738,6 +738,9 @@ impl AbilPolicy<'_> {
                     let p = self.tables.prob::<D>(s, now, pred as u16, &[o]);
                     self.belief.observe(pred as u16, now.objects[o].id, p);
                 }
+            }
+            for &o in cands {
+                self.belief.looked_at(now.objects[o].id);
             }
         }
         let mut best: Option<(usize, usize, Vec<usize>)> = None; // (remaining, node, slots)
@@ -877,7 +880,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             return Decision::default();
         };
         slots = bound;
-        let belief = if self.acting == Acting::Filter {
+        let belief = if self.on_belief() {
             self.belief.nodes.clone()
         } else {
             Vec::new()
@@ -889,8 +892,13 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             let primitive = matches!(self.kb.edges[edge].behaviour, Behaviour::Primitive { .. });
             let flat = self.belief.error >= FLAT_ERROR;
             // Only while looking again can tell more: in a state seen before the readings are the
-            // same, and waiting would go round in circles.
-            let unsure = primitive && value < PRIMITIVE_CONFIDENCE && self.new_state;
+            // same, and waiting would go round in circles; an object looked at enough times reads
+            // the way it will keep reading.
+            let looked = |o: usize| now.objects.get(o).map_or(0, |x| self.belief.looks(x.id));
+            let settled = arg_vars_of(edge)
+                .iter()
+                .all(|&v| looked(slots[v]) >= belief::ENOUGH_LOOKS);
+            let unsure = primitive && value < PRIMITIVE_CONFIDENCE && self.new_state && !settled;
             if flat {
                 if let Some((f, active)) = &mut self.fallback {
                     if !*active {
