@@ -292,7 +292,9 @@ fn household(budget: Duration, report: &mut Report) {
 /// folders, as `abil table --checkpoints` writes them), on the evaluation layouts the table used
 /// for that seed (`k + 1`), one thread. The success count is printed beside, so a row can be
 /// checked against its table.
-pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, String> {
+/// `filter`: ABIL agents act on a belief (readings taken to be wrong one time in a thousand: the
+/// checkpoints' own perception).
+pub fn policies(root: &std::path::Path, episodes: usize, filter: bool) -> Result<Report, String> {
     let mut dirs: Vec<_> = std::fs::read_dir(root)
         .map_err(|e| format!("{}: {e}", root.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -340,6 +342,9 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
                 ) else {
                     continue;
                 };
+                if filter {
+                    policy.set_acting(crate::policy::Acting::Filter, 1e-3);
+                }
                 let r = crate::eval::evaluate(
                     policy.as_mut(),
                     etask,
@@ -350,10 +355,15 @@ pub fn policies(root: &std::path::Path, episodes: usize) -> Result<Report, Strin
                 );
                 report.rows.push(Row {
                     what: format!(
-                        "{} {} {} (trained on {}, seed {seed})",
+                        "{} {} {}{} (trained on {}, seed {seed})",
                         etask.name(),
                         variant.name(),
                         method.name(),
+                        if filter && method.is_abil() {
+                            ", filter"
+                        } else {
+                            ""
+                        },
                         task.name()
                     ),
                     value: r.seconds_per_episode * 1e3,

@@ -24,6 +24,9 @@ pub struct BenchArgs {
     /// Evaluation episodes per agent and variant for --policies.
     #[arg(long, default_value_t = 100)]
     episodes: usize,
+    /// With --policies: ABIL agents act on a belief over the KB's state (`--acting filter`).
+    #[arg(long)]
+    filter: bool,
     /// Measure training instead: examples per second, ms per step and the FLOP rate of every
     /// network kind, burn's autodiff against the fused passes, side by side.
     #[arg(long)]
@@ -49,7 +52,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             .map_err(anyhow::Error::msg);
     }
     if let Some(dir) = &args.policies {
-        return abil::bench::policies(dir, args.episodes)
+        return abil::bench::policies(dir, args.episodes, args.filter)
             .map(|r| print!("{}", r.to_markdown()))
             .map_err(anyhow::Error::msg);
     }

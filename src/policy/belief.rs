@@ -48,7 +48,8 @@ pub struct Belief {
     /// The assumed probability that one reading is wrong.
     pub error: f32,
     /// Accumulated log-odds of static atoms, by (predicate, object id).
-    statics: HashMap<(u16, u32), f32>,
+    /// (By predicate, then object id: a policy looks them up for every binding it weighs.)
+    statics: Vec<Vec<Option<f32>>>,
     /// The posterior over the KB's nodes after the last step; empty before the first.
     pub nodes: Vec<f32>,
     /// The states whose readings are in: a state seen again reads the same (its readings are one
@@ -77,7 +78,7 @@ impl Belief {
     pub fn new(error: f32) -> Belief {
         Belief {
             error: error.clamp(MIN_ERROR, 0.5),
-            statics: HashMap::new(),
+            statics: Vec::new(),
             nodes: Vec::new(),
             seen: Default::default(),
             looks: HashMap::new(),
@@ -115,7 +116,15 @@ impl Belief {
     /// One step's reading `p` of static atom `pred(object)`.
     pub fn observe(&mut self, pred: u16, object: u32, p: f32) {
         let cap = self.cap();
-        *self.statics.entry((pred, object)).or_default() += logit(p).clamp(-cap, cap);
+        let (p_i, o_i) = (pred as usize, object as usize);
+        if self.statics.len() <= p_i {
+            self.statics.resize(p_i + 1, Vec::new());
+        }
+        let row = &mut self.statics[p_i];
+        if row.len() <= o_i {
+            row.resize(o_i + 1, None);
+        }
+        *row[o_i].get_or_insert(0.0) += logit(p).clamp(-cap, cap);
     }
 
     /// P(`pred(object)`) from every reading so far; `None` before the first. Each atom on its
@@ -123,7 +132,7 @@ impl Belief {
     /// (two colours read true of one object, every time) would then make the true colour look
     /// doubtful for ever.
     pub fn static_prob(&self, pred: u16, object: u32) -> Option<f32> {
-        let l = *self.statics.get(&(pred, object))?;
+        let l = (*self.statics.get(pred as usize)?.get(object as usize)?)?;
         Some(sigmoid(l).clamp(1e-6, 1.0 - 1e-6))
     }
 

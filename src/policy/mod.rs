@@ -344,9 +344,8 @@ impl<D: Domain> AtomValues<f32> for BeliefView<'_, D> {
         self.now.n_objects()
     }
     fn atom(&self, pred: u16, args: &[usize]) -> f32 {
-        let p = self.now.atom(pred, args);
         if !self.now.learned[pred as usize] {
-            return p;
+            return self.now.atom(pred, args);
         }
         let id = |o: usize| self.now.scene.objects.get(o).map(|x| x.id);
         if self.is_static[pred as usize]
@@ -355,7 +354,7 @@ impl<D: Domain> AtomValues<f32> for BeliefView<'_, D> {
         {
             return q;
         }
-        self.belief.dynamic(p)
+        self.belief.dynamic(self.now.atom(pred, args))
     }
     fn constant(&self, value: f32) -> f32 {
         value
@@ -586,38 +585,44 @@ impl<'k> AbilPolicy<'k> {
         vars: &[usize],
         cands: &[usize],
     ) -> f32 {
-        let value = |sl: &mut Vec<usize>| {
-            let first = terms
+        let first = |sl: &mut Vec<usize>| {
+            terms
                 .iter()
                 .map(|e| eval(e, sl, view))
-                .fold(f32::MAX, f32::min);
-            let second = match tie {
-                Some(t) => terms
-                    .iter()
-                    .map(|e| eval(e, sl, t))
-                    .fold(f32::MAX, f32::min),
-                None => 0.0,
-            };
-            (first, second)
+                .fold(f32::MAX, f32::min)
+        };
+        let second = |sl: &mut Vec<usize>| match tie {
+            Some(t) => terms
+                .iter()
+                .map(|e| eval(e, sl, t))
+                .fold(f32::MAX, f32::min),
+            None => 0.0,
         };
         if vars.is_empty() || cands.is_empty() {
-            return value(slots).0;
+            return first(slots);
         }
-        let mut best = ((f32::MIN, f32::MIN), slots.clone());
+        // The best so far: its value, its tie-break value once needed, its binding.
+        let mut best: (f32, Option<f32>, Vec<usize>) = (f32::MIN, None, slots.clone());
         let mut idx = vec![0usize; vars.len()];
         loop {
             for (k, &v) in vars.iter().enumerate() {
                 slots[v] = cands[idx[k]];
             }
-            let val = value(slots);
-            if val.0 > best.0.0 || (val.0 == best.0.0 && val.1 > best.0.1) {
-                best = (val, slots.clone());
+            let val = first(slots);
+            if val > best.0 {
+                best = (val, None, slots.clone());
+            } else if val == best.0 && tie.is_some() {
+                let mine = second(slots);
+                let theirs = *best.1.get_or_insert_with(|| second(&mut best.2.clone()));
+                if mine > theirs {
+                    best = (val, Some(mine), slots.clone());
+                }
             }
             let mut k = 0;
             loop {
                 if k == vars.len() {
-                    *slots = best.1;
-                    return best.0.0;
+                    *slots = best.2;
+                    return best.0;
                 }
                 idx[k] += 1;
                 if idx[k] < cands.len() {
