@@ -523,9 +523,13 @@ fn a_run_trained_from_the_window_lands_on_the_dashboard_and_plays_in_the_rollout
     assert!(r.success, "the same agent on its belief");
     let nodes = rv.kb.as_ref().unwrap().nodes.len();
     assert!(r.decisions.iter().all(|d| d.belief.len() == nodes));
+    // And what it holds of the object it goes to: its mission's type and colour.
+    let first = &r.decisions[0];
+    assert!(first.posterior.len() >= 2, "{:?}", first.posterior);
     h.state_mut().tab = Tab::Rollouts;
     h.run_steps(3);
     h.get_by_label("Belief over the KB's nodes, step by step (click a step to seek):");
+    h.get_by_label("belief about the bound objects");
 }
 
 #[test]

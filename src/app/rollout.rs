@@ -464,6 +464,10 @@ impl<D: Domain> RolloutViewer<D> {
                     for h in ["step", "node", "operator", "objects", "action", "p(action)"] {
                         ui.strong(h);
                     }
+                    let believing = r.decisions.iter().any(|d| !d.posterior.is_empty());
+                    if believing {
+                        ui.strong("belief about the bound objects");
+                    }
                     ui.end_row();
                     for (k, d) in r.decisions.iter().enumerate() {
                         let current = k == self.t;
@@ -481,6 +485,9 @@ impl<D: Domain> RolloutViewer<D> {
                             .find(|(n, _)| n == a)
                             .map_or("—".to_string(), |(_, p)| format!("{p:.2}"));
                         ui.label(p);
+                        if believing {
+                            ui.label(d.posterior_text(&names));
+                        }
                         ui.end_row();
                     }
                 });

@@ -103,6 +103,9 @@ pub struct Decision<D: Domain> {
     pub probs: Vec<(String, f32)>,
     /// With [`Acting::Filter`]: the posterior over the KB's nodes, in file order (else empty).
     pub belief: Vec<f32>,
+    /// With [`Acting::Filter`]: what the belief holds of the bound objects, each static learned
+    /// atom more likely true than not, as (predicate, object id, posterior).
+    pub posterior: Vec<(String, usize, f32)>,
 }
 
 impl<D: Domain> Default for Decision<D> {
@@ -114,11 +117,25 @@ impl<D: Domain> Default for Decision<D> {
             action: None,
             probs: Vec::new(),
             belief: Vec::new(),
+            posterior: Vec::new(),
         }
     }
 }
 
 impl<D: Domain> Decision<D> {
+    /// The belief about the bound objects (`is-ball(ball:1) 0.99, …`), from an episode's object
+    /// names.
+    pub fn posterior_text(&self, names: &[String]) -> String {
+        self.posterior
+            .iter()
+            .map(|(p, o, q)| {
+                let name = names.get(*o).map_or("?", String::as_str);
+                format!("{p}({name}) {q:.2}")
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// The bound objects by name (`ball:0, box:1`), from an episode's object names.
     pub fn objects_text(&self, names: &[String]) -> String {
         self.objects
@@ -994,6 +1011,21 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
         };
         self.history = history;
         self.last_action = action.map(|a| D::action_name(a).to_string());
+        let mut posterior = Vec::new();
+        if self.on_belief() {
+            for &id in &ids {
+                for (pred, p) in self.kb.spec.predicates.iter().enumerate() {
+                    if !(self.is_static[pred] && self.learned[pred] && p.arity == 1) {
+                        continue;
+                    }
+                    if let Some(q) = self.belief.static_prob(pred as u16, id)
+                        && q > 0.5
+                    {
+                        posterior.push((p.name.clone(), id as usize, q));
+                    }
+                }
+            }
+        }
         Decision {
             node: Some(self.kb.nodes[node].name.clone()),
             operator: Some(e.label()),
@@ -1004,6 +1036,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             action,
             probs,
             belief,
+            posterior,
         }
     }
 }

@@ -213,6 +213,12 @@ pub fn rollout<D: Domain>(
         for (n, b) in nodes.iter().zip(&d.belief) {
             rec.log(format!("kb/belief/{n}"), &rerun::Scalars::single(*b as f64))?;
         }
+        if !d.posterior.is_empty() {
+            rec.log(
+                "kb/posterior",
+                &rerun::TextLog::new(d.posterior_text(&names)),
+            )?;
+        }
     }
     let text = format!(
         "{}: {} after {} actions",
