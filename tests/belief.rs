@@ -120,6 +120,36 @@ fn the_filter_decides_as_greedy_on_exact_readings_and_holds_its_binding_through_
             BabyAi::step(&mut w, a);
         }
     }
+    // The reading error comes back from the perception's own readings, without labels: the
+    // states of a few episodes (one goes round in circles: its repeated states count once) read
+    // with each reading wrong one time in five, then with whole table entries wrong (errors that
+    // stay put, which agree with themselves: invisible).
+    let states: Vec<Vec<_>> = (0..10)
+        .map(|i| {
+            let ep = abil::eval::episode::<BabyAi>(task, variant, 1, i);
+            let r = abil::eval::rollout::<BabyAi>(&mut new(Acting::Greedy, 0.0), &ep, 64);
+            r.worlds.iter().map(BabyAi::observe).collect()
+        })
+        .collect();
+    let estimate = |kind| {
+        let tables = abil::eval::table::force_grounding(&t.tables, 0.8, kind, 0);
+        abil::policy::belief::estimate_reading_error::<BabyAi>(
+            &kb,
+            &tables,
+            states.clone().into_iter(),
+        )
+    };
+    let reading = estimate(abil::eval::table::GroundingNoise::Reading);
+    assert!(
+        (reading - 0.2).abs() < 0.03,
+        "estimated {reading} for readings wrong at 0.2"
+    );
+    let code = estimate(abil::eval::table::GroundingNoise::Code);
+    assert!(code < 0.01, "errors that stay put read as none: {code}");
+    let clean =
+        abil::policy::belief::estimate_reading_error::<BabyAi>(&kb, &t.tables, states.into_iter());
+    assert!(clean < 0.01, "{clean}");
+
     assert!(
         flipped_greedy > 0,
         "the wrong reading turns the greedy policy away somewhere (else the test shows nothing)"

@@ -200,7 +200,7 @@ pub fn reading_error(readings: impl IntoIterator<Item = Vec<bool>>) -> f32 {
 }
 
 /// [`reading_error`] of `tables` on demos (their states, in order): every static learned unary
-/// atom of the KB on every object the policy's variables range over, at every step.
+/// atom of the KB on every object the policy's variables range over, in every distinct state.
 pub fn estimate_reading_error<D: crate::domain::Domain>(
     kb: &crate::kb::KnowledgeBase,
     tables: &crate::agent::tables::Tables,
@@ -221,7 +221,9 @@ pub fn estimate_reading_error<D: crate::domain::Domain>(
     let mut readings = Vec::new();
     for states in demos {
         let mut per: std::collections::BTreeMap<(u16, u32), Vec<bool>> = Default::default();
-        for st in &states {
+        // A state seen again reads the same: one draw, counted once.
+        let mut seen = std::collections::HashSet::new();
+        for st in states.iter().filter(|st| seen.insert(D::noise_hash(0, st))) {
             let scene = D::scene(st);
             for o in crate::agent::features::behaviour_objects(&scene) {
                 for &p in &preds {
