@@ -40,6 +40,9 @@ pub struct Manifest {
     pub kb: String,
     pub kb_fingerprint: String,
     pub domain: String,
+    /// The perception embeds whole object codes (the authors' variant) instead of their parts.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub perception_whole_code: bool,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -95,6 +98,7 @@ pub fn save(dir: &Path, kb: &KnowledgeBase, nets: &Nets) -> Result<(), Checkpoin
         kb: kb.name.clone(),
         kb_fingerprint: kb.fingerprint(),
         domain: kb.domain.clone(),
+        perception_whole_code: nets.perception.is_whole_code(),
     };
     let p = dir.join(MANIFEST);
     let json = serde_json::to_string_pretty(&manifest).map_err(|e| file_err(&p, e))?;
@@ -192,9 +196,14 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
     let device = crate::nn::inference_device();
     let heads = Heads::of(kb)?;
     let p = dir.join("perception.bpk");
-    let pnet = PerceptionNet::new(heads.unary.len(), &heads.layout, heads.pose_dim, &device)
-        .try_load_file(&p)
-        .map_err(|e| file_err(&p, e))?;
+    let pnet = PerceptionNet::new(
+        heads.unary.len(),
+        &heads.layout,
+        (heads.pose_dim, manifest.perception_whole_code),
+        &device,
+    )
+    .try_load_file(&p)
+    .map_err(|e| file_err(&p, e))?;
     let tables = Tables::of(&pnet, &heads, &device);
     let bc_actions = kb_actions(kb);
     let p = dir.join("bc.bpk");

@@ -66,6 +66,11 @@ pub struct TableArgs {
     /// episode, the baseline acting where it is flat)
     #[arg(long, value_parser = Choice::<ActingArg>::new("acting"))]
     acting: Option<ActingArg>,
+    /// What each learned predicate of the perception reads of an object: `parts` (only the part
+    /// of its code the predicate is about, the default) or `whole` (one embedding of the whole
+    /// code, as the authors' perception)
+    #[arg(long, value_parser = Choice::<PerceptionCode>::new("perception-code"))]
+    perception_code: Option<PerceptionCode>,
     /// Merge these reports (`table.json` of runs of this experiment, e.g. one task or seed per
     /// process) into one, pooling each task's seeds, instead of training.
     #[arg(long, num_args = 1.., value_name = "TABLE_JSON")]
@@ -142,6 +147,13 @@ impl From<GroundingNoise> for abil::eval::table::GroundingNoise {
 enum Repeats {
     Avoid,
     Repeat,
+}
+
+/// `--perception-code`.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum PerceptionCode {
+    Parts,
+    Whole,
 }
 
 /// `--acting`, for [`abil::policy::Acting`].
@@ -274,6 +286,9 @@ pub fn run(a: &TableArgs) -> Result<()> {
         return merge(a, &experiment);
     }
     let mut cfg = TableConfig::of_manifest(&manifest, a.quick);
+    if let Some(c) = a.perception_code {
+        cfg.perception.whole_code = c == PerceptionCode::Whole;
+    }
     if let Some(x) = a.acting {
         cfg.acting = match x {
             ActingArg::Greedy => abil::policy::Acting::Greedy,

@@ -31,6 +31,10 @@ pub struct PerceptionConfig {
     /// Demos in each step's goal-consistency term.
     #[serde(default = "default_goal_batch")]
     pub goal_batch: usize,
+    /// One embedding of an object's whole (type, colour, state) code, as the authors' perception
+    /// has, instead of each predicate reading only the part it is about.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub whole_code: bool,
 }
 
 fn default_goal_batch() -> usize {
@@ -46,6 +50,7 @@ impl Default for PerceptionConfig {
             seed: 33,
             goal_weight: 0.0,
             goal_batch: default_goal_batch(),
+            whole_code: false,
         }
     }
 }
@@ -111,7 +116,12 @@ pub fn train<D: Domain>(
     let heads = Heads::of(kb)?;
     let device = crate::nn::device();
     crate::nn::seed(&device, cfg.seed);
-    let mut net = PerceptionNet::new(heads.unary.len(), &heads.layout, heads.pose_dim, &device);
+    let mut net = PerceptionNet::new(
+        heads.unary.len(),
+        &heads.layout,
+        (heads.pose_dim, cfg.whole_code),
+        &device,
+    );
     crate::nn::fingerprint(&net); // draw the initial weights now, in order
     let mut optim = AdamWConfig::new().with_weight_decay(5e-4).init();
     let trajs: Vec<DemoTrajectory<D>> = ds.demos.iter().map(DemoTrajectory::new).collect();

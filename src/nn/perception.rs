@@ -70,18 +70,34 @@ pub struct PerceptionNet {
     embeds: Vec<Embedding>,
     /// One linear head per code part, each with a logit per unary predicate.
     unary: Vec<Linear>,
+    /// The authors' variant instead of the parts: one embedding row per whole code and one
+    /// linear head, so every predicate reads the whole (type, colour, state) code and a code the
+    /// demos never showed keeps its random row.
+    whole: Option<(Embedding, Linear)>,
     nextto: Mlp,
 }
 
 impl PerceptionNet {
     /// `n_unary` learned unary predicates share the embeddings; each has one logit. The pairwise
     /// head reads two poses of `pose_dim` numbers each.
+    /// With `whole`, one embedding of the whole code instead of one per part.
     pub fn new(
         n_unary: usize,
         layout: &CodeLayout,
-        pose_dim: usize,
+        (pose_dim, whole): (usize, bool),
         device: &Device,
     ) -> PerceptionNet {
+        if whole {
+            return PerceptionNet {
+                embeds: Vec::new(),
+                unary: Vec::new(),
+                whole: Some((
+                    EmbeddingConfig::new(layout.n_codes(), PART_DIM).init(device),
+                    LinearConfig::new(PART_DIM, n_unary.max(1)).init(device),
+                )),
+                nextto: Mlp::new(2 * pose_dim.max(1), 16, 1, device),
+            };
+        }
         let embeds = layout
             .rows
             .iter()
@@ -95,6 +111,7 @@ impl PerceptionNet {
         PerceptionNet {
             embeds,
             unary,
+            whole: None,
             nextto: Mlp::new(2 * pose_dim.max(1), 16, 1, device),
         }
     }
@@ -107,6 +124,13 @@ impl PerceptionNet {
         layout: &CodeLayout,
     ) -> Tensor<2> {
         let m = codes.dims()[0] as i64;
+        if let Some((embed, head)) = &self.whole {
+            return head.forward(
+                embed
+                    .forward(codes.reshape([m, 1]))
+                    .reshape([m, PART_DIM as i64]),
+            );
+        }
         let device = codes.device();
         let n = reads.len().max(1);
         let part = |k: usize| {
@@ -161,6 +185,10 @@ impl PerceptionNet {
             ..self
         }
     }
+    /// Whether this is the whole-code variant.
+    pub fn is_whole_code(&self) -> bool {
+        self.whole.is_some()
+    }
     /// The pairwise head's weights, for reading one pair at a time.
     pub fn nextto_weights(&self) -> super::MlpWeights {
         self.nextto.weights()
@@ -173,7 +201,40 @@ impl PerceptionNet {
 
 #[cfg(test)]
 mod tests {
-    use super::CodeLayout;
+    use super::{CodeLayout, PerceptionNet};
+    use burn::prelude::*;
+
+    #[test]
+    fn parts_read_only_their_part_and_the_whole_code_reads_everything() {
+        // Two parts (type, colour); one predicate that reads the colour only.
+        let layout = CodeLayout::of(&[3, 3]);
+        let device = crate::nn::inference_device();
+        let reads = vec![vec![false, true]];
+        // Two codes of the same colour and different types.
+        let codes = [layout.index([0, 2]), layout.index([1, 2])];
+        let logits = |net: &PerceptionNet| {
+            let c = Tensor::<1, Int>::from_data(
+                TensorData::new(codes.iter().map(|&c| c as i64).collect::<Vec<_>>(), [2]),
+                &device,
+            );
+            crate::nn::to_vec(net.unary_logits(c, &reads, &layout))
+        };
+        let parts = PerceptionNet::new(1, &layout, (2, false), &device);
+        let whole = PerceptionNet::new(1, &layout, (2, true), &device);
+        assert!(!parts.is_whole_code() && whole.is_whole_code());
+        let p = logits(&parts);
+        assert_eq!(p.len(), 2);
+        assert_eq!(
+            p[0], p[1],
+            "the colour reads the colour: the type does not move it"
+        );
+        let w = logits(&whole);
+        assert_eq!(w.len(), 2);
+        assert_ne!(
+            w[0], w[1],
+            "one row per whole code: another type is another row"
+        );
+    }
 
     #[test]
     fn a_layout_numbers_codes_in_mixed_radix_with_an_unknown_row_per_part() {
