@@ -111,7 +111,7 @@ fn the_goal_evaluated_on_a_trained_perception_is_consistent_with_the_demos() {
     let fresh = value(&abil::nn::perception::PerceptionNet::new(
         heads.unary.len(),
         &heads.layout,
-        heads.pose_dim,
+        (heads.pose_dim, false),
         &device,
     ));
     eprintln!("goal loss: trained {trained}, fresh {fresh}");
