@@ -328,17 +328,13 @@ impl Dashboard {
     /// The compared report's row for `r`'s task, variant and method: at `r`'s budget when it has
     /// that one, else at its largest (two runs with different numbers of demos compare).
     fn compared_row(&self, r: &Row) -> Option<&Row> {
-        let same = |o: &&Row| o.task == r.task && o.variant == r.variant && o.method == r.method;
-        self.compare_rows
-            .iter()
-            .filter(same)
-            .find(|o| o.demos == r.demos)
-            .or_else(|| {
-                self.compare_rows
-                    .iter()
-                    .filter(same)
-                    .max_by_key(|o| o.demos)
-            })
+        at_budget(
+            self.compare_rows
+                .iter()
+                .filter(|o| o.task == r.task && o.variant == r.variant && o.method == r.method),
+            r.demos,
+            |o| o.demos,
+        )
     }
 
     fn methods(&self) -> Vec<String> {
@@ -470,17 +466,11 @@ impl Dashboard {
         self.curve_pick = (gi, seed);
         let g = &self.curves[gi];
         // The compared run's curves of the same task, at the same budget when it has it.
-        let other = self
-            .compare_curves
-            .iter()
-            .filter(|o| o.task == g.task)
-            .find(|o| o.demos == g.demos)
-            .or_else(|| {
-                self.compare_curves
-                    .iter()
-                    .filter(|o| o.task == g.task)
-                    .max_by_key(|o| o.demos)
-            });
+        let other = at_budget(
+            self.compare_curves.iter().filter(|o| o.task == g.task),
+            g.demos,
+            |o| o.demos,
+        );
         if let Some(o) = other {
             ui.weak(format!(
                 "solid: this report; dashed: the compared one ({} · {} demos)",
@@ -620,6 +610,18 @@ mod tests {
         let err = parse_csv("h\n1,p,p,b,BC,x,0,0,0\n", "t.csv").unwrap_err();
         assert!(err.contains("`x` is not a number"), "{err}");
     }
+}
+
+/// Of `items`, the one at budget `demos`, else the one at the largest budget.
+fn at_budget<'a, T>(
+    items: impl Iterator<Item = &'a T> + Clone,
+    demos: u64,
+    budget: impl Fn(&T) -> u64,
+) -> Option<&'a T> {
+    items
+        .clone()
+        .find(|o| budget(o) == demos)
+        .or_else(|| items.max_by_key(|o| budget(o)))
 }
 
 /// A report file's rows.

@@ -363,13 +363,29 @@ type Fits = (
     Option<Baseline>,
 );
 
-/// A fit's curve under its name (`ABIL-BC <operator>`, `BC` …).
-fn curve(seed: u64, fit: String, stats: crate::learn::behaviour::FitStats) -> FitCurve {
-    FitCurve {
-        seed,
-        fit,
-        losses: stats.losses,
-    }
+/// The loss curves of a run's fits, from whichever thread ran each.
+type Curves = std::sync::Mutex<Vec<FitCurve>>;
+
+/// Keeps a fit's curve under its name (`ABIL-BC <operator>`, `BC` …).
+fn keep(curves: &Curves, seed: u64, fit: String, losses: Vec<f32>) {
+    curves
+        .lock()
+        .expect("curves")
+        .push(FitCurve { seed, fit, losses });
+}
+
+/// Fits one module, keeping its curve.
+fn fit_module_curve(
+    job: ModuleJob,
+    method: Method,
+    cfg: &BehaviourConfig,
+    progress: &indicatif::ProgressBar,
+    curves: &Curves,
+) -> Module {
+    let (m, stats) = fit_module_stats(job, cfg, progress);
+    let name = format!("{} {}", method.name(), m.op);
+    keep(curves, cfg.seed, name, stats.losses);
+    m
 }
 
 /// Fits a list of modules in order, keeping each one's curve.
@@ -378,15 +394,10 @@ fn fit_modules_curves(
     method: Method,
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
-    curves: &std::sync::Mutex<Vec<FitCurve>>,
+    curves: &Curves,
 ) -> Vec<Module> {
     jobs.into_iter()
-        .map(|j| {
-            let (m, stats) = fit_module_stats(j, cfg, progress);
-            let c = curve(cfg.seed, format!("{} {}", method.name(), m.op), stats);
-            curves.lock().expect("curves").push(c);
-            m
-        })
+        .map(|j| fit_module_curve(j, method, cfg, progress, curves))
         .collect()
 }
 
@@ -396,11 +407,10 @@ fn fit_bc_curve(
     method: Method,
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
-    curves: &std::sync::Mutex<Vec<FitCurve>>,
+    curves: &Curves,
 ) -> Baseline {
     let (b, stats) = fit_bc_stats(job, cfg, progress);
-    let c = curve(cfg.seed, method.name().to_string(), stats);
-    curves.lock().expect("curves").push(c);
+    keep(curves, cfg.seed, method.name().to_string(), stats.losses);
     b
 }
 
@@ -417,7 +427,7 @@ fn fit_queued(
     ),
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
-    curves: &std::sync::Mutex<Vec<FitCurve>>,
+    curves: &Curves,
 ) -> Fits {
     enum Job {
         AbilBc(usize, ModuleJob),
@@ -455,7 +465,7 @@ fn fit_queued(
             let Some((_, job)) = queue.lock().expect("queue").pop() else {
                 break;
             };
-            let one = |j, m| fit_modules_curves(vec![j], m, cfg, progress, curves).remove(0);
+            let one = |j, m| fit_module_curve(j, m, cfg, progress, curves);
             let d = match job {
                 Job::AbilBc(i, j) => Done::AbilBc(i, one(j, Method::AbilBc)),
                 Job::AbilDt(i, j) => Done::AbilDt(i, one(j, Method::AbilDt)),
@@ -508,7 +518,7 @@ pub fn run<D: Domain>(
     let mut ground_per = Vec::new();
     let mut weights = Vec::new();
     let mut phases = PhaseSeconds::default();
-    let curves = std::sync::Mutex::new(Vec::new());
+    let curves: Curves = std::sync::Mutex::new(Vec::new());
     let mut reading_errors = Vec::new();
     // Between phases: stop when asked to, and say what comes next.
     let phase = |what: String| -> Result<(), TableError> {
@@ -540,11 +550,8 @@ pub fn run<D: Domain>(
             ..cfg.perception.clone()
         };
         let (pnet, tables, rounds) = train(kb, &ds, &pcfg, progress)?;
-        curves.lock().expect("curves").push(FitCurve {
-            seed,
-            fit: "perception".into(),
-            losses: rounds.iter().map(|r| r.final_loss).collect(),
-        });
+        let losses = rounds.iter().map(|r| r.final_loss).collect();
+        keep(&curves, seed, "perception".into(), losses);
         let forced = cfg
             .forced_grounding
             .map(|acc| force_grounding(&tables, acc, cfg.grounding_noise, seed));

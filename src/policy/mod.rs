@@ -417,6 +417,8 @@ pub struct AbilPolicy<'k> {
     fallback: Option<(BcPolicy<'k>, bool)>,
     /// The action executed last step (a primitive edge may have fired).
     last_action: Option<String>,
+    /// From each node, where learned operators can take the agent in one step ([`learned_reach`]).
+    learned_reach: Vec<Vec<(usize, f32)>>,
     /// Whether this step's state is new to the episode (filter: its readings are evidence).
     new_state: bool,
 }
@@ -493,6 +495,7 @@ impl<'k> AbilPolicy<'k> {
                 .collect(),
             fallback: None,
             last_action: None,
+            learned_reach: (0..kb.nodes.len()).map(|m| learned_reach(kb, m)).collect(),
             new_state: false,
         }
     }
@@ -514,47 +517,6 @@ impl<'k> AbilPolicy<'k> {
     pub fn with_fallback(mut self, fallback: Option<BcPolicy<'k>>) -> AbilPolicy<'k> {
         self.fallback = fallback.map(|f| (f, false));
         self
-    }
-
-    /// Where the agent can be now if it was in node `m` a step ago, with weights: staying put,
-    /// any node down a chain of learned edges (halving per edge), and the target of a primitive
-    /// edge from any of those whose action was just executed.
-    fn reach(&self, m: usize) -> Vec<(usize, f32)> {
-        let mut out = vec![(m, 1.0f32)];
-        let mut frontier = vec![m];
-        let mut w = 1.0;
-        while !frontier.is_empty() {
-            w *= 0.5;
-            let mut next = Vec::new();
-            for &n in &frontier {
-                for e in self.kb.out_edges(n) {
-                    let t = self.kb.edge_target(e);
-                    if matches!(self.kb.edges[e].behaviour, Behaviour::Learned { .. })
-                        && !out.iter().any(|o| o.0 == t)
-                    {
-                        out.push((t, w));
-                        next.push(t);
-                    }
-                }
-            }
-            frontier = next;
-        }
-        if let Some(a) = &self.last_action {
-            let from: Vec<usize> = out.iter().map(|o| o.0).collect();
-            for n in from {
-                for e in self.kb.out_edges(n) {
-                    let t = self.kb.edge_target(e);
-                    if matches!(&self.kb.edges[e].behaviour, Behaviour::Primitive { action, .. } if action == a)
-                    {
-                        match out.iter_mut().find(|o| o.0 == t) {
-                            Some(o) => o.1 = o.1.max(1.0),
-                            None => out.push((t, 1.0)),
-                        }
-                    }
-                }
-            }
-        }
-        out
     }
 
     /// This policy, avoiding repeated actions or not ([`Tried`]).
@@ -650,6 +612,67 @@ impl<'k> AbilPolicy<'k> {
             }
         }
     }
+}
+
+/// Where the agent can be now if it was in node `m` a step ago, for every `m`, with weights:
+/// `learned` ([`learned_reach`] of every node), and the target of a primitive edge from any of
+/// those whose action (`last`) was just executed.
+fn reach<'a>(
+    kb: &KnowledgeBase,
+    learned: &'a [Vec<(usize, f32)>],
+    last: Option<&String>,
+) -> std::borrow::Cow<'a, [Vec<(usize, f32)>]> {
+    let fired: Vec<usize> = (0..kb.edges.len())
+        .filter(|&e| {
+            matches!(&kb.edges[e].behaviour, Behaviour::Primitive { action, .. }
+                if last == Some(action))
+        })
+        .collect();
+    if fired.is_empty() {
+        return std::borrow::Cow::Borrowed(learned);
+    }
+    let mut all = learned.to_vec();
+    for out in &mut all {
+        let from: Vec<usize> = out.iter().map(|o| o.0).collect();
+        for &e in &fired {
+            let source = kb.node_index(&kb.edges[e].from.0);
+            if !source.is_some_and(|n| from.contains(&n)) {
+                continue;
+            }
+            let t = kb.edge_target(e);
+            match out.iter_mut().find(|o| o.0 == t) {
+                Some(o) => o.1 = o.1.max(1.0),
+                None => out.push((t, 1.0)),
+            }
+        }
+    }
+    std::borrow::Cow::Owned(all)
+}
+
+/// Where the agent can be a step after being in node `m`, by learned operators alone, with
+/// weights: staying put (1), and any node down a chain of learned edges (halving per edge; a
+/// module may bring several about in one step).
+fn learned_reach(kb: &KnowledgeBase, m: usize) -> Vec<(usize, f32)> {
+    let mut out = vec![(m, 1.0f32)];
+    let mut frontier = vec![m];
+    let mut w = 1.0;
+    while !frontier.is_empty() {
+        w *= 0.5;
+        let mut next = Vec::new();
+        for &n in &frontier {
+            for e in kb.out_edges(n) {
+                let t = kb.edge_target(e);
+                if matches!(kb.edges[e].behaviour, Behaviour::Learned { .. })
+                    && !out.iter().any(|o| o.0 == t)
+                {
+                    out.push((t, w));
+                    next.push(t);
+                }
+            }
+        }
+        frontier = next;
+    }
+    out
 }
 
 /// `e` with its positive given literals made true: the condition as an operator that brings them
@@ -790,7 +813,7 @@ impl AbilPolicy<'_> {
             bound[n] = slots;
         }
         if filter {
-            let reach: Vec<Vec<(usize, f32)>> = (0..exprs.len()).map(|m| self.reach(m)).collect();
+            let reach = reach(self.kb, &self.learned_reach, self.last_action.as_ref());
             self.belief.step(&reach, &like);
             let b = &self.belief.nodes;
             let top = b.iter().copied().fold(0.0f32, f32::max);

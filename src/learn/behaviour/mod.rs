@@ -266,7 +266,7 @@ pub fn fit_module(
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
 ) -> Module {
-    fit::fit_module_limited(job, cfg, progress, None).0
+    fit_module_stats(job, cfg, progress).0
 }
 
 /// [`fit_module`], with what the fit did (its loss per epoch among it).
@@ -386,7 +386,7 @@ pub fn fit_bc(
     cfg: &BehaviourConfig,
     progress: &indicatif::ProgressBar,
 ) -> (BaselineHead, Vec<String>) {
-    fit::fit_bc_limited(job, cfg, progress, None).0
+    fit_bc_stats(job, cfg, progress).0
 }
 
 /// [`fit_bc`], with what the fit did (its loss per epoch among it).
