@@ -181,7 +181,112 @@ pub fn run(seconds: f64) -> Report {
         }
     }
     household(budget, &mut report);
+    tabletop(budget, &mut report);
     report
+}
+
+/// The tabletop: physics steps per second and the actions behind them (the oracle's own on 100
+/// demos per task, replayed), oracle demos per task and variant, the learners' state (the top-down
+/// image and every crop), and abduction of 200 demos per task, oracle perception.
+fn tabletop(budget: Duration, report: &mut Report) {
+    use crate::domain::Domain;
+    use crate::envs::tabletop::{self as tt, Tabletop};
+    for task in tt::Task::ALL {
+        let cfg = GenConfig::<Tabletop> {
+            task,
+            variant: tt::Variant::Basic,
+            rules: tt::Rules::Planar,
+            count: 100,
+            seed: 0,
+            fail_prob: 0.0,
+        };
+        let Ok(ds) = crate::demos::generate(&cfg, &indicatif::ProgressBar::hidden()) else {
+            continue;
+        };
+        let (mut physics, mut actions) = (0usize, 0usize);
+        let (_, secs) = time_loop(budget, || {
+            for d in &ds.demos {
+                let mut w = d.initial.clone();
+                for &a in &d.actions {
+                    physics += w.act(a);
+                    actions += 1;
+                }
+                black_box(&w);
+            }
+            1
+        });
+        report.rows.push(Row {
+            what: format!("physics steps, {}", task.name()),
+            value: physics as f64 / secs,
+            unit: "steps/s",
+            note: format!(
+                "{} objects; {:.0} physics steps per action (settling), {:.1} ms per action",
+                ds.demos[0].initial.objects.len(),
+                physics as f64 / actions.max(1) as f64,
+                1e3 * secs / actions.max(1) as f64
+            ),
+        });
+        let initial = &ds.demos[0].initial;
+        let (n, secs) = time_loop(budget, || {
+            black_box(Tabletop::observe(initial));
+            1
+        });
+        report.rows.push(Row {
+            what: format!("learners' states, {}", task.name()),
+            value: n as f64 / secs,
+            unit: "states/s",
+            note: "top-down image 160 × 320 and a 24 × 24 crop per object".into(),
+        });
+        if let Some(kb) = crate::catalogue::task(Tabletop::NAME, task.name())
+            .ok()
+            .and_then(|t| crate::catalogue::bundled(&t.kb))
+            && let Ok(mut ab) = crate::abduce::Abductor::new(&kb)
+        {
+            let t0 = Instant::now();
+            let ok = (0..ds.demos.len())
+                .filter(|&i| {
+                    crate::abduce::run::one(&mut ab, &ds, i, crate::abduce::Synthetic::Oracle)
+                        .outcome
+                        .is_ok()
+                })
+                .count();
+            report.rows.push(Row {
+                what: format!("abduce 1000 demos, {}", task.name()),
+                value: t0.elapsed().as_secs_f64() * 1000.0 / ds.demos.len() as f64,
+                unit: "s",
+                note: format!("one core, oracle perception, {ok}/100 fit; from 100 demos"),
+            });
+        }
+    }
+    for task in tt::Task::ALL {
+        for &variant in Tabletop::variants(task) {
+            let cfg = GenConfig::<Tabletop> {
+                task,
+                variant,
+                rules: tt::Rules::Planar,
+                count: 0,
+                seed: 0,
+                fail_prob: 0.0,
+            };
+            let (mut i, mut steps) = (0u64, 0usize);
+            let (n, secs) = time_loop(budget, || {
+                if let Ok(d) = generate_one(&cfg, demo_seed(0, i), &mut ()) {
+                    steps += d.len();
+                }
+                i += 1;
+                1
+            });
+            report.rows.push(Row {
+                what: format!("oracle demos, {}-{}", task.name(), variant.name()),
+                value: n as f64 / secs,
+                unit: "demos/s",
+                note: format!(
+                    "one core; mean length {:.2}; layouts redrawn until solved in the cap",
+                    steps as f64 / n as f64
+                ),
+            });
+        }
+    }
 }
 
 /// The household domain: env steps per task (random actions), expert demos per task and

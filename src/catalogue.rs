@@ -13,7 +13,7 @@ pub fn domains() -> Vec<DomainSpec> {
 }
 
 /// The KBs that ship with the program (`kbs/`), by path: the embedded defaults.
-pub const BUNDLED: [(&str, &str); 20] = [
+pub const BUNDLED: [(&str, &str); 26] = [
     (
         "kbs/babyai/gotosingle.kb",
         include_str!("../kbs/babyai/gotosingle.kb"),
@@ -85,6 +85,30 @@ pub const BUNDLED: [(&str, &str); 20] = [
         "kbs/minibehavior/organizing-file-cabinet.kb",
         include_str!("../kbs/minibehavior/organizing-file-cabinet.kb"),
     ),
+    (
+        "kbs/tabletop/packing-5shapes.kb",
+        include_str!("../kbs/tabletop/packing-5shapes.kb"),
+    ),
+    (
+        "kbs/tabletop/packing-20shapes.kb",
+        include_str!("../kbs/tabletop/packing-20shapes.kb"),
+    ),
+    (
+        "kbs/tabletop/place-red-in-green.kb",
+        include_str!("../kbs/tabletop/place-red-in-green.kb"),
+    ),
+    (
+        "kbs/tabletop/blocks-in-bowls.kb",
+        include_str!("../kbs/tabletop/blocks-in-bowls.kb"),
+    ),
+    (
+        "kbs/tabletop/separating-20piles.kb",
+        include_str!("../kbs/tabletop/separating-20piles.kb"),
+    ),
+    (
+        "kbs/tabletop/assembling-kits.kb",
+        include_str!("../kbs/tabletop/assembling-kits.kb"),
+    ),
 ];
 
 /// Parses and validates KB source against the known domains; `file` names it in diagnostics.
@@ -115,7 +139,7 @@ pub fn kb_file_or_bundled(path: &str) -> Result<KnowledgeBase, KbError> {
 }
 
 /// Each domain's manifest of tasks and experiments, by path: the embedded defaults.
-pub const MANIFESTS: [(&str, &str); 2] = [
+pub const MANIFESTS: [(&str, &str); 3] = [
     (
         "kbs/babyai/manifest.toml",
         include_str!("../kbs/babyai/manifest.toml"),
@@ -123,6 +147,10 @@ pub const MANIFESTS: [(&str, &str); 2] = [
     (
         "kbs/minibehavior/manifest.toml",
         include_str!("../kbs/minibehavior/manifest.toml"),
+    ),
+    (
+        "kbs/tabletop/manifest.toml",
+        include_str!("../kbs/tabletop/manifest.toml"),
     ),
 ];
 

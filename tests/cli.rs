@@ -119,7 +119,7 @@ fn wrong_flags_and_values_are_explained() {
     for (args, says) in [
         (
             &["demos", "--variant", "gem"][..],
-            "unknown variant `gem` (basic, gen, both)",
+            "unknown variant `gem` (basic, gen, seen, novel, both)",
         ),
         (
             &["gui", "--tab", "nowhere"][..],
@@ -224,7 +224,7 @@ fn help_lists_the_subcommands_and_the_closed_choices() {
     for (args, values) in [
         (
             &["demos", "--help"][..],
-            "[possible values: basic, gen, both]",
+            "[possible values: basic, gen, seen, novel, both]",
         ),
         (
             &["gui", "--help"][..],

@@ -416,7 +416,7 @@ fn the_corridor_kbs_validate_against_its_own_spec_and_not_against_babyai() {
     let err = abil::catalogue::parse_kb(UNLOCK_KB, "corridor.kb").unwrap_err();
     assert!(
         err.to_string()
-            .contains("unknown domain `corridor` (known: babyai, minibehavior)"),
+            .contains("unknown domain `corridor` (known: babyai, minibehavior, tabletop)"),
         "{err}"
     );
 }

@@ -7,6 +7,9 @@ use crate::logic::{Expr, Formula, compile, instantiate};
 pub(crate) struct CompiledEdge {
     pub target: usize,
     pub learned: bool,
+    /// A learned edge of exactly one step (`learned once`): never continued, never taken for
+    /// zero steps.
+    pub once: bool,
     /// The primitive action, or the learned module's action subset.
     pub actions: Vec<String>,
     /// `(pred, arg slots, value)`: add is true, del is false.
@@ -260,11 +263,13 @@ impl CompiledKb {
                     _ => rebound = Some(v),
                 }
             }
-            let (learned, actions) = match &e.behaviour {
-                Behaviour::Primitive { action, .. } => (false, vec![action.clone()]),
-                Behaviour::Learned { actions, .. } => {
-                    (true, actions.iter().map(|(a, _)| a.clone()).collect())
-                }
+            let (learned, once, actions) = match &e.behaviour {
+                Behaviour::Primitive { action, .. } => (false, false, vec![action.clone()]),
+                Behaviour::Learned { actions, once, .. } => (
+                    true,
+                    *once,
+                    actions.iter().map(|(a, _)| a.clone()).collect(),
+                ),
             };
             let mut effects = Vec::new();
             let effect = |message: String| AbduceError::Effect {
@@ -287,6 +292,7 @@ impl CompiledKb {
             edges.push(CompiledEdge {
                 target: kb.edge_target(i),
                 learned,
+                once,
                 actions,
                 effects,
                 rebinds: !e.rebind.is_empty(),
@@ -338,7 +344,7 @@ impl CompiledKb {
                 while i < list.len() {
                     let (n, chain): (usize, Vec<usize>) = list[i].clone();
                     for &e in &out[n] {
-                        if edges[e].learned && !seen[edges[e].target] {
+                        if edges[e].learned && !edges[e].once && !seen[edges[e].target] {
                             seen[edges[e].target] = true;
                             let mut c = chain.clone();
                             c.push(e);

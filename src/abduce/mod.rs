@@ -498,8 +498,14 @@ fn dp<T: Trajectory, P: Perception>(
                   back: &mut Vec<Back>,
                   cost_of: &mut CostFn,
                   slots: &mut Vec<usize>| {
+        // The node an operator arrives at holds under that operator's binding even where the
+        // next operator rebinds (so a loop's node may say what the last pass achieved). Only a
+        // node that mentions the rebound variable can tell the two bindings apart.
+        let arrived_mentions =
+            prev.0 != NONE && ckb.rebound.is_some_and(|r| ckb.node_vars[m].contains(&r));
         for (m2, chain) in &ckb.closure[m] {
-            let fresh = rebinding || chain.iter().any(|&e| ckb.edges[e].rebinds);
+            let rebinds_here = chain.iter().any(|&e| ckb.edges[e].rebinds);
+            let fresh = rebinding || rebinds_here;
             for &s in &index[*m2] {
                 let ok = match states[s].edge {
                     None => t == last,
@@ -515,7 +521,10 @@ fn dp<T: Trajectory, P: Perception>(
                     if !free && k != lane {
                         continue;
                     }
-                    let c = cost_of(*m2, k, t, slots);
+                    let mut c = cost_of(*m2, k, t, slots);
+                    if arrived_mentions && (rebinds_here || k != lane) {
+                        c += cost_of(m, lane, t, slots);
+                    }
                     if c < f32::INFINITY && base + c < v[at(t, s, k)] {
                         v[at(t, s, k)] = base + c;
                         back[at(t, s, k)] = (prev.0, prev.1, m as u32);
@@ -551,7 +560,8 @@ fn dp<T: Trajectory, P: Perception>(
                 any = true;
                 let Some(e) = states[s].edge else { continue };
                 let edge = &ckb.edges[e];
-                if edge.learned && t + 1 < last && allows(ckb, e, traj.action(t + 1)) {
+                if edge.learned && !edge.once && t + 1 < last && allows(ckb, e, traj.action(t + 1))
+                {
                     let c = cost_of(states[s].node, k, t + 1, &mut slots);
                     let i = at(t + 1, s, k);
                     if here + c < v[i] {

@@ -152,5 +152,6 @@ pub fn all(options: &super::Options) -> Vec<Box<dyn DomainPanels>> {
         Box::new(Panels::<crate::envs::minibehavior::MiniBehavior>::new(
             options,
         )),
+        Box::new(Panels::<crate::envs::tabletop::Tabletop>::new(options)),
     ]
 }

@@ -36,7 +36,10 @@ pub fn run(a: &AbduceArgs) -> Result<()> {
         Ok(ds) => run_in(a, &ds),
         Err(e) => match <Dataset<abil::envs::minibehavior::MiniBehavior>>::load(&a.demos) {
             Ok(ds) => run_in(a, &ds),
-            Err(_) => Err(e.into()),
+            Err(_) => match <Dataset<abil::envs::tabletop::Tabletop>>::load(&a.demos) {
+                Ok(ds) => run_in(a, &ds),
+                Err(_) => Err(e.into()),
+            },
         },
     }
 }

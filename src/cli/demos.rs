@@ -31,15 +31,16 @@ enum DemosCommand {
 
 #[derive(Args)]
 struct GenArgs {
-    /// The domain: babyai (the BabyAI-style gridworld) or minibehavior (the household world).
+    /// The domain: babyai (the BabyAI-style gridworld), minibehavior (the household world) or
+    /// tabletop (the CLIPort-style table on rapier2d).
     #[arg(long, default_value = "babyai")]
     domain: DomainChoice,
     /// Task name (babyai: gotosingle, goto, pickup, open, put, unlock, zeroshot; minibehavior:
-    /// installing-a-printer, …, see `kbs/minibehavior/manifest.toml`) or `all` for every task in
-    /// every variant.
+    /// installing-a-printer, …, see `kbs/minibehavior/manifest.toml`; tabletop: packing-5shapes,
+    /// …, see `kbs/tabletop/manifest.toml`) or `all` for every task in every variant.
     #[arg(long, default_value = "all")]
     task: String,
-    /// basic, gen, or both.
+    /// basic, gen, both (every variant a task has), or the tabletop's seen / novel colour pairs.
     #[arg(long, default_value = "both", value_parser = Choice::<VariantChoice>::new("variant"))]
     variant: VariantChoice,
     /// Demos per dataset.
@@ -68,6 +69,7 @@ struct GenArgs {
 enum DomainChoice {
     Babyai,
     Minibehavior,
+    Tabletop,
 }
 
 /// `--variant`: one variant, or both.
@@ -76,6 +78,8 @@ enum VariantChoice {
     Basic,
     #[value(alias = "generalisation", alias = "generalization")]
     Gen,
+    Seen,
+    Novel,
     Both,
 }
 
@@ -84,6 +88,8 @@ impl VariantChoice {
         match self {
             VariantChoice::Basic => Some("basic"),
             VariantChoice::Gen => Some("gen"),
+            VariantChoice::Seen => Some("seen"),
+            VariantChoice::Novel => Some("novel"),
             VariantChoice::Both => None,
         }
     }
@@ -123,6 +129,23 @@ fn generate(a: &GenArgs) -> Result<()> {
                 })?],
             };
             generate_in::<mb::MiniBehavior>(a, &tasks, &mb::Variant::ALL, mb::Rules::Abil)
+        }
+        DomainChoice::Tabletop => {
+            use abil::envs::tabletop as tt;
+            if a.rules != "abil" && a.rules != "planar" {
+                bail!(
+                    "unknown rule set `{}` for tabletop (it has: planar)",
+                    a.rules
+                );
+            }
+            let tasks = match a.task.as_str() {
+                "all" => tt::Task::ALL.to_vec(),
+                t => vec![tt::Task::from_name(t).ok_or_else(|| {
+                    let names: Vec<_> = tt::Task::ALL.iter().map(|t| t.name()).collect();
+                    anyhow::anyhow!("unknown task `{t}` (expected one of: {})", names.join(", "))
+                })?],
+            };
+            generate_in::<tt::Tabletop>(a, &tasks, &tt::Variant::ALL, tt::Rules::Planar)
         }
     }
 }
@@ -233,7 +256,10 @@ fn info(files: &[PathBuf], json: bool) -> Result<()> {
             }
             Err(e) => match <Dataset<abil::envs::minibehavior::MiniBehavior>>::load(f) {
                 Ok(ds) => Summary::of(&ds.summary(), "abil"),
-                Err(_) => return Err(e.into()),
+                Err(_) => match <Dataset<abil::envs::tabletop::Tabletop>>::load(f) {
+                    Ok(ds) => Summary::of(&ds.summary(), "planar"),
+                    Err(_) => return Err(e.into()),
+                },
             },
         };
         let load_ms = t0.elapsed().as_secs_f64() * 1e3;

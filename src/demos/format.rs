@@ -5,7 +5,7 @@
 //! count × demo:
 //!   u64 seed · mission (the domain's encoding; BabyAI: [u8; 4]) · u8 success
 //!   initial world (the domain's encoding: `Domain::encode_world`)
-//!   u16 k · k × action code (`Domain::action_code`)
+//!   u16 k · k × action (`Domain::encode_action`: its code, then any arguments)
 //!   u8 l · l × [u16 end, u16 target, u16 acted-on, u8 terminal]   (the expert's legs)
 //! u64 FNV-1a checksum of every byte before it
 //! ```
@@ -75,7 +75,9 @@ fn encode_demo<D: Domain>(out: &mut Vec<u8>, d: &Demo<D>) {
     out.push(d.success as u8);
     D::encode_world(&d.initial, out);
     out.extend_from_slice(&(d.actions.len() as u16).to_le_bytes());
-    out.extend(d.actions.iter().map(|&a| D::action_code(a)));
+    for &a in &d.actions {
+        D::encode_action(a, out);
+    }
     out.push(d.legs.len() as u8);
     for l in &d.legs {
         out.extend_from_slice(&l.end.to_le_bytes());
@@ -202,11 +204,10 @@ fn decode_demo<D: Domain>(
     };
     let initial = D::decode_world(r, header.rules, &label).map_err(&err)?;
     let k = r.u16(&w("action count")).map_err(&err)? as usize;
-    let codes = r.take(k, &w("actions")).map_err(&err)?;
-    let actions = codes
-        .iter()
-        .map(|&c| D::action_from_code(c).ok_or_else(|| corrupt(format!("invalid action code {c}"))))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut actions = Vec::with_capacity(k);
+    for _ in 0..k {
+        actions.push(D::decode_action(r, &label).map_err(&err)?);
+    }
     let n_legs = r.u8(&w("leg count")).map_err(&err)? as usize;
     let mut legs = Vec::with_capacity(n_legs);
     for _ in 0..n_legs {

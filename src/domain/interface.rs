@@ -188,8 +188,22 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
         rules: Self::Rules,
         label: &dyn Fn(&str) -> String,
     ) -> Result<Self::World, CodecError>;
+    /// The action's kind as one byte (its name is [`Domain::action_name`]).
     fn action_code(action: Self::Action) -> u8;
+    /// The action of that kind; for a kind with arguments (a pick pose) its default arguments.
     fn action_from_code(code: u8) -> Option<Self::Action>;
+    /// One action in a dataset: its code alone unless the domain's actions carry arguments.
+    fn encode_action(action: Self::Action, out: &mut Vec<u8>) {
+        out.push(Self::action_code(action));
+    }
+    fn decode_action(
+        r: &mut Reader,
+        label: &dyn Fn(&str) -> String,
+    ) -> Result<Self::Action, CodecError> {
+        let c = r.u8(&|| label("actions"))?;
+        Self::action_from_code(c)
+            .ok_or_else(|| CodecError::Corrupt(format!("invalid action code {c}")))
+    }
     /// The action of that name (`Domain::action_name`'s inverse).
     fn action_from_name(name: &str) -> Option<Self::Action> {
         (0..=u8::MAX)

@@ -5,6 +5,7 @@
 
 pub mod babyai;
 pub mod minibehavior;
+pub mod tabletop;
 
 use crate::domain::DomainSpec;
 
@@ -13,5 +14,6 @@ pub fn specs() -> Vec<DomainSpec> {
     vec![
         babyai::state::domain_spec(),
         minibehavior::state::domain_spec(),
+        tabletop::state::domain_spec(),
     ]
 }

@@ -180,7 +180,7 @@ pub fn check(kb: &KnowledgeBase, domain: &DomainSpec) -> Vec<Diagnostic> {
                     ));
                 }
             }
-            Behaviour::Learned { actions, loc } => {
+            Behaviour::Learned { actions, loc, .. } => {
                 if actions.is_empty() {
                     out.push(Diagnostic::new(
                         *loc,

@@ -89,10 +89,14 @@ pub struct Node {
 pub enum Behaviour {
     /// One env action, taken once (`pickup` when facing the key).
     Primitive { action: String, loc: Loc },
-    /// A behaviour module restricted to these actions, taken until the target node holds.
+    /// A behaviour module restricted to these actions, taken until the target node holds; with
+    /// `once`, for exactly one action (a module that chooses one action's arguments: the
+    /// tabletop's pick and place poses).
     Learned {
         actions: Vec<(String, Loc)>,
         loc: Loc,
+        #[serde(default)]
+        once: bool,
     },
 }
 
@@ -116,9 +120,10 @@ impl Behaviour {
     pub fn describe(&self) -> String {
         match self {
             Behaviour::Primitive { action, .. } => format!("primitive {action}"),
-            Behaviour::Learned { actions, .. } => {
+            Behaviour::Learned { actions, once, .. } => {
                 format!(
-                    "learned [{}]",
+                    "learned {}[{}]",
+                    if *once { "once " } else { "" },
                     actions
                         .iter()
                         .map(|(a, _)| a.as_str())

@@ -338,6 +338,10 @@ fn edge(c: &mut Cursor, loc: Loc) -> Result<Edge, Diagnostic> {
             Behaviour::Primitive { action, loc: aloc }
         }
         "learned" => {
+            let once = c.at_word("once");
+            if once {
+                c.bump();
+            }
             c.expect_punct("[").map_err(syntax)?;
             let mut actions = Vec::new();
             if !c.eat_punct("]") {
@@ -349,12 +353,18 @@ fn edge(c: &mut Cursor, loc: Loc) -> Result<Edge, Diagnostic> {
                     c.expect_punct(",").map_err(syntax)?;
                 }
             }
-            Behaviour::Learned { actions, loc: kloc }
+            Behaviour::Learned {
+                actions,
+                loc: kloc,
+                once,
+            }
         }
         _ => {
             return Err(err(
                 kloc,
-                format!("expected `primitive ACTION` or `learned [ACTIONS]`, found `{kind}`"),
+                format!(
+                    "expected `primitive ACTION` or `learned [ACTIONS]` (or `learned once [ACTIONS]`), found `{kind}`"
+                ),
             ));
         }
     };

@@ -1,0 +1,171 @@
+//! The tabletop on rapier2d: the oracle solves every task in about the paper's number of steps;
+//! datasets are a pure function of their config (any thread count) and survive save and load; with
+//! the env's truth as perception abduction segments every demo as the oracle did it and every
+//! pseudo-label is right, and with a noisy one the labels beat the perception.
+
+use abil::abduce::Synthetic;
+use abil::abduce::run::{all, summarise};
+use abil::demos::{Dataset, GenConfig, generate};
+use abil::domain::Domain;
+use abil::envs::tabletop::{Rules, Tabletop, Task, Variant, tasks};
+use std::path::Path;
+
+fn kb(task: Task) -> abil::kb::KnowledgeBase {
+    abil::catalogue::load_kb(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("kbs/tabletop/{}.kb", task.name())),
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", task.name()))
+}
+
+fn demos(task: Task, variant: Variant, n: usize) -> Dataset<Tabletop> {
+    let cfg = GenConfig::<Tabletop> {
+        task,
+        variant,
+        rules: Rules::Planar,
+        count: n,
+        seed: 11,
+        fail_prob: 0.0,
+    };
+    generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap()
+}
+
+#[test]
+fn the_oracle_reaches_reward_one_in_about_the_papers_number_of_steps() {
+    // The paper's average lengths: packing 1, red in green 2, blocks in bowls 2, piles 7, kits 5.
+    // Blocks in bowls draws 1..=n_bowls blocks for 1..=3 bowls as CLIPort does, 1.5 on average.
+    let expect = |t: Task| match t {
+        Task::Packing5Shapes | Task::Packing20Shapes => (1.0, 1.0),
+        Task::PlaceRedInGreen => (1.8, 2.2),
+        Task::BlocksInBowls => (1.3, 1.7),
+        Task::SeparatingPiles => (6.0, 8.5),
+        Task::AssemblingKits => (5.0, 5.0),
+    };
+    for task in Task::ALL {
+        for &v in task.variants() {
+            let ds = demos(task, v, 100);
+            let s = ds.summary();
+            assert_eq!(s.success_rate(), 1.0, "{task:?} {v:?}");
+            let (lo, hi) = expect(task);
+            assert!(
+                s.mean_len >= lo && s.mean_len <= hi,
+                "{task:?} {v:?}: mean length {} not in [{lo}, {hi}]",
+                s.mean_len
+            );
+            for d in &ds.demos {
+                // Every demo stops at the first step where the reward passes 0.99, within the cap.
+                let mut w = d.initial.clone();
+                assert!(d.actions.len() <= task.max_steps(&d.mission));
+                for &a in &d.actions {
+                    assert!(!tasks::success(&d.mission, &w));
+                    w.step(a);
+                }
+                assert!(tasks::reward(&d.mission.goal, &w) > 0.99);
+            }
+        }
+    }
+}
+
+#[test]
+fn datasets_are_deterministic_across_thread_counts_and_survive_save_and_load() {
+    let a = demos(Task::SeparatingPiles, Variant::Basic, 12);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| demos(Task::SeparatingPiles, Variant::Basic, 12));
+    assert_eq!(a, one);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("piles.abd");
+    a.save(&path).unwrap();
+    let back = Dataset::<Tabletop>::load(&path).unwrap();
+    assert_eq!(back, a);
+    // A tabletop file is not a household one, and a damaged one names the file.
+    assert!(Dataset::<abil::envs::minibehavior::MiniBehavior>::load(&path).is_err());
+    let mut bytes = std::fs::read(&path).unwrap();
+    let n = bytes.len();
+    bytes.truncate(n - 40);
+    std::fs::write(&path, &bytes).unwrap();
+    let e = Dataset::<Tabletop>::load(&path).unwrap_err().to_string();
+    assert!(e.contains("piles.abd"), "{e}");
+}
+
+#[test]
+fn oracle_abduction_is_exact_on_every_task() {
+    for task in Task::ALL {
+        for &variant in task.variants() {
+            let kb = kb(task);
+            let ds = demos(task, variant, 40);
+            let results = all(
+                &kb,
+                &ds,
+                Synthetic::Oracle,
+                &indicatif::ProgressBar::hidden(),
+            )
+            .unwrap();
+            for r in &results {
+                if let Err(e) = &r.outcome {
+                    panic!("{} {variant:?} demo {}: {e}", task.name(), r.index);
+                }
+            }
+            let s = summarise(&results);
+            assert_eq!(s.misfits, 0, "{}", task.name());
+            assert_eq!(
+                s.segmentation_accuracy,
+                1.0,
+                "{} {variant:?}: {s:?}",
+                task.name()
+            );
+            assert_eq!(s.label_accuracy, 1.0, "{} {variant:?}: {s:?}", task.name());
+            assert!(s.graded_steps > 0 && s.labels > 0);
+        }
+    }
+}
+
+#[test]
+fn noisy_abduction_beats_its_perception() {
+    for task in Task::ALL {
+        let kb = kb(task);
+        let ds = demos(task, Variant::Basic, 30);
+        let results = all(
+            &kb,
+            &ds,
+            Synthetic::Noisy(0.2),
+            &indicatif::ProgressBar::hidden(),
+        )
+        .unwrap();
+        let s = summarise(&results);
+        assert!(
+            s.label_accuracy > s.perception_accuracy,
+            "{}: labels {:.3} vs perception {:.3}",
+            task.name(),
+            s.label_accuracy,
+            s.perception_accuracy
+        );
+    }
+}
+
+#[test]
+fn every_scene_has_the_specs_shape_with_a_crop_per_object() {
+    let spec = Tabletop::spec();
+    for task in Task::ALL {
+        let ds = demos(task, Variant::Basic, 2);
+        let s = Tabletop::scene(&Tabletop::observe(&ds.demos[0].initial));
+        spec.scene.validate(&s).unwrap();
+        assert!(
+            s.objects
+                .iter()
+                .all(|o| o.crop.as_ref().is_some_and(|c| c.width == 24))
+        );
+    }
+    // A decoy moves an item that is not the goal's and fails.
+    let cfg = GenConfig::<Tabletop> {
+        task: Task::PlaceRedInGreen,
+        variant: Variant::Basic,
+        rules: Rules::Planar,
+        count: 20,
+        seed: 3,
+        fail_prob: 1.0,
+    };
+    let ds = generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap();
+    assert!(ds.demos.iter().all(|d| !d.success && d.actions.len() == 1));
+}
