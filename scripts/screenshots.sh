@@ -50,6 +50,20 @@ sleep 8
 import -window root "$OUT/rollouts-household.png"
 kill "$APP" 2>/dev/null || true
 wait "$APP" 2>/dev/null || true
+# The tabletop: the inspector on Assembling kits (a pick → place arrow over the table), and the
+# oracle's rollout of Placing red in green.
+"$BIN" gui --tab demos --kb kbs/tabletop/assembling-kits.kb >/dev/null 2>&1 &
+APP=$!
+sleep "${WAIT_TABLETOP:-15}"
+import -window root "$OUT/demos-tabletop.png"
+kill "$APP" 2>/dev/null || true
+wait "$APP" 2>/dev/null || true
+"$BIN" gui --tab rollouts --kb kbs/tabletop/place-red-in-green.kb >/dev/null 2>&1 &
+APP=$!
+sleep "${WAIT_TABLETOP:-15}"
+import -window root "$OUT/rollouts-tabletop.png"
+kill "$APP" 2>/dev/null || true
+wait "$APP" 2>/dev/null || true
 # The household data budgets (success and grounding against demos) on the dashboard.
 if [ -d assets/reports/budgets-minibehavior ]; then
   "$BIN" gui --tab dashboard --runs assets/reports/budgets-minibehavior >/dev/null 2>&1 &

@@ -67,11 +67,26 @@ fn steps_per_s<D: crate::domain::Domain>(
     n as f64 / secs
 }
 
-/// Runs every measurement single-threaded, `seconds` each.
-pub fn run(seconds: f64) -> Report {
+/// Runs every measurement of the domains named (all when `domains` is empty) single-threaded,
+/// `seconds` each.
+pub fn run(seconds: f64, domains: &[String]) -> Report {
     let budget = Duration::from_secs_f64(seconds.max(0.01));
     let mut report = Report::default();
+    let wanted = |d: &str| domains.is_empty() || domains.iter().any(|x| x == d);
+    if wanted("babyai") {
+        babyai(budget, &mut report);
+    }
+    if wanted("minibehavior") {
+        household(budget, &mut report);
+    }
+    if wanted("tabletop") {
+        tabletop(budget, &mut report);
+    }
+    report
+}
 
+/// BabyAI: env steps, expert demos, datasets, states, abduction.
+fn babyai(budget: Duration, report: &mut Report) {
     // Env steps: a fixed stream of random actions on Pickup layouts, reset every 30 steps.
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let stream: Vec<Action> = (0..4096)
@@ -180,9 +195,6 @@ pub fn run(seconds: f64) -> Report {
             });
         }
     }
-    household(budget, &mut report);
-    tabletop(budget, &mut report);
-    report
 }
 
 /// The tabletop: physics steps per second and the actions behind them (the oracle's own on 100

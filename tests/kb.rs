@@ -266,3 +266,37 @@ fn diagnostics_of_a_file_are_all_reported_in_order() {
         ]
     );
 }
+
+#[test]
+fn a_tabletop_loop_has_a_once_operator_and_an_instant_choice_that_print_back() {
+    let kb = load("kbs/tabletop/place-red-in-green.kb");
+    let describe = |op: &str| {
+        kb.edges
+            .iter()
+            .find(|e| e.op == op)
+            .map(|e| e.behaviour.describe())
+            .unwrap()
+    };
+    assert_eq!(describe("place"), "learned once [pick-place]");
+    assert_eq!(describe("next"), "instant");
+    // Printed and parsed again, the KB is the same.
+    let again =
+        abil::catalogue::parse_kb(&kb.to_source(), "again.kb").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(again.edges.len(), kb.edges.len());
+    for (a, b) in kb.edges.iter().zip(&again.edges) {
+        assert_eq!(a.behaviour.describe(), b.behaviour.describe());
+    }
+    // `instant` takes no action list; an empty list on a learned operator is still an error.
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/tabletop/place-red-in-green.kb"),
+    )
+    .unwrap()
+    .replace("next(b) instant", "next(b) learned []");
+    let err = abil::catalogue::parse_kb(&text, "t.kb").unwrap_err();
+    assert!(
+        err.diagnostics
+            .iter()
+            .any(|d| d.kind == DiagnosticKind::EmptyActionSubset),
+        "{err}"
+    );
+}

@@ -193,3 +193,30 @@ fn bad_record_and_gui_arguments_are_clear_errors() {
     );
     assert!(dir.path().join("a.rrd").metadata().unwrap().len() > 1000);
 }
+
+#[test]
+fn a_tabletop_demo_records_each_pick_and_place_as_an_arrow() {
+    use abil::envs::tabletop::{Rules, Tabletop, Task, Variant};
+    let cfg = GenConfig::<Tabletop> {
+        task: Task::PlaceRedInGreen,
+        variant: Variant::Basic,
+        rules: Rules::Planar,
+        count: 4,
+        seed: 2,
+        fail_prob: 0.0,
+    };
+    let ds = generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap();
+    let demo = ds.demos.iter().max_by_key(|d| d.len()).unwrap();
+    let kb = abil::catalogue::bundled("kbs/tabletop/place-red-in-green.kb").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("table.rrd");
+    let rec = abil::record::to_file("abil-test", &path).unwrap();
+    abil::record::demo(&rec, demo, Some(&kb), None).unwrap();
+    rec.flush_blocking().unwrap();
+    drop(rec);
+    let (entities, _, _) = read_back(&path);
+    let steps_of = |e: &str| entities.get(e).map_or(0, BTreeSet::len);
+    assert_eq!(steps_of("/world/grid"), demo.len() + 1);
+    // An arrow per action, and the clear at the last state.
+    assert_eq!(steps_of("/world/action"), demo.len() + 1, "{entities:?}");
+}

@@ -265,9 +265,9 @@ impl CompiledKb {
             }
             let (learned, once, actions) = match &e.behaviour {
                 Behaviour::Primitive { action, .. } => (false, false, vec![action.clone()]),
-                Behaviour::Learned { actions, once, .. } => (
+                Behaviour::Learned { actions, steps, .. } => (
                     true,
-                    *once,
+                    *steps == crate::kb::Steps::Once,
                     actions.iter().map(|(a, _)| a.clone()).collect(),
                 ),
             };

@@ -83,6 +83,8 @@ fn parse_edge(s: &str) -> Option<EdgeLine> {
     let (behaviour, effects) = if rest.starts_with("learned") {
         let end = rest.find(']').map_or(rest.len(), |i| i + 1);
         (&rest[..end], &rest[end..])
+    } else if let Some(r) = rest.strip_prefix("instant") {
+        (&rest[..rest.len() - r.len()], r)
     } else if let Some(r) = rest.strip_prefix("primitive") {
         let r = r.trim_start();
         let end = r.find(char::is_whitespace).unwrap_or(r.len());

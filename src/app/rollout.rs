@@ -352,6 +352,11 @@ impl<D: Domain> RolloutViewer<D> {
         outlined.extend(self.picked);
         ui.horizontal(|ui| {
             let world = &r.worlds[self.t.min(n - 1)];
+            self.grid.arrow = r
+                .decisions
+                .get(self.t)
+                .and_then(|d| d.action)
+                .and_then(D::action_arrow);
             let resp = self
                 .grid
                 .show::<D>(ui, (self.runs, self.t), world, 300.0, &outlined)

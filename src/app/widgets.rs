@@ -11,6 +11,8 @@ pub struct GridView {
     tex: Option<TextureHandle>,
     /// Screen points per picture pixel, and the picture's corner, as last shown.
     placed: Option<(f32, egui::Pos2)>,
+    /// The next action's reach (`Domain::action_arrow`, picture pixels), drawn over the picture.
+    pub arrow: Option<([f32; 2], [f32; 2])>,
 }
 
 impl GridView {
@@ -49,6 +51,16 @@ impl GridView {
                 .sense(egui::Sense::click()),
         );
         self.placed = Some((s, resp.rect.min));
+        if let Some((a, b)) = self.arrow {
+            let origin = resp.rect.min;
+            let from = origin + egui::vec2(a[0] * s, a[1] * s);
+            let to = origin + egui::vec2(b[0] * s, b[1] * s);
+            ui.painter_at(resp.rect).arrow(
+                from,
+                to - from,
+                Stroke::new(2.5, Color32::from_rgb(250, 250, 250)),
+            );
+        }
         if !outlined.is_empty() {
             let origin = resp.rect.min;
             let painter = ui.painter_at(resp.rect);

@@ -11,6 +11,10 @@ pub struct BenchArgs {
     /// Seconds spent on each measurement.
     #[arg(long, default_value_t = 1.0)]
     seconds: f64,
+    /// Only these domains' rows (babyai, minibehavior, tabletop; repeat the flag); all by
+    /// default.
+    #[arg(long, value_parser = ["babyai", "minibehavior", "tabletop"])]
+    domain: Vec<String>,
     /// Measure the workbench instead: frame times while scrubbing a long demo in the inspector.
     #[arg(long)]
     gui: bool,
@@ -56,7 +60,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             .map(|r| print!("{}", r.to_markdown()))
             .map_err(anyhow::Error::msg);
     }
-    let report = abil::bench::run(args.seconds);
+    let report = abil::bench::run(args.seconds, &args.domain);
     print!("{}", report.to_markdown());
     Ok(())
 }

@@ -161,7 +161,10 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                 Err(e) => match <Dataset<abil::envs::minibehavior::MiniBehavior>>::load(&src.demos)
                 {
                     Ok(ds) => record_demo(&src, &ds, i, &out)?,
-                    Err(_) => return Err(e.into()),
+                    Err(_) => match <Dataset<abil::envs::tabletop::Tabletop>>::load(&src.demos) {
+                        Ok(ds) => record_demo(&src, &ds, i, &out)?,
+                        Err(_) => return Err(e.into()),
+                    },
                 },
             }
         }

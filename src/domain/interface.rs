@@ -124,6 +124,11 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
     fn overlay(_world: &Self::World) -> Overlay {
         Overlay::default()
     }
+    /// Where an action reaches over [`Domain::render`]'s picture, as an arrow from one pixel point
+    /// to another (the tabletop's pick → place, or a push); none by default.
+    fn action_arrow(_action: Self::Action) -> Option<([f32; 2], [f32; 2])> {
+        None
+    }
     /// The mission in words.
     fn mission_text(mission: &Self::Mission) -> String {
         format!("{mission:?}")

@@ -180,8 +180,12 @@ pub fn check(kb: &KnowledgeBase, domain: &DomainSpec) -> Vec<Diagnostic> {
                     ));
                 }
             }
-            Behaviour::Learned { actions, loc, .. } => {
-                if actions.is_empty() {
+            Behaviour::Learned {
+                actions,
+                loc,
+                steps,
+            } => {
+                if actions.is_empty() && *steps != super::Steps::Instant {
                     out.push(Diagnostic::new(
                         *loc,
                         K::EmptyActionSubset,

@@ -89,15 +89,29 @@ pub struct Node {
 pub enum Behaviour {
     /// One env action, taken once (`pickup` when facing the key).
     Primitive { action: String, loc: Loc },
-    /// A behaviour module restricted to these actions, taken until the target node holds; with
-    /// `once`, for exactly one action (a module that chooses one action's arguments: the
-    /// tabletop's pick and place poses).
+    /// A behaviour module restricted to these actions, taken until the target node holds (see
+    /// [`Steps`] for how long).
     Learned {
         actions: Vec<(String, Loc)>,
         loc: Loc,
         #[serde(default)]
-        once: bool,
+        steps: Steps,
     },
+}
+
+/// How many steps a learned operator takes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Steps {
+    /// Until its target node holds (`learned [ACTIONS]`).
+    #[default]
+    Any,
+    /// Exactly one action (`learned once [ACTIONS]`): a module that chooses one action's
+    /// arguments, the tabletop's pick and place poses.
+    Once,
+    /// None (`instant`): a choice that takes no action, such as the next object of a loop
+    /// (`rebind`); it has no actions and no module.
+    Instant,
 }
 
 /// An edge of the state machine: an operator with arguments, effects and behaviour.
@@ -120,10 +134,14 @@ impl Behaviour {
     pub fn describe(&self) -> String {
         match self {
             Behaviour::Primitive { action, .. } => format!("primitive {action}"),
-            Behaviour::Learned { actions, once, .. } => {
+            Behaviour::Learned {
+                steps: Steps::Instant,
+                ..
+            } => "instant".into(),
+            Behaviour::Learned { actions, steps, .. } => {
                 format!(
                     "learned {}[{}]",
-                    if *once { "once " } else { "" },
+                    if *steps == Steps::Once { "once " } else { "" },
                     actions
                         .iter()
                         .map(|(a, _)| a.as_str())

@@ -331,12 +331,19 @@ fn edge(c: &mut Cursor, loc: Loc) -> Result<Edge, Diagnostic> {
     let to = c.word("the target node").map_err(syntax)?;
     c.expect_punct(":").map_err(syntax)?;
     let op_atom = atom(c)?;
-    let (kind, kloc) = c.word("`primitive` or `learned`").map_err(syntax)?;
+    let (kind, kloc) = c
+        .word("`primitive`, `learned` or `instant`")
+        .map_err(syntax)?;
     let behaviour = match kind.as_str() {
         "primitive" => {
             let (action, aloc) = c.word("an action").map_err(syntax)?;
             Behaviour::Primitive { action, loc: aloc }
         }
+        "instant" => Behaviour::Learned {
+            actions: Vec::new(),
+            loc: kloc,
+            steps: super::Steps::Instant,
+        },
         "learned" => {
             let once = c.at_word("once");
             if once {
@@ -356,14 +363,18 @@ fn edge(c: &mut Cursor, loc: Loc) -> Result<Edge, Diagnostic> {
             Behaviour::Learned {
                 actions,
                 loc: kloc,
-                once,
+                steps: if once {
+                    super::Steps::Once
+                } else {
+                    super::Steps::Any
+                },
             }
         }
         _ => {
             return Err(err(
                 kloc,
                 format!(
-                    "expected `primitive ACTION` or `learned [ACTIONS]` (or `learned once [ACTIONS]`), found `{kind}`"
+                    "expected `primitive ACTION`, `learned [ACTIONS]`, `learned once [ACTIONS]` or `instant`, found `{kind}`"
                 ),
             ));
         }

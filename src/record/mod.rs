@@ -4,7 +4,8 @@
 //! Timelines: `step` (the state index within a demo or episode) and `episode` (the demo or episode
 //! index, for multi-demo recordings). Entity paths (documented in the README):
 //! - `world/grid` the rendered grid (Image), `world/objects` object boxes with their names,
-//!   `world/robot` the robot (Points2D);
+//!   `world/robot` the robot (Points2D), `world/action` the next action's reach where the domain
+//!   draws one (Arrows2D: the tabletop's pick → place or push);
 //! - `kb/node`, `kb/operator` the KB node and the operator executing (StateChange lanes),
 //!   `kb/objects` the bound objects (TextLog);
 //! - `atoms/<predicate>/<objects>/{perceived,label,truth}` per learned ground atom: perceived
@@ -112,6 +113,30 @@ fn log_world<D: Domain>(
     }
 }
 
+/// The next action's reach (`Domain::action_arrow`) at `world/action`, cleared after the last
+/// step that had one.
+fn log_arrow<D: Domain>(
+    rec: &RecordingStream,
+    action: Option<D::Action>,
+    had: &mut bool,
+) -> RecordingStreamResult<()> {
+    match action.and_then(D::action_arrow) {
+        Some((a, b)) => {
+            *had = true;
+            rec.log(
+                "world/action",
+                &rerun::Arrows2D::from_vectors([(b[0] - a[0], b[1] - a[1])])
+                    .with_origins([(a[0], a[1])]),
+            )
+        }
+        None if *had => {
+            *had = false;
+            rec.log("world/action", &rerun::Clear::flat())
+        }
+        None => Ok(()),
+    }
+}
+
 /// Logs one demo on the current `episode` (if any): grid, actions and, with an inspection, the KB
 /// path and every atom's perceived / abduced / true values.
 pub fn demo<D: Domain>(
@@ -122,9 +147,11 @@ pub fn demo<D: Domain>(
 ) -> RecordingStreamResult<()> {
     let worlds = demo.replay();
     let names = demo.object_names();
+    let mut had = false;
     for (t, w) in worlds.iter().enumerate() {
         rec.set_time_sequence("step", t as i64);
         log_world::<D>(rec, w, &names)?;
+        log_arrow::<D>(rec, demo.actions.get(t).copied(), &mut had)?;
         if let Some(&a) = demo.actions.get(t) {
             rec.log("actions", &rerun::TextLog::new(D::action_name(a)))?;
         }
@@ -189,9 +216,11 @@ pub fn rollout<D: Domain>(
     nodes: &[String],
 ) -> RecordingStreamResult<()> {
     let names = r.worlds.first().map(D::object_names).unwrap_or_default();
+    let mut had = false;
     for (t, w) in r.worlds.iter().enumerate() {
         rec.set_time_sequence("step", t as i64);
         log_world::<D>(rec, w, &names)?;
+        log_arrow::<D>(rec, r.decisions.get(t).and_then(|d| d.action), &mut had)?;
         let Some(d) = r.decisions.get(t) else {
             continue;
         };

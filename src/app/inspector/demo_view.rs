@@ -52,6 +52,7 @@ impl<D: Domain> Inspector<D> {
                             .collect()
                     })
                     .unwrap_or_default();
+                self.grid.arrow = demo.actions.get(self.t).and_then(|&a| D::action_arrow(a));
                 self.grid
                     .show::<D>(ui, (self.selected as u64, self.t), w, 260.0, &bound);
             }

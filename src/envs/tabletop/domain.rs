@@ -134,6 +134,16 @@ impl Domain for Tabletop {
     fn overlay(world: &World) -> Overlay {
         super::render::overlay(world)
     }
+    fn action_arrow(action: Action) -> Option<([f32; 2], [f32; 2])> {
+        let (a, b) = match action {
+            Action::PickPlace { pick, place, .. } => (pick, place),
+            Action::Push { from, to } => (from, to),
+        };
+        Some((
+            super::render::picture_point(a),
+            super::render::picture_point(b),
+        ))
+    }
     fn mission_text(m: &Mission) -> String {
         m.text()
     }

@@ -23,6 +23,11 @@ pub fn pixel_of(p: [f32; 2]) -> [i32; 2] {
     ]
 }
 
+/// The table point `p` in the picture's pixel coordinates (fractional).
+pub fn picture_point(p: [f32; 2]) -> [f32; 2] {
+    [(p[0] - BOUNDS[0][0]) / PIXEL, (p[1] - BOUNDS[1][0]) / PIXEL]
+}
+
 /// The table point at the centre of pixel `(col, row)`.
 pub fn point_of(col: u32, row: u32) -> [f32; 2] {
     [
