@@ -107,5 +107,10 @@ if command -v rerun >/dev/null 2>&1; then
   "$BIN" record demo --demos runs/workbench/file-cabinet-10.abd --demo 3 -o recordings/screenshot-household.rrd
   rerun --bind 127.0.0.1 --window-size 1400x900 --screenshot-to "$OUT/rerun-household.png" recordings/screenshot-household.rrd >/dev/null 2>&1 || true
   test -s "$OUT/rerun-household.png" && echo "wrote $OUT/rerun-household.png"
+  # A tabletop demo (Assembling kits): the table with each pick → place as an arrow.
+  "$BIN" demos --domain tabletop --task assembling-kits --count 4 -o runs/workbench/kits-4.abd -q >/dev/null
+  "$BIN" record demo --demos runs/workbench/kits-4.abd --demo 1 -o recordings/screenshot-tabletop.rrd
+  rerun --bind 127.0.0.1 --window-size 1400x900 --screenshot-to "$OUT/rerun-tabletop.png" recordings/screenshot-tabletop.rrd >/dev/null 2>&1 || true
+  test -s "$OUT/rerun-tabletop.png" && echo "wrote $OUT/rerun-tabletop.png"
 fi
 ls -la "$OUT"
