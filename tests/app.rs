@@ -450,6 +450,44 @@ fn a_household_kb_brings_up_the_household_inspector_and_rollouts() {
 }
 
 #[test]
+fn a_tabletop_kb_brings_up_the_table_with_its_arrows_and_crops() {
+    use abil::envs::tabletop::Tabletop;
+    let dir = tempfile::tempdir().unwrap();
+    let (mut wb, _) = workbench_on(dir.path(), "tabletop/place-red-in-green.kb");
+    wb.tab = Tab::Demos;
+    wb.panels_mut::<Tabletop>().inspector.gen_count = 4;
+    let mut h = harness(wb);
+    h.run_steps(2);
+    assert_eq!(h.state().domains[h.state().domain].name(), "tabletop");
+    for _ in 0..2 {
+        h.state_mut().panels_mut::<Tabletop>().inspector.wait();
+        h.run_steps(2);
+    }
+    let ins = &h.state().panels::<Tabletop>().inspector;
+    let (kb, res) = ins.results.as_ref().expect("abduced with the editor's KB");
+    assert_eq!(kb.name, "place-red-in-green");
+    assert!(res.len() == 4 && res.iter().all(|r| r.misfit.is_none()));
+    h.get_by_label_contains("· next action: pick-place");
+    // The oracle's rollout; an object picked on the table shows its crop.
+    h.state_mut().panels_mut::<Tabletop>().rollouts.agent = abil::app::rollout::Agent::Expert;
+    h.state_mut().tab = Tab::Rollouts;
+    h.run_steps(2);
+    h.state_mut().panels_mut::<Tabletop>().rollouts.wait();
+    h.run_steps(2);
+    let r = h
+        .state()
+        .panels::<Tabletop>()
+        .rollouts
+        .rollout
+        .clone()
+        .expect("a rollout");
+    assert!(r.success);
+    h.state_mut().panels_mut::<Tabletop>().rollouts.picked = Some(0);
+    h.run_steps(2);
+    h.get_by_label("its crop, as the learners see it");
+}
+
+#[test]
 fn a_run_trained_from_the_window_lands_on_the_dashboard_and_plays_in_the_rollout_viewer() {
     use abil::policy::Method;
     let dir = tempfile::tempdir().unwrap();

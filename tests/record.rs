@@ -219,4 +219,12 @@ fn a_tabletop_demo_records_each_pick_and_place_as_an_arrow() {
     assert_eq!(steps_of("/world/grid"), demo.len() + 1);
     // An arrow per action, and the clear at the last state.
     assert_eq!(steps_of("/world/action"), demo.len() + 1, "{entities:?}");
+    // Every object's crop at every step.
+    let n = demo.initial.objects.len();
+    let crops: Vec<_> = entities
+        .keys()
+        .filter(|e| e.starts_with("/crops/"))
+        .collect();
+    assert_eq!(crops.len(), n, "{crops:?}");
+    assert!(crops.iter().all(|e| steps_of(e) == demo.len() + 1));
 }

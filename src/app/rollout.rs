@@ -54,6 +54,8 @@ pub struct RolloutViewer<D: Domain> {
     pub tables: Option<crate::agent::tables::Tables>,
     /// The object clicked on the picture, whose perceived atoms are listed.
     pub picked: Option<usize>,
+    /// The picked object's crop as a texture, for (run, step, object).
+    crop: Option<((u64, usize, usize), egui::TextureHandle)>,
     pub t: usize,
     pub timeline: Timeline,
     grid: GridView,
@@ -107,6 +109,7 @@ impl<D: Domain> RolloutViewer<D> {
             kb: None,
             tables: None,
             picked: None,
+            crop: None,
             t: 0,
             timeline: Timeline::default(),
             grid: GridView::default(),
@@ -391,7 +394,16 @@ impl<D: Domain> RolloutViewer<D> {
                     }
                 }
                 if let Some(o) = self.picked {
-                    perceived::<D>(ui, self.kb.as_ref(), self.tables.as_ref(), world, o, &names);
+                    let key = (self.runs, self.t, o);
+                    perceived::<D>(
+                        ui,
+                        self.kb.as_ref(),
+                        self.tables.as_ref(),
+                        world,
+                        o,
+                        &names,
+                        (key, &mut self.crop),
+                    );
                 }
                 if self.t + 1 >= n {
                     if r.success {
@@ -513,6 +525,10 @@ fn perceived<D: Domain>(
     world: &D::World,
     o: usize,
     names: &[String],
+    (key, crop_tex): (
+        (u64, usize, usize),
+        &mut Option<((u64, usize, usize), egui::TextureHandle)>,
+    ),
 ) {
     let name = names
         .get(o)
@@ -520,12 +536,36 @@ fn perceived<D: Domain>(
         .unwrap_or_else(|| format!("object {o}"));
     ui.add_space(4.0);
     ui.strong(format!("{name}, as perceived"));
+    let state = D::observe(world);
+    let scene = D::scene(&state);
+    // The object's crop, where the domain's learners see one (the tabletop's 24 × 24).
+    if let Some(img) = scene
+        .objects
+        .iter()
+        .find(|x| x.id as usize == o)
+        .and_then(|x| x.crop.as_ref())
+    {
+        if crop_tex.as_ref().is_none_or(|(k, _)| *k != key) {
+            let color = egui::ColorImage::from_rgba_unmultiplied(
+                [img.width as usize, img.height as usize],
+                &img.pixels,
+            );
+            let tex = ui
+                .ctx()
+                .load_texture("crop", color, egui::TextureOptions::NEAREST);
+            *crop_tex = Some((key, tex));
+        }
+        if let Some((_, tex)) = crop_tex.as_ref() {
+            ui.horizontal(|ui| {
+                ui.add(egui::Image::new((tex.id(), egui::vec2(72.0, 72.0))));
+                ui.weak("its crop, as the learners see it");
+            });
+        }
+    }
     let (Some(kb), Some(tables)) = (kb, tables) else {
         ui.weak("the expert perceives nothing: run a learned agent");
         return;
     };
-    let state = D::observe(world);
-    let scene = D::scene(&state);
     let Some(slot) = crate::agent::features::scene_slot_of(&scene, o) else {
         ui.weak("not in the agent's scene");
         return;

@@ -5,7 +5,8 @@
 //! index, for multi-demo recordings). Entity paths (documented in the README):
 //! - `world/grid` the rendered grid (Image), `world/objects` object boxes with their names,
 //!   `world/robot` the robot (Points2D), `world/action` the next action's reach where the domain
-//!   draws one (Arrows2D: the tabletop's pick → place or push);
+//!   draws one (Arrows2D: the tabletop's pick → place or push), `crops/<object>` each object's crop
+//!   where the learners see one (Image: the tabletop's 24 × 24);
 //! - `kb/node`, `kb/operator` the KB node and the operator executing (StateChange lanes),
 //!   `kb/objects` the bound objects (TextLog);
 //! - `atoms/<predicate>/<objects>/{perceived,label,truth}` per learned ground atom: perceived
@@ -104,13 +105,24 @@ fn log_world<D: Domain>(
         "world/objects",
         &rerun::Boxes2D::from_mins_and_sizes(mins, sizes).with_labels(labels),
     )?;
-    match overlay.agent {
-        Some(([x, y], r)) => rec.log(
+    if let Some(([x, y], r)) = overlay.agent {
+        rec.log(
             "world/robot",
             &rerun::Points2D::new([(x, y)]).with_radii([r]),
-        ),
-        None => Ok(()),
+        )?;
     }
+    // Each object's crop, where the domain's learners see one (the tabletop's).
+    let scene = D::scene(&D::observe(w));
+    for o in &scene.objects {
+        if let Some(c) = &o.crop {
+            let name = names.get(o.id as usize).cloned().unwrap_or_default();
+            rec.log(
+                format!("crops/{}", atom_path(&name)),
+                &rerun::Image::from_rgba32(c.pixels.clone(), [c.width, c.height]),
+            )?;
+        }
+    }
+    Ok(())
 }
 
 /// The next action's reach (`Domain::action_arrow`) at `world/action`, cleared after the last
