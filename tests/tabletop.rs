@@ -169,3 +169,25 @@ fn every_scene_has_the_specs_shape_with_a_crop_per_object() {
     let ds = generate(&cfg, &indicatif::ProgressBar::hidden()).unwrap();
     assert!(ds.demos.iter().all(|d| !d.success && d.actions.len() == 1));
 }
+
+#[test]
+fn an_evaluation_episode_stops_at_its_missions_own_step_cap() {
+    use abil::envs::tabletop::Action;
+    use abil::policy::ExpertPolicy;
+    for i in 0..5 {
+        let ep = abil::eval::episode::<Tabletop>(Task::BlocksInBowls, Variant::Basic, 0, i);
+        // Picks on bare table do nothing: the episode runs to the cap, blocks + 1, not the 100 asked.
+        let junk = Action::PickPlace {
+            pick: [0.251, -0.499],
+            place: [0.5, 0.0],
+            yaw: 0.0,
+        };
+        let r = abil::eval::rollout(&mut ExpertPolicy::<Tabletop>::new(vec![junk; 50]), &ep, 100);
+        assert!(!r.success);
+        assert_eq!(r.decisions.len(), ep.mission.goal.items.len() + 1);
+        // The oracle's own plan succeeds within it.
+        let plan = Tabletop::expert_plan(Task::BlocksInBowls, &ep, &mut ()).unwrap();
+        let r = abil::eval::rollout(&mut ExpertPolicy::<Tabletop>::new(plan), &ep, 100);
+        assert!(r.success);
+    }
+}

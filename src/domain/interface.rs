@@ -112,6 +112,11 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
     }
 
     fn step(world: &mut Self::World, action: Self::Action);
+    /// The episode's own action limit where its mission sets one (CLIPort's bowl tasks: the
+    /// blocks plus one); evaluation stops at the smaller of it and the manifest's cap.
+    fn mission_cap(_mission: &Self::Mission) -> Option<usize> {
+        None
+    }
     /// Whether the mission holds in the world.
     fn success(mission: &Self::Mission, world: &Self::World) -> bool;
     fn action_name(action: Self::Action) -> &'static str;

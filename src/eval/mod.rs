@@ -39,6 +39,7 @@ pub fn evaluate<D: Domain>(
     let mut successes = 0;
     for i in 0..episodes {
         let ep = episode::<D>(task, variant, seed, i);
+        let cap = D::mission_cap(&ep.mission).map_or(cap, |c| c.min(cap));
         let mut w = ep.world;
         policy.reset();
         for _ in 0..cap {
@@ -85,8 +86,9 @@ pub struct Rollout<D: Domain> {
     pub success: bool,
 }
 
-/// Plays `ep` with `policy`, at most `cap` actions.
+/// Plays `ep` with `policy`, at most `cap` actions (fewer where the mission sets its own limit).
 pub fn rollout<D: Domain>(policy: &mut dyn Policy<D>, ep: &Episode<D>, cap: usize) -> Rollout<D> {
+    let cap = D::mission_cap(&ep.mission).map_or(cap, |c| c.min(cap));
     let mut w = ep.world.clone();
     policy.reset();
     let mut out = Rollout {

@@ -97,6 +97,9 @@ impl Domain for Tabletop {
     fn success(mission: &Mission, world: &World) -> bool {
         tasks::success(mission, world)
     }
+    fn mission_cap(mission: &Mission) -> Option<usize> {
+        Some(mission.task.max_steps(mission))
+    }
     fn action_name(action: Action) -> &'static str {
         action.name()
     }
