@@ -485,6 +485,55 @@ mod tests {
     use super::*;
 
     #[test]
+    fn bad_bytes_are_errors_that_say_what_was_read() {
+        let l = |s: &str| format!("demo 0 ({s})");
+        // A NaN pose, an unknown action code, and bytes that end mid-action.
+        let mut b = vec![0u8];
+        for v in [0.5f32, f32::NAN, 0.5, 0.0, 0.0] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        let e = Tabletop::decode_action(&mut Reader::new(&b, 0), &l).unwrap_err();
+        assert!(
+            matches!(&e, CodecError::Corrupt(m) if m.contains("not finite")),
+            "{e:?}"
+        );
+        let e = Tabletop::decode_action(&mut Reader::new(&[9u8], 0), &l).unwrap_err();
+        assert_eq!(e, CodecError::Corrupt("invalid action code 9".into()));
+        let e = Tabletop::decode_action(&mut Reader::new(&b[..7], 0), &l).unwrap_err();
+        assert!(matches!(&e, CodecError::Truncated { what, .. } if what == "demo 0 (actions)"));
+        // An object of negative size, and a goal metric that is neither pose nor zone.
+        let mut w = Vec::new();
+        w.extend_from_slice(&1u16.to_le_bytes());
+        w.extend_from_slice(&[0, u8::MAX, 1]);
+        for v in [-0.02f32, 0.02, 0.5, 0.0, 0.0] {
+            w.extend_from_slice(&v.to_le_bytes());
+        }
+        let e = Tabletop::decode_world(&mut Reader::new(&w, 0), Rules::Planar, &l).unwrap_err();
+        assert!(
+            matches!(&e, CodecError::Corrupt(m) if m.contains("object 0")),
+            "{e:?}"
+        );
+        let mut m = Vec::new();
+        let g = Tabletop::generate(
+            Task::PlaceRedInGreen,
+            Variant::Basic,
+            Rules::Planar,
+            0.0,
+            1,
+            &mut (),
+        )
+        .unwrap();
+        Tabletop::encode_mission(&g.mission, &mut m);
+        let n = m.len();
+        m[n - 6] = 7;
+        let e = Tabletop::decode_mission(&mut Reader::new(&m, 0), &l).unwrap_err();
+        assert!(
+            matches!(&e, CodecError::Corrupt(s) if s.contains("goal metric 7")),
+            "{e:?}"
+        );
+    }
+
+    #[test]
     fn every_task_gives_a_successful_demo_that_encodes_and_decodes() {
         for task in Task::ALL {
             for &v in task.variants() {

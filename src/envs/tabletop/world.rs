@@ -124,7 +124,12 @@ impl World {
                 ];
                 simulate(&mut self.objects, None)
             }
-            Action::Push { from, to } => simulate(&mut self.objects, Some((from, to))),
+            Action::Push { from, to } => {
+                // The spatula stays over the table (a kinematic body goes through walls, and
+                // would squeeze blocks through them).
+                let c = |p: [f32; 2]| [clamp(p[0], BOUNDS[0], 0.0), clamp(p[1], BOUNDS[1], 0.0)];
+                simulate(&mut self.objects, Some((c(from), c(to))))
+            }
         }
     }
 
@@ -353,6 +358,27 @@ mod tests {
             assert!(o.pose[0] > 0.54, "{:?}", o.pose);
         }
         assert_eq!(w.objects[2].pose, [0.6, 0.3, 0.0]);
+    }
+
+    #[test]
+    fn a_push_into_a_wall_keeps_the_blocks_on_the_table() {
+        let mut w = World {
+            objects: (0..6)
+                .map(|k| Object {
+                    kind: Kind::SmallBlock,
+                    colour: Colour::Blue,
+                    half: [0.005, 0.005],
+                    pose: [0.6, -0.01 + 0.004 * k as f32, 0.0],
+                })
+                .collect(),
+        };
+        w.step(Action::Push {
+            from: [0.55, 0.0],
+            to: [1.5, 0.0],
+        });
+        for o in &w.objects {
+            assert!(o.pose[0] <= BOUNDS[0][1] && o.pose[0] > 0.6, "{:?}", o.pose);
+        }
     }
 
     #[test]
