@@ -16,6 +16,7 @@ fn main() {
         Some(Command::Env(cmd)) => cli::env::run(cmd),
         Some(Command::Kb(cmd)) => cli::kb::run(cmd),
         Some(Command::Abduce(args)) => cli::abduce::run(&args),
+        Some(Command::Ground(args)) => cli::ground::run(&args),
         Some(Command::Table(args)) => cli::table::run(&args),
         Some(Command::Bench(args)) => cli::bench::run(&args),
     };

@@ -191,3 +191,86 @@ fn an_evaluation_episode_stops_at_its_missions_own_step_cap() {
         assert!(r.success);
     }
 }
+
+#[test]
+fn a_cnn_on_the_crops_learns_red_and_green_from_abduced_labels_alone() {
+    let kb = kb(Task::PlaceRedInGreen);
+    let ds = demos(Task::PlaceRedInGreen, Variant::Basic, 150);
+    let held = generate(
+        &GenConfig::<Tabletop> {
+            task: Task::PlaceRedInGreen,
+            variant: Variant::Basic,
+            rules: Rules::Planar,
+            count: 40,
+            seed: 99,
+            fail_prob: 0.0,
+        },
+        &indicatif::ProgressBar::hidden(),
+    )
+    .unwrap();
+    let (p, rounds) = abil::learn::crops::train(
+        &kb,
+        &ds,
+        &Default::default(),
+        &indicatif::ProgressBar::hidden(),
+    )
+    .unwrap()
+    .expect("the tabletop's objects have crops");
+    assert!(rounds.iter().all(|r| r.demos_fitted == 150 && r.labels > 0));
+    let g = abil::learn::crops::grounding(&p, &kb, &held);
+    let acc = |name: &str| {
+        g.per_predicate
+            .iter()
+            .find(|(p, _)| p == name)
+            .map(|(_, a)| *a)
+            .unwrap()
+    };
+    // No label was read from the demos: the KB's abduction alone named the red blocks and the
+    // green bowls, well above reading every object as neither.
+    let spec = Tabletop::spec();
+    for name in ["is-red", "is-green"] {
+        let (pred, _) = spec.predicate(name).unwrap();
+        let (mut negatives, mut n) = (0usize, 0usize);
+        for d in &held.demos {
+            let traj = abil::demos::DemoTrajectory::new(d);
+            for t in 0..traj.states.len() {
+                for id in 0..d.initial.objects.len() {
+                    negatives +=
+                        !abil::domain::Trajectory::truth(&traj, t, pred as u16, &[id]) as usize;
+                    n += 1;
+                }
+            }
+        }
+        let all_false = negatives as f64 / n as f64;
+        assert!(
+            acc(name) >= 0.9 && acc(name) > all_false + 0.05,
+            "{name}: {} against {all_false:.3} for none: {:?}",
+            acc(name),
+            g.per_predicate
+        );
+    }
+    // A household dataset has no crops: no crop perception.
+    let mb = abil::demos::generate(
+        &GenConfig::<abil::envs::minibehavior::MiniBehavior> {
+            task: abil::envs::minibehavior::Task::InstallingAPrinter,
+            variant: abil::envs::minibehavior::Variant::Basic,
+            rules: abil::envs::minibehavior::Rules::Abil,
+            count: 2,
+            seed: 0,
+            fail_prob: 0.0,
+        },
+        &indicatif::ProgressBar::hidden(),
+    )
+    .unwrap();
+    let mb_kb = abil::catalogue::bundled("kbs/minibehavior/installing-a-printer.kb").unwrap();
+    assert!(
+        abil::learn::crops::train(
+            &mb_kb,
+            &mb,
+            &Default::default(),
+            &indicatif::ProgressBar::hidden()
+        )
+        .unwrap()
+        .is_none()
+    );
+}

@@ -314,7 +314,7 @@ impl CompiledKb {
                     c.kind,
                     c.preds
                         .iter()
-                        .map(|(p, _)| resolve(p, 1))
+                        .map(|(p, _)| resolve(&instantiate(p, params)?, 1))
                         .collect::<Result<Vec<_>, String>>()
                         .map_err(AbduceError::Constraint)?,
                 ))

@@ -5,6 +5,7 @@ pub mod abduce;
 pub mod bench;
 pub mod demos;
 pub mod env;
+pub mod ground;
 pub mod gui;
 pub mod kb;
 pub mod record;
@@ -41,6 +42,9 @@ pub enum Command {
     /// Abduce pseudo-labels and segmentations for a dataset with a synthetic perception, graded
     /// against the env's ground truth.
     Abduce(abduce::AbduceArgs),
+    /// Train a perception from a dataset's demos by abduction alone and print its grounding
+    /// accuracy per predicate on held-out demos (a CNN on crops where the domain has them).
+    Ground(ground::GroundArgs),
     /// Measure env steps/s, expert demos/s, dataset size and load time, abduction speed; prints a table.
     Bench(bench::BenchArgs),
     /// Reproduce a paper table end to end (demos, perception, behaviour, evaluation).

@@ -106,7 +106,11 @@ pub fn check(kb: &KnowledgeBase, domain: &DomainSpec) -> Vec<Diagnostic> {
         }
     }
     for c in &kb.constraints {
-        for (name, loc) in &c.preds {
+        for (name, loc) in c
+            .preds
+            .iter()
+            .filter(|(n, _)| template_params(n).is_empty())
+        {
             match kb.predicate(name) {
                 None => out.push(Diagnostic::new(
                     *loc,
@@ -131,6 +135,22 @@ pub fn check(kb: &KnowledgeBase, domain: &DomainSpec) -> Vec<Diagnostic> {
         domain,
         vars: &vars,
     };
+    // A constraint over a mission parameter's predicate (`unique(is-?S)`): every instantiation
+    // declared and unary.
+    for c in &kb.constraints {
+        for (name, loc) in c
+            .preds
+            .iter()
+            .filter(|(n, _)| !template_params(n).is_empty())
+        {
+            let a = AtomExpr {
+                name: name.clone(),
+                loc: *loc,
+                args: vec![("x".into(), *loc)],
+            };
+            checker.atom(&a, &["x"], &mut out);
+        }
+    }
     for n in &kb.nodes {
         let mut foreach = Vec::new();
         n.condition.quantifiers(Quantifier::Foreach, &mut foreach);

@@ -4,6 +4,7 @@
 //! Architecture invariant: no task name; the KB decides the heads, operators and action subsets.
 
 pub mod behaviour;
+pub mod crops;
 pub mod goal;
 pub mod perception;
 

@@ -2,6 +2,7 @@
 //! learned predicate), and the behaviour heads. The backend is chosen here, in one place.
 //! Architecture invariant: modules see tensors and configs only; nothing here knows a KB or a task.
 
+pub mod crops;
 pub mod fused;
 pub mod perception;
 pub mod policy;
