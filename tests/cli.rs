@@ -216,7 +216,7 @@ fn help_lists_the_subcommands_and_the_closed_choices() {
     assert_eq!(
         commands,
         [
-            "demos", "env", "kb", "abduce", "bench", "table", "gui", "record", "help"
+            "demos", "env", "kb", "abduce", "ground", "bench", "table", "gui", "record", "help"
         ],
         "{}",
         stdout(&o)
@@ -499,4 +499,63 @@ fn bench_train_compares_both_trainers_on_every_network_kind() {
         fused_bc.contains("45.9") && fused_bc.ends_with("× |"),
         "{fused_bc}"
     );
+}
+
+#[test]
+fn ground_grades_on_the_same_task_or_says_why_not() {
+    let dir = tempfile::tempdir().unwrap();
+    for task in ["place-red-in-green", "packing-5shapes"] {
+        let o = abil(
+            &[
+                "demos",
+                "--domain",
+                "tabletop",
+                "--task",
+                task,
+                "--variant",
+                "basic",
+                "--count",
+                "3",
+                "-q",
+                "-o",
+                &format!("{task}.abd"),
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = abil(
+        &[
+            "ground",
+            "--demos",
+            "place-red-in-green.abd",
+            "--held-out",
+            "packing-5shapes.abd",
+            "-q",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("packing-5shapes.abd holds packing-5shapes demos"),
+        "{}",
+        stderr(&o)
+    );
+    let o = abil(
+        &[
+            "ground",
+            "--demos",
+            "place-red-in-green.abd",
+            "--held-out",
+            "place-red-in-green.abd",
+            "--rounds",
+            "1",
+            "--steps",
+            "5",
+            "-q",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("| is-red |"), "{}", stdout(&o));
 }
