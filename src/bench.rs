@@ -254,17 +254,10 @@ fn tabletop(budget: Duration, report: &mut Report) {
             .and_then(|t| crate::catalogue::bundled(&t.kb))
             && let Ok(mut ab) = crate::abduce::Abductor::new(&kb)
         {
-            let t0 = Instant::now();
-            let ok = (0..ds.demos.len())
-                .filter(|&i| {
-                    crate::abduce::run::one(&mut ab, &ds, i, crate::abduce::Synthetic::Oracle)
-                        .outcome
-                        .is_ok()
-                })
-                .count();
+            let (secs, ok) = oracle_abduction(&mut ab, &ds);
             report.rows.push(Row {
                 what: format!("abduce 1000 demos, {}", task.name()),
-                value: t0.elapsed().as_secs_f64() * 1000.0 / ds.demos.len() as f64,
+                value: secs * 1000.0 / ds.demos.len() as f64,
                 unit: "s",
                 note: format!("one core, oracle perception, {ok}/100 fit; from 100 demos"),
             });
@@ -385,17 +378,10 @@ fn household(budget: Duration, report: &mut Report) {
         let Ok(mut ab) = crate::abduce::Abductor::new(&kb) else {
             continue;
         };
-        let t0 = Instant::now();
-        let ok = (0..ds.demos.len())
-            .filter(|&i| {
-                crate::abduce::run::one(&mut ab, &ds, i, crate::abduce::Synthetic::Oracle)
-                    .outcome
-                    .is_ok()
-            })
-            .count();
+        let (secs, ok) = oracle_abduction(&mut ab, &ds);
         report.rows.push(Row {
             what: format!("abduce 1000 {} demos (oracle)", task.name()),
-            value: t0.elapsed().as_secs_f64() * 1000.0 / ds.demos.len() as f64,
+            value: secs * 1000.0 / ds.demos.len() as f64,
             unit: "s",
             note: format!(
                 "one core, measured on {} demos ({ok} fitted)",
@@ -403,6 +389,23 @@ fn household(budget: Duration, report: &mut Report) {
             ),
         });
     }
+}
+
+/// Abduction of every demo of `ds` with the env's truth as perception, once: seconds taken and
+/// how many demos fitted.
+fn oracle_abduction<D: crate::domain::Domain>(
+    ab: &mut crate::abduce::Abductor,
+    ds: &crate::demos::Dataset<D>,
+) -> (f64, usize) {
+    let t0 = Instant::now();
+    let ok = (0..ds.demos.len())
+        .filter(|&i| {
+            crate::abduce::run::one(ab, ds, i, crate::abduce::Synthetic::Oracle)
+                .outcome
+                .is_ok()
+        })
+        .count();
+    (t0.elapsed().as_secs_f64(), ok)
 }
 
 /// Time per evaluation episode of every agent in a folder of checkpoints (`<task>-seed<k>`

@@ -79,7 +79,7 @@ impl CropPerception {
     /// Reads every crop of `traj` (in batches, on the CPU).
     pub fn read<D: Domain>(&self, traj: &DemoTrajectory<D>) -> Readings {
         let device = crate::nn::inference_device();
-        let net = self.net.valid();
+        let net = &self.net;
         let h = self.heads.len();
         let mut probs = Vec::with_capacity(traj.scenes.len());
         for scene in &traj.scenes {
@@ -242,22 +242,5 @@ pub fn grounding<D: Domain>(p: &CropPerception, kb: &KnowledgeBase, ds: &Dataset
             }
         }
     }
-    let (right, total) = per.values().fold((0, 0), |a, v| (a.0 + v.0, a.1 + v.1));
-    Grounding {
-        accuracy: if total == 0 {
-            1.0
-        } else {
-            right as f64 / total as f64
-        },
-        checked: total,
-        per_predicate: per
-            .iter()
-            .map(|(&p, &(r, n))| {
-                (
-                    kb.spec.predicates[p as usize].name.clone(),
-                    r as f64 / n.max(1) as f64,
-                )
-            })
-            .collect(),
-    }
+    Grounding::of(&per, &kb.spec)
 }

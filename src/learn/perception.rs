@@ -354,23 +354,33 @@ pub fn grounding<D: Domain>(tables: &Tables, kb: &KnowledgeBase, ds: &Dataset<D>
             }
         }
     }
-    let (right, total) = per.values().fold((0, 0), |a, v| (a.0 + v.0, a.1 + v.1));
-    Grounding {
-        accuracy: if total == 0 {
-            1.0
-        } else {
-            right as f64 / total as f64
-        },
-        checked: total,
-        per_predicate: per
-            .iter()
-            .map(|(&p, &(r, n))| {
-                (
-                    domain.predicates[p as usize].name.clone(),
-                    r as f64 / n.max(1) as f64,
-                )
-            })
-            .collect(),
+    Grounding::of(&per, domain)
+}
+
+impl Grounding {
+    /// Micro-averaged and per-predicate accuracy from `(right, checked)` counts per predicate.
+    pub fn of(
+        per: &BTreeMap<u16, (usize, usize)>,
+        domain: &crate::domain::DomainSpec,
+    ) -> Grounding {
+        let (right, total) = per.values().fold((0, 0), |a, v| (a.0 + v.0, a.1 + v.1));
+        Grounding {
+            accuracy: if total == 0 {
+                1.0
+            } else {
+                right as f64 / total as f64
+            },
+            checked: total,
+            per_predicate: per
+                .iter()
+                .map(|(&p, &(r, n))| {
+                    (
+                        domain.predicates[p as usize].name.clone(),
+                        r as f64 / n.max(1) as f64,
+                    )
+                })
+                .collect(),
+        }
     }
 }
 

@@ -112,6 +112,9 @@ fn log_world<D: Domain>(
         )?;
     }
     // Each object's crop, where the domain's learners see one (the tabletop's).
+    if D::spec().scene.crop.is_none() {
+        return Ok(());
+    }
     let scene = D::scene(&D::observe(w));
     for o in &scene.objects {
         if let Some(c) = &o.crop {
