@@ -104,6 +104,7 @@ impl Domain for Corridor {
                 crop: None,
                 part_encoding: Vec::new(),
             },
+            action_values: 0,
         }
     }
     fn tasks() -> &'static [Task] {

@@ -90,11 +90,31 @@ pub fn goal_width(kb: &KnowledgeBase) -> usize {
     kb.params.len().max(2)
 }
 
-/// A behaviour network's shape for `kb` (its domain's scene widths) over `n_actions` actions; the
-/// baselines add the goal tokens (`with_n_tokens`, `with_goal_tokens`).
+/// A behaviour module's shape for `kb` (its domain's scene widths) over `n_actions` actions and
+/// the numbers the domain's actions carry. Where actions carry numbers (a place to regress), the
+/// module reads the mission's goal tokens too, as the authors' modules do: its target need not be
+/// among its arguments (the bowl of the mission's colour).
 pub fn net_config(kb: &KnowledgeBase, n_actions: usize) -> crate::nn::policy::BehaviourNetConfig {
+    let c = shape(kb, n_actions);
+    if kb.spec.action_values > 0 {
+        with_goal(c, kb)
+    } else {
+        c
+    }
+}
+
+fn shape(kb: &KnowledgeBase, n_actions: usize) -> crate::nn::policy::BehaviourNetConfig {
     let scene = &kb.spec.scene;
     crate::nn::policy::BehaviourNetConfig::new(scene.agent_dim, scene.item_dim(), n_actions)
+        .with_action_values(kb.spec.action_values)
+}
+
+fn with_goal(
+    c: crate::nn::policy::BehaviourNetConfig,
+    kb: &KnowledgeBase,
+) -> crate::nn::policy::BehaviourNetConfig {
+    c.with_n_tokens(token_vocab(kb).len())
+        .with_goal_tokens(goal_width(kb))
 }
 
 /// The baselines' network shape for `kb`: the scene, the action set and the goal tokens.
@@ -102,9 +122,7 @@ pub fn baseline_config(
     kb: &KnowledgeBase,
     n_actions: usize,
 ) -> crate::nn::policy::BehaviourNetConfig {
-    net_config(kb, n_actions)
-        .with_n_tokens(token_vocab(kb).len())
-        .with_goal_tokens(goal_width(kb))
+    with_goal(shape(kb, n_actions), kb)
 }
 
 /// Every value of every parameter sort of the KB's domain.

@@ -13,7 +13,8 @@ use std::time::Instant;
 pub struct TableArgs {
     /// Which experiment of the domains' manifests (`kbs/<domain>/manifest.toml`): babyai (Table 1),
     /// babyai-zeroshot (Table 4, BabyAI part), minibehavior (Table 2), minibehavior-zeroshot
-    /// (Table 4, household part), minibehavior-packages-zeroshot (Table 6).
+    /// (Table 4, household part), minibehavior-packages-zeroshot (Table 6), tabletop (Table 3:
+    /// mean total reward), tabletop-zeroshot (Table 4, tabletop part).
     #[arg(value_parser = ExperimentName)]
     which: String,
     /// Fewer demos, episodes and seeds (for tests and CI).
@@ -355,6 +356,7 @@ pub fn run(a: &TableArgs) -> Result<()> {
     let doc = match manifest.domain.as_str() {
         "babyai" => run_in::<abil::babyai::BabyAi>(args, &mut console)?,
         "minibehavior" => run_in::<abil::envs::minibehavior::MiniBehavior>(args, &mut console)?,
+        "tabletop" => run_in::<abil::envs::tabletop::Tabletop>(args, &mut console)?,
         other => anyhow::bail!("{}: no learner for domain `{other}`", manifest.file),
     };
     let md = doc.to_markdown();

@@ -119,6 +119,11 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
     }
     /// Whether the mission holds in the world.
     fn success(mission: &Self::Mission, world: &Self::World) -> bool;
+    /// What an evaluation episode scores in `world`, its last: 1 for success, 0 otherwise by
+    /// default; a domain with partial reward (the tabletop's CLIPort measure) gives that.
+    fn score(mission: &Self::Mission, world: &Self::World) -> f64 {
+        f64::from(u8::from(Self::success(mission, world)))
+    }
     fn action_name(action: Self::Action) -> &'static str;
     /// Mission parameters by name (`C` → `red`): what a KB's `?C` is filled with.
     fn mission_params(mission: &Self::Mission) -> Vec<(String, String)>;
@@ -213,6 +218,22 @@ pub trait Domain: Sized + Clone + Debug + PartialEq + Send + Sync + 'static {
         let c = r.u8(&|| label("actions"))?;
         Self::action_from_code(c)
             .ok_or_else(|| CodecError::Corrupt(format!("invalid action code {c}")))
+    }
+    /// The numbers a learner regresses for an action whose arguments are continuous (a pick and a
+    /// place pose), at most [`DomainSpec::action_values`] of them; none where actions are names
+    /// alone (the default).
+    fn action_values(_action: Self::Action) -> Vec<f32> {
+        Vec::new()
+    }
+    /// The action of `action`'s kind with the arguments `values` (as [`Domain::action_values`]
+    /// lays them out; missing ones zero).
+    fn with_values(action: Self::Action, _values: &[f32]) -> Self::Action {
+        action
+    }
+    /// A regressed action made executable in `state`, as the authors snap a predicted pick or
+    /// place point to the nearest object's pose; unchanged by default.
+    fn snap(_state: &Self::State, action: Self::Action) -> Self::Action {
+        action
     }
     /// The action of that name (`Domain::action_name`'s inverse).
     fn action_from_name(name: &str) -> Option<Self::Action> {

@@ -38,6 +38,9 @@ pub struct TaskEntry {
     /// The KB file, as a path from the crate root (`kbs/<domain>/<file>`).
     pub kb: String,
     pub variants: Vec<String>,
+    /// Variants only a transfer experiment trains or evaluates on (`zero_shot_variants`: a split
+    /// of the task's colours), not evaluated with the task's own table.
+    pub zero_shot_variants: Vec<String>,
     /// The evaluation episode's action limit.
     pub eval_cap: usize,
     /// The paper's numbers per variant (`paper = { basic = [...], gen = [...] }`).
@@ -81,8 +84,13 @@ impl EvalEntry {
 pub enum Design {
     /// Each task trained on its own demos, evaluated on its own variants with its own KB.
     Each(Vec<String>),
-    /// One training task (with its KB), evaluated on other tasks: zero-shot transfer.
-    Transfer { train: String, eval: Vec<EvalEntry> },
+    /// One training task (with its KB; its first variant unless `train_variant` names another),
+    /// evaluated on other tasks or variants: zero-shot transfer.
+    Transfer {
+        train: String,
+        train_variant: Option<String>,
+        eval: Vec<EvalEntry>,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -104,7 +112,7 @@ pub struct Acting {
 
 /// The domain's training protocol where it differs from the defaults (the authors train
 /// Mini-BEHAVIOR's networks for 50 epochs, BabyAI's for 80).
-#[derive(Clone, Debug, Default, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Training {
     /// Epochs of BC and ABIL-BC.
@@ -113,6 +121,8 @@ pub struct Training {
     pub dt_epochs: Option<usize>,
     /// Epochs of ABIL-DT.
     pub abil_dt_epochs: Option<usize>,
+    /// AdamW's learning rate, every method alike (the quick protocol too).
+    pub lr: Option<f64>,
 }
 
 /// A domain's manifest.
@@ -133,6 +143,8 @@ pub struct Manifest {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Job {
     pub train: String,
+    /// The variant the training demos come from (the task's first when `None`).
+    pub train_variant: Option<String>,
     pub train_kb: String,
     pub evals: Vec<EvalEntry>,
 }
@@ -157,6 +169,8 @@ struct RawTask {
     name: Spanned<String>,
     kb: String,
     variants: Vec<Spanned<String>>,
+    #[serde(default)]
+    zero_shot_variants: Vec<Spanned<String>>,
     eval_cap: Spanned<usize>,
     #[serde(default)]
     paper: std::collections::BTreeMap<String, Spanned<Vec<f64>>>,
@@ -179,6 +193,7 @@ struct RawExperiment {
     about: String,
     tasks: Option<Vec<Spanned<String>>>,
     train: Option<Spanned<String>>,
+    train_variant: Option<Spanned<String>>,
     eval: Option<Vec<RawEval>>,
 }
 
@@ -296,6 +311,11 @@ impl Manifest {
                 name: t.name.get_ref().clone(),
                 kb: path(&t.kb),
                 variants,
+                zero_shot_variants: t
+                    .zero_shot_variants
+                    .iter()
+                    .map(|v| v.get_ref().clone())
+                    .collect(),
                 eval_cap: *t.eval_cap.get_ref(),
                 paper,
                 paper_at_accuracy,
@@ -334,21 +354,37 @@ impl Manifest {
                     Design::Each(ts.iter().map(|t| t.get_ref().clone()).collect())
                 }
                 (None, Some(train), Some(evals)) => {
-                    known(train)?;
+                    let trained = known(train)?;
+                    // A transfer study may use the task's zero-shot variants too.
+                    let has = |task: &TaskEntry, v: &Spanned<String>| {
+                        if task.variants.contains(v.get_ref())
+                            || task.zero_shot_variants.contains(v.get_ref())
+                        {
+                            return Ok(());
+                        }
+                        let all: Vec<&str> = task
+                            .variants
+                            .iter()
+                            .chain(&task.zero_shot_variants)
+                            .map(String::as_str)
+                            .collect();
+                        Err(err(
+                            v.span(),
+                            format!(
+                                "task `{}` has no variant `{}` (it has: {})",
+                                task.name,
+                                v.get_ref(),
+                                all.join(", ")
+                            ),
+                        ))
+                    };
+                    if let Some(v) = &x.train_variant {
+                        has(trained, v)?;
+                    }
                     let mut out = Vec::new();
                     for e in evals {
                         let task = known(&e.task)?;
-                        if !task.variants.contains(e.variant.get_ref()) {
-                            return Err(err(
-                                e.variant.span(),
-                                format!(
-                                    "task `{}` has no variant `{}` (it has: {})",
-                                    task.name,
-                                    e.variant.get_ref(),
-                                    task.variants.join(", ")
-                                ),
-                            ));
-                        }
+                        has(task, &e.variant)?;
                         let paper = match &e.paper {
                             Some(r) => Some(paper_row(r).map_err(|m| err(r.span(), m))?),
                             None => None,
@@ -364,6 +400,7 @@ impl Manifest {
                     }
                     Design::Transfer {
                         train: train.get_ref().clone(),
+                        train_variant: x.train_variant.as_ref().map(|v| v.get_ref().clone()),
                         eval: out,
                     }
                 }
@@ -382,6 +419,14 @@ impl Manifest {
                 about: x.about.clone(),
                 design,
             });
+        }
+        if let Some(lr) = raw.training.lr
+            && !(lr.is_finite() && lr > 0.0)
+        {
+            return Err(err(
+                0..0,
+                format!("[training]: lr must be a positive number, not {lr}"),
+            ));
         }
         if let Some(bad) = [
             raw.training.epochs,
@@ -419,7 +464,12 @@ impl Manifest {
     /// one trains on it, else the task's own variants with its own KB.
     pub fn evaluations_of(&self, task: &str) -> Vec<EvalEntry> {
         for x in &self.experiments {
-            if let Design::Transfer { train, eval } = &x.design
+            // A study that trains on another variant is not the task's own training.
+            if let Design::Transfer {
+                train,
+                train_variant: None,
+                eval,
+            } = &x.design
                 && train == task
             {
                 return eval.clone();
@@ -463,12 +513,17 @@ impl Manifest {
                     .filter_map(|t| self.task(t))
                     .map(|t| Job {
                         train: t.name.clone(),
+                        train_variant: None,
                         train_kb: t.kb.clone(),
                         evals: self.evaluations_of(&t.name),
                     })
                     .collect())
             }
-            Design::Transfer { train, eval } => {
+            Design::Transfer {
+                train,
+                train_variant,
+                eval,
+            } => {
                 if !only.is_empty() {
                     return Err(format!(
                         "experiment `{}` trains on `{train}` only; --tasks does not apply",
@@ -478,6 +533,7 @@ impl Manifest {
                 let t = self.task(train).ok_or("validated")?;
                 Ok(vec![Job {
                     train: t.name.clone(),
+                    train_variant: train_variant.clone(),
                     train_kb: t.kb.clone(),
                     evals: eval.clone(),
                 }])

@@ -95,6 +95,9 @@ pub struct DomainSpec {
     pub actions: Vec<&'static str>,
     /// The shape of the domain's scenes: what network input sizes follow from.
     pub scene: SceneSpec,
+    /// How many continuous numbers an action carries for learners (`Domain::action_values`):
+    /// behaviour networks regress them beside the action's logits; 0 where actions are names.
+    pub action_values: usize,
 }
 
 impl DomainSpec {

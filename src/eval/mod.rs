@@ -15,6 +15,9 @@ use std::time::Instant;
 pub struct EvalResult {
     pub episodes: usize,
     pub successes: usize,
+    /// The sum over episodes of the domain's score of the last world (`Domain::score`: 1 for a
+    /// success and 0 otherwise, or the tabletop's total reward).
+    pub score: f64,
     /// Mean wall time per episode, seconds.
     pub seconds_per_episode: f64,
 }
@@ -22,6 +25,11 @@ pub struct EvalResult {
 impl EvalResult {
     pub fn rate(&self) -> f64 {
         self.successes as f64 / self.episodes.max(1) as f64
+    }
+    /// The mean score per episode: what a table reports (the success rate where the domain's
+    /// score is success).
+    pub fn mean_score(&self) -> f64 {
+        self.score / self.episodes.max(1) as f64
     }
 }
 
@@ -37,6 +45,7 @@ pub fn evaluate<D: Domain>(
 ) -> EvalResult {
     let t0 = Instant::now();
     let mut successes = 0;
+    let mut score = 0.0;
     for i in 0..episodes {
         let ep = episode::<D>(task, variant, seed, i);
         let cap = D::mission_cap(&ep.mission).map_or(cap, |c| c.min(cap));
@@ -53,10 +62,12 @@ pub fn evaluate<D: Domain>(
                 break;
             }
         }
+        score += D::score(&ep.mission, &w);
     }
     EvalResult {
         episodes,
         successes,
+        score,
         seconds_per_episode: t0.elapsed().as_secs_f64() / episodes.max(1) as f64,
     }
 }

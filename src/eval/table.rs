@@ -135,6 +135,7 @@ impl TableConfig {
             b.abil_dt_epochs = t.abil_dt_epochs.unwrap_or(b.abil_dt_epochs);
             c
         };
+        c.behaviour.lr = m.training.lr.unwrap_or(c.behaviour.lr);
         c.avoid_repeats = m.acting.avoid_repeats;
         c
     }
@@ -204,6 +205,8 @@ pub struct PhaseSeconds {
 /// task with its KB and the evaluated tasks with theirs (the modules are shared by operator name).
 pub struct Protocol<'k, D: Domain> {
     pub train_task: D::Task,
+    /// The variant the training demos come from.
+    pub train_variant: D::Variant,
     pub train_kb: &'k KnowledgeBase,
     pub evals: Vec<EvalSpec<'k, D>>,
 }
@@ -248,6 +251,13 @@ impl<'k, D: Domain> Protocol<'k, D> {
         };
         Ok(Protocol {
             train_task: task(&job.train)?,
+            train_variant: {
+                let t = task(&job.train)?;
+                match &job.train_variant {
+                    Some(v) => variant(t, v)?,
+                    None => D::variants(t)[0],
+                }
+            },
             train_kb: &kbs[0],
             evals: job
                 .evals
@@ -536,8 +546,9 @@ pub fn run<D: Domain>(
         phase(format!("seed {seed}: demos"))?;
         let mut lap_t = std::time::Instant::now();
         let hidden = indicatif::ProgressBar::hidden();
-        // Demos come from the task's first variant (the training one), in the default rules.
-        let train_variant = D::variants(task)[0];
+        // Demos come from the training variant (the task's first unless a study names another),
+        // in the default rules.
+        let train_variant = proto.train_variant;
         let demos_of = |count, seed| {
             GenConfig::<D>::with_rules(task, train_variant, D::Rules::default(), count, seed)
         };
@@ -743,7 +754,7 @@ pub fn run<D: Domain>(
             if res.is_empty() {
                 continue;
             }
-            let rates: Vec<f64> = res.iter().map(EvalResult::rate).collect();
+            let rates: Vec<f64> = res.iter().map(EvalResult::mean_score).collect();
             let (mean, std) = mean_std(&rates);
             let secs = res.iter().map(|r| r.seconds_per_episode).sum::<f64>() / res.len() as f64;
             cells.push(Cell {

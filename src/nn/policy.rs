@@ -31,6 +31,17 @@ pub struct BehaviourNetConfig {
     /// Dropout of the DT heads.
     #[config(default = 0.0)]
     pub dropout: f64,
+    /// Continuous numbers regressed beside the action logits (a pick and a place pose): the head
+    /// gives `n_actions + action_values` outputs.
+    #[config(default = 0)]
+    pub action_values: usize,
+}
+
+impl BehaviourNetConfig {
+    /// The head's width: the action logits, then the regressed numbers.
+    pub fn n_outputs(&self) -> usize {
+        self.n_actions + self.action_values
+    }
 }
 
 impl BehaviourNetConfig {
@@ -77,7 +88,7 @@ impl BcNet {
                 256,
                 device,
             ),
-            head: LinearConfig::new(128, c.n_actions).init(device),
+            head: LinearConfig::new(128, c.n_outputs()).init(device),
         }
     }
     /// `goal: [B, goal_tokens]` token ids → `[B, n_actions]` logits.
@@ -94,19 +105,51 @@ pub struct ModuleNet {
     scene: Nlm,
     objects: Nlm,
     head: Linear,
+    /// The mission's goal tokens, read by the scene encoder, where the config has a vocabulary
+    /// (a module that regresses a place must know which one the mission means; one whose
+    /// arguments are its targets needs none, and has none).
+    tokens: Option<Embedding>,
+}
+
+/// A module's goal-token embedding and its scene encoder's nullary width.
+fn module_tokens(c: &BehaviourNetConfig, device: &Device) -> (Option<Embedding>, usize) {
+    if c.n_tokens == 0 {
+        return (None, c.agent_dim);
+    }
+    (
+        Some(EmbeddingConfig::new(c.n_tokens + 1, TOKEN_DIM).init(device)),
+        c.agent_dim + c.goal_tokens * TOKEN_DIM,
+    )
+}
+
+/// The scene encoder's nullary input: the agent vector, then the goal tokens' embeddings when the
+/// module reads them.
+fn module_nullary(tokens: &Option<Embedding>, robot: Tensor<2>, goal: Tensor<2, Int>) -> Tensor<2> {
+    match tokens {
+        None => robot,
+        Some(t) => {
+            let b = robot.dims()[0];
+            let g = t.forward(goal).reshape([b as i64, -1]);
+            Tensor::cat(vec![robot, g], 1)
+        }
+    }
 }
 
 impl ModuleNet {
     fn new(c: &BehaviourNetConfig, device: &Device) -> ModuleNet {
+        let (tokens, d0) = module_tokens(c, device);
         ModuleNet {
-            scene: Nlm::new(c.agent_dim, c.item_dim, 96, 64, 256, device),
+            scene: Nlm::new(d0, c.item_dim, 96, 64, 256, device),
             objects: Nlm::new(c.agent_dim, c.item_dim, 32, 32, 128, device),
-            head: LinearConfig::new(96 + 32, c.n_actions).init(device),
+            head: LinearConfig::new(96 + 32, c.n_outputs()).init(device),
+            tokens,
         }
     }
-    /// `bound: [B, K, item_dim]`, the operator's argument objects → `[B, n_actions]` logits.
-    pub fn forward(&self, scene: SceneBatch, bound: Tensor<3>) -> Tensor<2> {
-        let s = self.scene.forward(scene.robot.clone(), scene.items);
+    /// `bound: [B, K, item_dim]`, the operator's argument objects, `goal: [B, goal_tokens]` (read
+    /// only by a module with a vocabulary) → `[B, n_outputs]`.
+    pub fn forward(&self, scene: SceneBatch, bound: Tensor<3>, goal: Tensor<2, Int>) -> Tensor<2> {
+        let g = module_nullary(&self.tokens, scene.robot.clone(), goal);
+        let s = self.scene.forward(g, scene.items);
         let o = self.objects.forward(scene.robot, bound);
         self.head.forward(Tensor::cat(vec![s, o], 1))
     }
@@ -148,7 +191,7 @@ pub struct DtHead {
 }
 
 impl DtHead {
-    pub fn new(n_actions: usize, dropout: f64, device: &Device) -> DtHead {
+    pub fn new(n_actions: usize, n_outputs: usize, dropout: f64, device: &Device) -> DtHead {
         DtHead {
             encoder: TransformerEncoderConfig::new(DT_MODEL, 64, 1, 1)
                 .with_dropout(dropout)
@@ -157,7 +200,7 @@ impl DtHead {
                 .with_dropout(dropout)
                 .init(device),
             tokens: EmbeddingConfig::new(n_actions + 1, DT_MODEL).init(device),
-            out: LinearConfig::new(DT_MODEL, n_actions).init(device),
+            out: LinearConfig::new(DT_MODEL, n_outputs).init(device),
         }
     }
     /// `states: [B, T, 128]`, `prev: [B, T]` the action tokens before each step → logits of the
@@ -200,7 +243,7 @@ impl DtNet {
                 256,
                 device,
             ),
-            dt: DtHead::new(c.n_actions, c.dropout, device),
+            dt: DtHead::new(c.n_actions, c.n_outputs(), c.dropout, device),
         }
     }
     /// `scene`: `B·T` scenes, window-major; `goal: [B·T, goal_tokens]`; `prev: [B, T]` → `[B, n_actions]`.
@@ -228,20 +271,32 @@ pub struct ModuleDtNet {
     scene: Nlm,
     objects: Nlm,
     dt: DtHead,
+    /// As [`ModuleNet`]'s.
+    tokens: Option<Embedding>,
 }
 
 impl ModuleDtNet {
     fn new(c: &BehaviourNetConfig, device: &Device) -> ModuleDtNet {
+        let (tokens, d0) = module_tokens(c, device);
         ModuleDtNet {
-            scene: Nlm::new(c.agent_dim, c.item_dim, 96, 64, 256, device),
+            tokens,
+            scene: Nlm::new(d0, c.item_dim, 96, 64, 256, device),
             objects: Nlm::new(c.agent_dim, c.item_dim, 32, 32, 128, device),
-            dt: DtHead::new(c.n_actions, c.dropout, device),
+            dt: DtHead::new(c.n_actions, c.n_outputs(), c.dropout, device),
         }
     }
-    /// `scene`, `bound: [B·T, K, item_dim]` window-major; `prev: [B, T]` → `[B, n_actions]`.
-    pub fn forward(&self, scene: SceneBatch, bound: Tensor<3>, prev: Tensor<2, Int>) -> Tensor<2> {
+    /// `scene`, `bound: [B·T, K, item_dim]`, `goal: [B·T, goal_tokens]` window-major; `prev: [B,
+    /// T]` → `[B, n_outputs]`.
+    pub fn forward(
+        &self,
+        scene: SceneBatch,
+        bound: Tensor<3>,
+        goal: Tensor<2, Int>,
+        prev: Tensor<2, Int>,
+    ) -> Tensor<2> {
         let [b, t] = prev.dims();
-        let s = self.scene.forward(scene.robot.clone(), scene.items);
+        let g = module_nullary(&self.tokens, scene.robot.clone(), goal);
+        let s = self.scene.forward(g, scene.items);
         let o = self.objects.forward(scene.robot, bound);
         let states = Tensor::cat(vec![s, o], 1).reshape([b as i64, t as i64, DT_MODEL as i64]);
         self.dt.forward(states, prev)

@@ -236,6 +236,32 @@ fn window_prev(prev_action: Option<usize>, device: &Device) -> Tensor<2, Int> {
     Tensor::from_data(TensorData::new(v, [1, t]), device)
 }
 
+/// The mission's goal tokens for `rows` window rows.
+fn goal_tensor(
+    kb: &KnowledgeBase,
+    params: &[(String, String)],
+    rows: usize,
+    device: &Device,
+) -> Tensor<2, Int> {
+    let goal = goal_tokens(kb, params);
+    let width = goal.len();
+    Tensor::from_data(TensorData::new(goal.repeat(rows), [rows, width]), device)
+}
+
+/// The action named `name` with the numbers the network regressed for it (none where the domain's
+/// actions carry none), made executable in `s` by the domain's snap.
+fn regressed_action<D: Domain>(
+    s: &D::State,
+    name: Option<&String>,
+    values: &[f32],
+) -> Option<D::Action> {
+    let a = D::action_from_name(name?)?;
+    if values.is_empty() {
+        return Some(a);
+    }
+    Some(D::snap(s, D::with_values(a, values)))
+}
+
 /// Softmax of `logits`, named.
 fn named_probs(names: &[String], logits: &[f32]) -> Vec<(String, f32)> {
     let m = logits.iter().copied().fold(f32::MIN, f32::max);
@@ -302,21 +328,20 @@ impl<D: Domain> Policy<D> for BcPolicy<'_> {
         let t = states.len();
         let (scene, _) =
             window_tensors(&states, &vec![vec![]; t], &self.kb.spec.scene, &self.device);
-        let goal = goal_tokens(self.kb, &D::mission_params(mission));
-        let width = goal.len();
-        let goal = Tensor::from_data(TensorData::new(goal.repeat(t), [t, width]), &self.device);
-        let logits = match &self.net {
+        let goal = goal_tensor(self.kb, &D::mission_params(mission), t, &self.device);
+        let out = match &self.net {
             BaselineHead::Bc(net) => net.forward(scene, goal),
             BaselineHead::Dt(net) => net.forward(scene, goal, window_prev(prev, &self.device)),
         };
-        let logits = crate::nn::to_vec(logits);
-        let i = self.tried.choose(D::noise_hash(0, s), &logits);
+        let out = crate::nn::to_vec(out);
+        let (logits, values) = out.split_at(self.actions.len().min(out.len()));
+        let i = self.tried.choose(D::noise_hash(0, s), logits);
         if self.net.kind() == HeadKind::Dt {
             self.history = Some((now, i));
         }
         Decision {
-            action: self.actions.get(i).and_then(|a| D::action_from_name(a)),
-            probs: named_probs(&self.actions, &logits),
+            action: regressed_action::<D>(s, self.actions.get(i), values),
+            probs: named_probs(&self.actions, logits),
             ..Decision::default()
         }
     }
@@ -985,7 +1010,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
         let action = match &e.behaviour {
             Behaviour::Primitive { action, .. } => D::action_from_name(action),
             Behaviour::Learned { .. } => self.modules.iter().find(|m| m.op == e.op).and_then(|m| {
-                let logits = match &m.net {
+                let out = match &m.net {
                     ModuleHead::Bc(net) => {
                         let (scene, bound) = window_tensors(
                             &[&now],
@@ -993,7 +1018,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                             &self.kb.spec.scene,
                             &self.device,
                         );
-                        net.forward(scene, bound)
+                        net.forward(scene, bound, goal_tensor(self.kb, &params, 1, &self.device))
                     }
                     ModuleHead::Dt(net) => {
                         // The window restarts with each operator, as in training.
@@ -1010,18 +1035,20 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                         let bound: Vec<Vec<usize>> = scenes.iter().map(|st| slots(st)).collect();
                         let (scene, bound) =
                             window_tensors(&scenes, &bound, &self.kb.spec.scene, &self.device);
-                        net.forward(scene, bound, window_prev(pa, &self.device))
+                        let goal = goal_tensor(self.kb, &params, scenes.len(), &self.device);
+                        net.forward(scene, bound, goal, window_prev(pa, &self.device))
                     }
                 };
-                let logits = crate::nn::to_vec(logits);
-                probs = named_probs(&m.actions, &logits);
+                let out = crate::nn::to_vec(out);
+                let (logits, values) = out.split_at(m.actions.len().min(out.len()));
+                probs = named_probs(&m.actions, logits);
                 // The state as this operator sees it: the same scene under another operator or
                 // binding is another choice.
                 let key = ids.iter().fold(
                     crate::domain::mix(D::noise_hash(0, s), edge as u64),
                     |h, &id| crate::domain::mix(h, id as u64),
                 );
-                let i = self.tried.choose(key, &logits);
+                let i = self.tried.choose(key, logits);
                 if m.net.kind() == HeadKind::Dt {
                     history = Some(History {
                         edge,
@@ -1029,7 +1056,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                         action: i,
                     });
                 }
-                m.actions.get(i).and_then(|a| D::action_from_name(a))
+                regressed_action::<D>(s, m.actions.get(i), values)
             }),
         };
         self.history = history;

@@ -239,6 +239,7 @@ pub fn domain_spec() -> crate::domain::DomainSpec {
             crop: None,
             part_encoding: Vec::new(),
         },
+        action_values: 0,
     }
 }
 

@@ -296,6 +296,7 @@ pub fn domain_spec() -> DomainSpec {
         sorts: Vec::new(),
         actions: super::world::Action::ALL.iter().map(|a| a.name()).collect(),
         scene: scene_spec(),
+        action_values: 0,
     }
 }
 

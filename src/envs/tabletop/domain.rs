@@ -17,6 +17,14 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+fn xy(o: &Object) -> [f32; 2] {
+    [o.pose[0], o.pose[1]]
+}
+
+fn d2(a: [f32; 2], b: [f32; 2]) -> f32 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
+}
+
 /// Layouts drawn per demo before giving up.
 const MAX_LAYOUTS: usize = 50;
 
@@ -97,11 +105,61 @@ impl Domain for Tabletop {
     fn success(mission: &Mission, world: &World) -> bool {
         tasks::success(mission, world)
     }
+    /// CLIPort's total reward: the goal's partial reward at the episode's end.
+    fn score(mission: &Mission, world: &World) -> f64 {
+        tasks::reward(&mission.goal, world) as f64
+    }
     fn mission_cap(mission: &Mission) -> Option<usize> {
         Some(mission.task.max_steps(mission))
     }
     fn action_name(action: Action) -> &'static str {
         action.name()
+    }
+    fn action_values(action: Action) -> Vec<f32> {
+        action.learner_values()
+    }
+    fn with_values(action: Action, values: &[f32]) -> Action {
+        action.with_learner_values(values)
+    }
+    /// A pick and place snapped as the authors snap it, to the nearest object poses: the pick to
+    /// the centre of the item under it (else the nearest item), the place to the centre of the
+    /// nearest container, and the turn to that container's yaw relative to the item's (a pose is
+    /// a position and a yaw), modulo the item's symmetry, the one nearest the regressed turn. So
+    /// a learner chooses which item goes to which container; a push stays raw (the piles' pushes
+    /// go between objects).
+    fn snap(state: &TtState, action: Action) -> Action {
+        let Action::PickPlace { pick, place, yaw } = action else {
+            return action;
+        };
+        let objs = &state.objects;
+        let nearest = |p: [f32; 2], want: fn(&Object) -> bool| {
+            (0..objs.len())
+                .filter(|&i| want(&objs[i]))
+                .min_by(|&a, &b| d2(xy(&objs[a]), p).total_cmp(&d2(xy(&objs[b]), p)))
+        };
+        // The item under the point (the topmost), else the nearest.
+        let item = (0..objs.len())
+            .rev()
+            .find(|&i| objs[i].kind.is_item() && objs[i].contains(pick))
+            .or_else(|| nearest(pick, |o| o.kind.is_item()));
+        let (Some(item), Some(target)) = (item, nearest(place, |o| o.kind.is_container())) else {
+            return action;
+        };
+        let (o, t) = (&objs[item], &objs[target]);
+        let sym = o.symmetry();
+        let turn = if sym == 0.0 {
+            yaw
+        } else {
+            // The turns that bring the item to the target's yaw: base + k·sym; the nearest.
+            let base = t.pose[2] - o.pose[2];
+            let k = ((yaw - base) / sym).round();
+            super::world::wrap(base + k * sym)
+        };
+        Action::PickPlace {
+            pick: xy(o),
+            place: xy(t),
+            yaw: turn,
+        }
     }
     fn mission_params(m: &Mission) -> Vec<(String, String)> {
         m.params
@@ -155,7 +213,8 @@ impl Domain for Tabletop {
     }
     fn scene(s: &TtState) -> Scene {
         Scene {
-            agent: Vec::new(),
+            // No agent on the table: a constant, so no network input is empty.
+            agent: vec![1.0],
             objects: s
                 .objects
                 .iter()
@@ -531,6 +590,72 @@ mod tests {
             matches!(&e, CodecError::Corrupt(s) if s.contains("goal metric 7")),
             "{e:?}"
         );
+    }
+
+    #[test]
+    fn regressed_numbers_round_trip_and_snap_to_the_item_and_container_meant() {
+        let pp = Action::PickPlace {
+            pick: [0.4, -0.1],
+            place: [0.6, 0.2],
+            yaw: 3.0,
+        };
+        let back = Tabletop::with_values(pp, &Tabletop::action_values(pp));
+        let Action::PickPlace { pick, place, yaw } = back else {
+            panic!("{back:?}")
+        };
+        assert_eq!((pick, place), ([0.4, -0.1], [0.6, 0.2]));
+        assert!((yaw - 3.0).abs() < 1e-5, "{yaw}");
+        let push = Action::Push {
+            from: [0.3, 0.0],
+            to: [0.5, 0.1],
+        };
+        assert_eq!(
+            Tabletop::with_values(push, &Tabletop::action_values(push)),
+            push
+        );
+        assert_eq!(Tabletop::spec().action_values, Action::LEARNER_VALUES);
+        // A pick near a block and a place near a bowl snap to their centres and the bowl's yaw;
+        // a push is left as regressed.
+        let g = Tabletop::generate(
+            Task::PlaceRedInGreen,
+            Variant::Basic,
+            Rules::Planar,
+            0.0,
+            3,
+            &mut (),
+        )
+        .unwrap();
+        let s = Tabletop::observe(&g.initial);
+        let item = s.objects.iter().find(|o| o.kind.is_item()).unwrap();
+        let bowl = s.objects.iter().find(|o| o.kind.is_container()).unwrap();
+        let near = |p: [f32; 3]| [p[0] + 0.004, p[1] - 0.003];
+        let got = Tabletop::snap(
+            &s,
+            Action::PickPlace {
+                pick: near(item.pose),
+                place: near(bowl.pose),
+                yaw: 0.5,
+            },
+        );
+        let Action::PickPlace { pick, place, yaw } = got else {
+            panic!("{got:?}")
+        };
+        // Layouts do not overlap: the point 5 mm off a block's centre is on it, and the point
+        // 5 mm off a bowl's centre is nearest that bowl.
+        assert_eq!(pick, [item.pose[0], item.pose[1]]);
+        assert_eq!(place, [bowl.pose[0], bowl.pose[1]]);
+        // The turn brings the block to the bowl's yaw modulo the block's quarter turn, the
+        // multiple nearest the regressed 0.5.
+        let sym = item.symmetry();
+        let off = (item.pose[2] + yaw - bowl.pose[2]).rem_euclid(sym);
+        assert!(
+            off.min(sym - off) < 1e-4,
+            "{yaw} {:?} {:?}",
+            item.pose,
+            bowl.pose
+        );
+        assert!((yaw - 0.5).abs() <= sym / 2.0 + 1e-4, "{yaw}");
+        assert_eq!(Tabletop::snap(&s, push), push);
     }
 
     #[test]

@@ -381,6 +381,16 @@ fn in_convex(poly: &[[f32; 2]], q: [f32; 2]) -> bool {
 }
 
 impl Object {
+    /// The turn that leaves the object's silhouette unchanged (0: any turn, a circle or a bowl).
+    pub fn symmetry(&self) -> f32 {
+        match self.kind {
+            Kind::Piece(s) => s.symmetry(),
+            Kind::Bowl => 0.0,
+            Kind::Block | Kind::SmallBlock => PI / 2.0,
+            _ => TAU,
+        }
+    }
+
     /// Whether the table point `p` lies on the object's footprint.
     pub fn contains(&self, p: [f32; 2]) -> bool {
         let q = to_local(self.pose, p);
@@ -415,12 +425,7 @@ impl Object {
     }
     /// The pose's yaw error to `target`'s, modulo the object's symmetry.
     pub fn yaw_error(&self, target: f32) -> f32 {
-        let sym = match self.kind {
-            Kind::Piece(s) => s.symmetry(),
-            Kind::Bowl => 0.0,
-            Kind::Block | Kind::SmallBlock => PI / 2.0,
-            _ => TAU,
-        };
+        let sym = self.symmetry();
         if sym == 0.0 {
             return 0.0;
         }

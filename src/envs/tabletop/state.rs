@@ -102,7 +102,7 @@ impl Pred {
 /// No agent on the table; objects `(kind, colour, shape)` codes, the 10-number pose and a crop.
 pub fn scene_spec() -> SceneSpec {
     SceneSpec {
-        agent_dim: 0,
+        agent_dim: 1,
         part_values: vec![8, Colour::ALL.len() + 1, Shape::COUNT + 1],
         pose_dim: 10,
         crop: Some((super::render::CROP, super::render::CROP)),
@@ -124,5 +124,6 @@ pub fn domain_spec() -> DomainSpec {
         ],
         actions: super::world::Action::NAMES.to_vec(),
         scene: scene_spec(),
+        action_values: super::world::Action::LEARNER_VALUES,
     }
 }

@@ -75,6 +75,41 @@ impl Action {
             _ => None,
         }
     }
+    /// How many numbers a learner regresses for an action: [`Action::learner_values`]' width.
+    pub const LEARNER_VALUES: usize = 6;
+    /// What a learner regresses: pick and place `(x, y)` and the turn as `(cos, sin)` (no jump at
+    /// ±π), or the push's two ends.
+    pub fn learner_values(self) -> Vec<f32> {
+        match self {
+            Action::PickPlace { pick, place, yaw } => {
+                vec![pick[0], pick[1], place[0], place[1], yaw.cos(), yaw.sin()]
+            }
+            Action::Push { from, to } => vec![from[0], from[1], to[0], to[1]],
+        }
+    }
+    /// The action of `self`'s kind from regressed numbers ([`Action::learner_values`]' layout;
+    /// missing ones zero, a turn of zero length none).
+    pub fn with_learner_values(self, v: &[f32]) -> Action {
+        let at = |i: usize| v.get(i).copied().unwrap_or(0.0);
+        match self {
+            Action::PickPlace { .. } => {
+                let (c, s) = (at(4), at(5));
+                Action::PickPlace {
+                    pick: [at(0), at(1)],
+                    place: [at(2), at(3)],
+                    yaw: if c == 0.0 && s == 0.0 {
+                        0.0
+                    } else {
+                        s.atan2(c)
+                    },
+                }
+            }
+            Action::Push { .. } => Action::Push {
+                from: [at(0), at(1)],
+                to: [at(2), at(3)],
+            },
+        }
+    }
     pub fn arity(code: u8) -> Option<usize> {
         match code {
             0 => Some(5),

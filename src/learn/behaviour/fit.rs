@@ -162,7 +162,9 @@ fn fit_limited<M: burn::module::Module>(
     let dropout = head == HeadKind::Dt && cfg.dropout_of(abil) > 0.0;
     let mut stats = FitStats::default();
     let t0 = std::time::Instant::now();
-    if cfg.trainer == Trainer::Fused && !dropout {
+    // The fused passes have no regression head: numbers the actions carry train on the tape.
+    let values = config.action_values;
+    if cfg.trainer == Trainer::Fused && !dropout && values == 0 {
         let params = Params::of(&net);
         if let Some(fused) = FusedNet::new(kind, config, &params.shapes) {
             let params = fit_fused(
@@ -202,7 +204,12 @@ fn fit_limited<M: burn::module::Module>(
                 &device,
             );
             let rows = batch_rows(&ex, windows, spec);
-            let loss = ce.forward(logits(&net, batch_tensors(&rows, &device)), target);
+            let out = logits(&net, batch_tensors(&rows, &device));
+            let loss = if values == 0 {
+                ce.forward(out, target)
+            } else {
+                regression_loss(out, target, &ex, (config.n_actions, values), &ce, &device)
+            };
             sum += loss.clone().into_scalar::<f32>() as f64;
             n += 1;
             let grads = GradientsParams::from_grads(loss.backward(), &net);
@@ -217,6 +224,34 @@ fn fit_limited<M: burn::module::Module>(
     }
     stats.seconds = t0.elapsed().as_secs_f64();
     (net.valid().to_device(&crate::nn::inference_device()), stats)
+}
+
+/// The loss of a head that also regresses the numbers its actions carry: cross-entropy over the
+/// `n_actions` logits (none for a single action), plus the mean squared error of the `values`
+/// outputs after them against each example's numbers (zero-padded).
+fn regression_loss(
+    out: Tensor<2>,
+    target: Tensor<1, Int>,
+    ex: &[&Example],
+    (n_actions, values): (usize, usize),
+    ce: &burn::nn::loss::CrossEntropyLoss,
+    device: &Device,
+) -> Tensor<1> {
+    let b = ex.len();
+    let mut want = vec![0.0f32; b * values];
+    for (i, e) in ex.iter().enumerate() {
+        for (j, &v) in e.values.iter().take(values).enumerate() {
+            want[i * values + j] = v;
+        }
+    }
+    let want = crate::nn::matrix(want, b, values, device);
+    let got = out.clone().slice([0..b, n_actions..n_actions + values]);
+    let mse = (got - want).powi_scalar(2).mean();
+    if n_actions > 1 {
+        ce.forward(out.slice([0..b, 0..n_actions]), target) + mse
+    } else {
+        mse
+    }
 }
 
 /// [`fit_limited`]'s loop on the fused network: the same batches in the same order, burn's AdamW.
@@ -291,7 +326,7 @@ pub(super) fn fit_module_limited(
                 (HeadKind::Bc, true),
                 (cfg, (NetKind::Module, &config)),
                 progress,
-                |net, b| net.forward(b.scene, b.bound),
+                |net, b| net.forward(b.scene, b.bound, b.goal),
                 (limit, &format!("seed {} · ABIL-BC {op}", cfg.seed)),
             );
             (ModuleHead::Bc(net), stats)
@@ -303,7 +338,7 @@ pub(super) fn fit_module_limited(
                 (HeadKind::Dt, true),
                 (cfg, (NetKind::ModuleDt, &config)),
                 progress,
-                |net, b| net.forward(b.scene, b.bound, b.prev),
+                |net, b| net.forward(b.scene, b.bound, b.goal, b.prev),
                 (limit, &format!("seed {} · ABIL-DT {op}", cfg.seed)),
             );
             (ModuleHead::Dt(net), stats)

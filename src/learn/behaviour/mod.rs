@@ -109,6 +109,8 @@ struct Example {
     bound: Vec<usize>,
     goal: Vec<i64>,
     action: usize,
+    /// The numbers the action carries (`Domain::action_values`), regressed beside its logit.
+    values: Vec<f32>,
     prev: Option<Box<Prev>>,
 }
 
@@ -187,6 +189,7 @@ fn module_examples<D: Domain>(
                 bound: bound.clone(),
                 goal: goal.clone(),
                 action,
+                values: D::action_values(d.actions[t]),
                 prev,
             });
             last = Some((
@@ -249,7 +252,8 @@ pub fn prepare_modules<D: Domain>(
         .collect())
 }
 
-/// Fits prepared modules (AdamW, cross-entropy over each operator's action subset).
+/// Fits prepared modules (AdamW, cross-entropy over each operator's action subset, plus the
+/// squared error of the numbers the actions carry where the domain's do).
 pub fn fit_modules(
     jobs: Vec<ModuleJob>,
     cfg: &BehaviourConfig,
@@ -356,6 +360,7 @@ pub fn prepare_bc<D: Domain>(
                 bound: vec![],
                 goal: goal.clone(),
                 action,
+                values: D::action_values(d.actions[t]),
                 prev,
             });
         }

@@ -6,6 +6,8 @@ use crate::nn::policy::{BehaviourNetConfig, SceneBatch};
 use burn::nn::loss::CrossEntropyLossConfig;
 use rand::{RngExt, SeedableRng};
 
+/// The baselines' shape (with goal tokens); the modules' drops the vocabulary (`with_n_tokens(0)`),
+/// as modules over named actions have none.
 fn config() -> BehaviourNetConfig {
     BehaviourNetConfig::new(6, 5, 4).with_n_tokens(9)
 }
@@ -151,9 +153,12 @@ fn the_fused_bc_network_has_burn_s_loss_and_gradients() {
 fn the_fused_module_network_has_burn_s_loss_and_gradients() {
     let device = crate::nn::device();
     crate::nn::seed(&device, 6);
-    check(NetKind::Module, config().init_module(&device), 1, |n, x| {
-        n.forward(x.scene, x.bound)
-    });
+    check(
+        NetKind::Module,
+        config().with_n_tokens(0).init_module(&device),
+        1,
+        |n, x| n.forward(x.scene, x.bound, x.goal),
+    );
 }
 
 #[test]
@@ -167,9 +172,9 @@ fn the_fused_dt_networks_have_burn_s_loss_and_gradients_for_windows_of_one_and_t
         crate::nn::seed(&device, 8);
         check(
             NetKind::ModuleDt,
-            config().init_module_dt(&device),
+            config().with_n_tokens(0).init_module_dt(&device),
             t,
-            |n, x| n.forward(x.scene, x.bound, x.prev),
+            |n, x| n.forward(x.scene, x.bound, x.goal, x.prev),
         );
     }
 }
@@ -177,7 +182,7 @@ fn the_fused_dt_networks_have_burn_s_loss_and_gradients_for_windows_of_one_and_t
 #[test]
 fn parameters_written_back_are_read_again_unchanged() {
     let device = crate::nn::device();
-    let net = config().init_module(&device);
+    let net = config().with_n_tokens(0).init_module(&device);
     let mut p = Params::of(&net);
     for v in &mut p.values {
         for (i, x) in v.iter_mut().enumerate() {
@@ -208,7 +213,7 @@ fn train_steps(kind: NetKind, params: &Params, steps: usize) -> Params {
 fn fused_fits_are_the_same_bit_for_bit_on_any_thread() {
     let device = crate::nn::device();
     crate::nn::seed(&device, 9);
-    let params = Params::of(&config().init_module_dt(&device));
+    let params = Params::of(&config().with_n_tokens(0).init_module_dt(&device));
     let here = train_steps(NetKind::ModuleDt, &params, 4);
     let p2 = params.clone();
     let there = std::thread::spawn(move || train_steps(NetKind::ModuleDt, &p2, 4))
