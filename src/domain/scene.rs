@@ -107,6 +107,20 @@ impl SceneSpec {
             .sum::<usize>()
             + self.pose_dim
     }
+    /// Which columns of an object row are one value's indicator (a one-hot part's), the rest
+    /// numbers (raw codes, bits, the pose).
+    pub fn indicator_columns(&self) -> Vec<bool> {
+        let mut out = Vec::with_capacity(self.item_dim());
+        for (i, &values) in self.part_values.iter().enumerate() {
+            let e = self.encoding(i);
+            out.extend(std::iter::repeat_n(
+                e == PartEncoding::OneHot,
+                e.width(values),
+            ));
+        }
+        out.extend(std::iter::repeat_n(false, self.pose_dim));
+        out
+    }
     /// The encoding of part `i`.
     pub fn encoding(&self, i: usize) -> PartEncoding {
         self.part_encoding

@@ -186,6 +186,60 @@ impl Nlm {
     }
 }
 
+/// `l` with the input rows `rows` of its weight (`[d_in, d_out]`) set to zero: those inputs then
+/// contribute nothing.
+fn zero_input_rows(l: Linear, rows: &[usize]) -> Linear {
+    if rows.is_empty() {
+        return l;
+    }
+    let weight = l.weight.map(|w| {
+        let device = w.device();
+        let [d_in, d_out] = w.dims();
+        let mut v = to_vec(w);
+        for &r in rows.iter().filter(|&&r| r < d_in) {
+            v[r * d_out..(r + 1) * d_out].fill(0.0);
+        }
+        Tensor::from_data(TensorData::new(v, [d_in, d_out]), &device)
+    });
+    Linear { weight, ..l }
+}
+
+impl Nlm {
+    /// Forgets the object-row inputs `unused` marks (by column of a `d1`-wide row, `d0` the
+    /// nullary width before them): their weights in the first layer become zero, wherever the
+    /// column enters (itself in the unary MLP, its max and min in the nullary one). Training
+    /// never saw such a column non-zero (a colour the demos never showed, one-hot), so its
+    /// weights are their random initial values; zeroed, an unseen value reads as no value, and
+    /// nothing changes on what training saw.
+    pub fn forget_unused(self, d0: usize, unused: &[bool]) -> Nlm {
+        let d1 = unused.len();
+        let cols: Vec<usize> = (0..d1).filter(|&j| unused[j]).collect();
+        let unary: Vec<usize> = cols.iter().map(|&j| d0 + j).collect();
+        let nullary: Vec<usize> = cols.iter().flat_map(|&j| [d0 + j, d0 + d1 + j]).collect();
+        let NlmLayer {
+            nullary: n,
+            unary: u,
+        } = self.l1;
+        Nlm {
+            l1: NlmLayer {
+                nullary: Mlp {
+                    l1: zero_input_rows(n.l1, &nullary),
+                    l2: n.l2,
+                },
+                unary: Mlp {
+                    l1: zero_input_rows(u.l1, &unary),
+                    l2: u.l2,
+                },
+            },
+            l2: self.l2,
+        }
+    }
+    /// The width of the nullary input the first layer reads.
+    pub fn nullary_width(&self, d1: usize) -> usize {
+        self.l1.unary.l1.weight.dims()[0] - d1
+    }
+}
+
 /// A `[rows, cols]` float tensor from row-major values.
 pub fn matrix(values: Vec<f32>, rows: usize, cols: usize, device: &Device) -> Tensor<2> {
     Tensor::from_data(TensorData::new(values, [rows, cols]), device)

@@ -155,6 +155,55 @@ impl ModuleNet {
     }
 }
 
+/// Forgets, in every object encoder of a behaviour network, the object-row columns training never
+/// saw non-zero ([`Nlm::forget_unused`]).
+pub trait ForgetUnused: Sized {
+    fn forget_unused(self, unused: &[bool]) -> Self;
+}
+
+fn forget(nlm: Nlm, unused: &[bool]) -> Nlm {
+    let d0 = nlm.nullary_width(unused.len());
+    nlm.forget_unused(d0, unused)
+}
+
+impl ForgetUnused for BcNet {
+    fn forget_unused(self, unused: &[bool]) -> Self {
+        BcNet {
+            nlm: forget(self.nlm, unused),
+            ..self
+        }
+    }
+}
+
+impl ForgetUnused for ModuleNet {
+    fn forget_unused(self, unused: &[bool]) -> Self {
+        ModuleNet {
+            scene: forget(self.scene, unused),
+            objects: forget(self.objects, unused),
+            ..self
+        }
+    }
+}
+
+impl ForgetUnused for DtNet {
+    fn forget_unused(self, unused: &[bool]) -> Self {
+        DtNet {
+            nlm: forget(self.nlm, unused),
+            ..self
+        }
+    }
+}
+
+impl ForgetUnused for ModuleDtNet {
+    fn forget_unused(self, unused: &[bool]) -> Self {
+        ModuleDtNet {
+            scene: forget(self.scene, unused),
+            objects: forget(self.objects, unused),
+            ..self
+        }
+    }
+}
+
 /// A scene batch from flat feature rows: `b` robot rows and `b × n` object rows, their widths
 /// read off the lengths.
 pub fn scene_batch(

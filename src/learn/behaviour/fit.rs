@@ -7,7 +7,7 @@ use super::{
 use crate::agent::features;
 use crate::domain::{Scene, SceneSpec};
 use crate::nn::fused::{AdamW, Batch, Caches, FusedNet, NetKind, Params};
-use crate::nn::policy::{BehaviourNetConfig, SceneBatch, scene_batch};
+use crate::nn::policy::{BehaviourNetConfig, ForgetUnused, SceneBatch, scene_batch};
 use burn::nn::loss::CrossEntropyLossConfig;
 use burn::optim::{AdamWConfig, GradientsParams};
 use burn::prelude::*;
@@ -303,6 +303,27 @@ fn fit_fused(
     params
 }
 
+/// The one-hot columns of an object row that no training example's object has set (a colour or
+/// type the demos never showed): the fitted network forgets them ([`ForgetUnused`]), so such a
+/// value reads as none rather than through random initial weights. Numeric columns are kept.
+fn unused_columns(examples: &[Example], spec: &SceneSpec) -> Vec<bool> {
+    let mut unused = spec.indicator_columns();
+    let mut row = Vec::with_capacity(spec.item_dim());
+    let states = examples
+        .iter()
+        .flat_map(|e| std::iter::once(&e.state).chain(e.prev.as_deref().map(|p| &p.state)));
+    for s in states {
+        for i in features::behaviour_objects(s) {
+            row.clear();
+            spec.push_row(&s.objects[i], &mut row);
+            for (u, &x) in unused.iter_mut().zip(&row) {
+                *u &= x == 0.0;
+            }
+        }
+    }
+    unused
+}
+
 /// Fits one module, stopping after `limit` optimiser steps when given.
 pub(super) fn fit_module_limited(
     job: ModuleJob,
@@ -318,6 +339,7 @@ pub(super) fn fit_module_limited(
         config,
         scene,
     } = job;
+    let unused = unused_columns(&examples, &scene);
     let (net, stats) = match net {
         ModuleHead::Bc(net) => {
             let (net, stats) = fit_limited(
@@ -329,7 +351,7 @@ pub(super) fn fit_module_limited(
                 |net, b| net.forward(b.scene, b.bound, b.goal),
                 (limit, &format!("seed {} · ABIL-BC {op}", cfg.seed)),
             );
-            (ModuleHead::Bc(net), stats)
+            (ModuleHead::Bc(net.forget_unused(&unused)), stats)
         }
         ModuleHead::Dt(net) => {
             let (net, stats) = fit_limited(
@@ -341,7 +363,7 @@ pub(super) fn fit_module_limited(
                 |net, b| net.forward(b.scene, b.bound, b.goal, b.prev),
                 (limit, &format!("seed {} · ABIL-DT {op}", cfg.seed)),
             );
-            (ModuleHead::Dt(net), stats)
+            (ModuleHead::Dt(net.forget_unused(&unused)), stats)
         }
     };
     (Module { op, actions, net }, stats)
@@ -361,6 +383,7 @@ pub(super) fn fit_bc_limited(
         config,
         scene,
     } = job;
+    let unused = unused_columns(&examples, &scene);
     let (net, stats) = match net {
         BaselineHead::Bc(net) => {
             let (net, stats) = fit_limited(
@@ -372,7 +395,7 @@ pub(super) fn fit_bc_limited(
                 |net, b| net.forward(b.scene, b.goal),
                 (limit, &format!("seed {} · BC", cfg.seed)),
             );
-            (BaselineHead::Bc(net), stats)
+            (BaselineHead::Bc(net.forget_unused(&unused)), stats)
         }
         BaselineHead::Dt(net) => {
             let (net, stats) = fit_limited(
@@ -384,7 +407,7 @@ pub(super) fn fit_bc_limited(
                 |net, b| net.forward(b.scene, b.goal, b.prev),
                 (limit, &format!("seed {} · DT", cfg.seed)),
             );
-            (BaselineHead::Dt(net), stats)
+            (BaselineHead::Dt(net.forget_unused(&unused)), stats)
         }
     };
     ((net, actions), stats)
