@@ -2,7 +2,8 @@
 # Grounding accuracy of the tabletop's crop perception against the number of training demos (the
 # paper's Figure 6 tasks: Putting blocks in bowls and Packing 20 shapes), trained by abduction
 # alone and graded on 100 held-out demos of seed 99. Writes
-# assets/reports/tabletop-grounding/<task>-<demos>.md and the summary table.md.
+# assets/reports/tabletop-grounding/<task>-<demos>.md, the summary table.md and its plot
+# grounding.svg (scripts/plot-budget.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${BIN:-}" ]; then
@@ -35,3 +36,5 @@ done
   done
 } > "$OUT/table.md"
 cat "$OUT/table.md"
+scripts/plot-budget.py "$OUT/table.md" "$OUT/grounding.svg" "all heads" \
+  "Tabletop: grounding of the crop perception against the number of demos (Figure 6 tasks)"
