@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Table 5's blocks-in-bowls rows (imperfect grounding): ABIL-BC and ABIL-DT with the perception's
+# accuracy forced to 0.9, 0.75 and 0.5 (`reading` noise: each atom in each state wrong with
+# probability 1 − A, in learning and acting), one process per accuracy and seed, each writing
+# assets/reports/table5-tabletop/acc<A>-seed<S>/ (a finished one is skipped). The baselines read no
+# perception: their column is Table 3's (scripts/tabletop-table.sh).
+# Usage: scripts/tabletop-table5.sh [SEEDS, default "0"] [extra abil flags]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seeds="${1:-0}"
+shift || true
+cargo build --quiet
+bin="${CARGO_TARGET_DIR:-target}/debug/abil"
+cp "$bin" /tmp/abil-tabletop-table5
+bin=/tmp/abil-tabletop-table5
+dir=assets/reports/table5-tabletop
+for s in $seeds; do
+  for a in 0.9 0.75 0.5; do
+    out="$dir/acc$a-seed$s"
+    [ -f "$out/table.json" ] && continue
+    mkdir -p "$dir"
+    "$bin" table tabletop --tasks blocks-in-bowls --methods abil-bc,abil-dt --grounding-acc "$a" \
+      --seeds "$s" --out-dir "$out" -q "$@" > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
+    mkdir -p "$out" && mv "$out.log" "$out/log.txt"
+  done
+done
+for f in "$dir"/*/table.md; do echo "== $f"; grep '^| blocks' "$f"; done
