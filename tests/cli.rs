@@ -127,7 +127,7 @@ fn wrong_flags_and_values_are_explained() {
         ),
         (
             &["table", "nope"][..],
-            "unknown table `nope` (babyai, babyai-zeroshot, minibehavior, minibehavior-zeroshot, minibehavior-packages-zeroshot)",
+            "unknown table `nope` (babyai, babyai-zeroshot, minibehavior, minibehavior-zeroshot, minibehavior-packages-zeroshot, tabletop, tabletop-zeroshot)",
         ),
         (
             &[
@@ -232,7 +232,7 @@ fn help_lists_the_subcommands_and_the_closed_choices() {
         ),
         (
             &["table", "--help"][..],
-            "[possible values: babyai, babyai-zeroshot, minibehavior, minibehavior-zeroshot, minibehavior-packages-zeroshot]",
+            "[possible values: babyai, babyai-zeroshot, minibehavior, minibehavior-zeroshot, minibehavior-packages-zeroshot, tabletop, tabletop-zeroshot]",
         ),
         (&["table", "--help"][..], "[possible values: reading, code]"),
         (
