@@ -4,20 +4,8 @@
 use std::path::Path;
 use std::process::Command;
 
-fn table(args: &[&str], out: &Path) -> serde_json::Value {
-    let o = Command::new(env!("CARGO_BIN_EXE_abil"))
-        .args(["table"])
-        .args(args)
-        .args(["-q", "--out-dir", out.to_str().unwrap()])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_str(&std::fs::read_to_string(out.join("table.json")).unwrap()).unwrap()
-}
-
 mod common;
-use common::cell;
+use common::{cell, table};
 
 #[test]
 fn quick_training_on_pickup_reaches_its_stated_success_and_grounding() {

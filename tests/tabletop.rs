@@ -277,26 +277,14 @@ fn a_cnn_on_the_crops_learns_red_and_green_from_abduced_labels_alone() {
 
 mod common;
 
-/// `abil table tabletop` on one task through the binary (one process: burn's RNG is global).
-fn table(args: &[&str], out: &Path) -> serde_json::Value {
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
-        .args(["table", "tabletop"])
-        .args(args)
-        .args(["-q", "--out-dir", out.to_str().unwrap()])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_str(&std::fs::read_to_string(out.join("table.json")).unwrap()).unwrap()
-}
-
 #[test]
 fn abil_regresses_pick_and_place_poses_and_packs_the_shape_the_mission_names() {
     // The quick protocol (40 epochs) on 1000 demos, 20 episodes per variant, the code perception
     // from abduced labels. A random pick of the five pieces scores 0.2 at best.
     let dir = tempfile::tempdir().unwrap();
-    let doc = table(
+    let doc = common::table(
         &[
+            "tabletop",
             "--quick",
             "--tasks",
             "packing-5shapes",
