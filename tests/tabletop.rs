@@ -122,6 +122,61 @@ fn oracle_abduction_is_exact_on_every_task() {
 }
 
 #[test]
+fn abduction_follows_both_rebound_variables_from_pair_to_pair() {
+    // The loop KBs rebind the item and its container together: at every step the bound container
+    // is where the oracle puts the bound item, and each new pair starts where the last one ended.
+    use abil::demos::DemoTrajectory;
+    use abil::domain::Trajectory;
+    for task in [
+        Task::PlaceRedInGreen,
+        Task::BlocksInBowls,
+        Task::AssemblingKits,
+    ] {
+        let kb = kb(task);
+        let ds = demos(task, Variant::Basic, 30);
+        let results = all(
+            &kb,
+            &ds,
+            Synthetic::Oracle,
+            &indicatif::ProgressBar::hidden(),
+        )
+        .unwrap();
+        let inside = Tabletop::spec().predicate("in").unwrap().0 as u16;
+        let mut rebound_both = 0;
+        for r in &results {
+            let a = r.outcome.as_ref().unwrap();
+            let demo = &ds.demos[r.index];
+            let traj = DemoTrajectory::new(demo);
+            let pairs: Vec<Vec<usize>> = (0..demo.actions.len()).map(|t| a.binding_at(t)).collect();
+            for (t, b) in pairs.iter().enumerate() {
+                assert!(
+                    traj.truth(t + 1, inside, &[b[0], b[1]]),
+                    "{} demo {} step {t}: item {} is not in container {} after it",
+                    task.name(),
+                    r.index,
+                    b[0],
+                    b[1]
+                );
+            }
+            for w in pairs.windows(2) {
+                assert!(
+                    w[0][0] != w[1][0] && w[0][1] != w[1][1],
+                    "{}: {pairs:?}",
+                    task.name()
+                );
+                rebound_both += 1;
+            }
+            assert!(a.rebinds.iter().all(|x| x.var < 2));
+        }
+        assert!(
+            rebound_both > 0,
+            "{}: no demo placed two items",
+            task.name()
+        );
+    }
+}
+
+#[test]
 fn noisy_abduction_beats_its_perception() {
     for task in Task::ALL {
         let kb = kb(task);

@@ -4,6 +4,10 @@ use crate::domain::DomainSpec;
 use crate::kb::{Behaviour, ConstraintKind, KnowledgeBase};
 use crate::logic::{Expr, Formula, compile, instantiate};
 
+/// The most variables abduction follows along a demo at once (`rebind`): its lanes are their
+/// tuples of objects.
+pub(crate) const MAX_REBOUND: usize = 4;
+
 pub(crate) struct CompiledEdge {
     pub target: usize,
     pub learned: bool,
@@ -14,15 +18,16 @@ pub(crate) struct CompiledEdge {
     pub actions: Vec<String>,
     /// `(pred, arg slots, value)`: add is true, del is false.
     pub effects: Vec<(u16, Vec<u8>, bool)>,
-    /// Whether taking the edge binds the rebound variable afresh (repetition).
-    pub rebinds: bool,
+    /// The rebound variables taking the edge binds afresh (repetition), as a mask over
+    /// [`CompiledKb::rebound`]; 0 for an edge that rebinds nothing.
+    pub rebinds: u32,
 }
 
 pub(crate) struct CompiledKb {
     pub n_vars: usize,
-    /// The variable some edges bind afresh (`rebind`), if any: abduction follows its object along
-    /// the demo instead of fixing it.
-    pub rebound: Option<usize>,
+    /// The variables some edges bind afresh (`rebind`), in slot order: abduction follows their
+    /// objects along the demo (one lane per tuple of objects) instead of fixing them.
+    pub rebound: Vec<usize>,
     pub node_names: Vec<String>,
     pub nodes: Vec<Expr>,
     /// The KB variables each node's condition mentions (its cost depends on those alone).
@@ -243,26 +248,27 @@ impl CompiledKb {
                 .ok_or_else(|| format!("unknown variable `{v}`"))
         };
         let mut edges = Vec::new();
-        let mut rebound = None;
-        for (i, e) in kb.edges.iter().enumerate() {
-            for (v, loc) in &e.rebind {
+        // Every variable any edge rebinds, then each edge's as a mask over them.
+        let mut rebound: Vec<usize> = Vec::new();
+        for e in &kb.edges {
+            for (v, _) in &e.rebind {
                 let v = slot(v).map_err(|m| AbduceError::Effect {
                     edge: e.label(),
                     message: m,
                 })? as usize;
-                match rebound {
-                    Some(r) if r != v => {
-                        return Err(AbduceError::Effect {
-                            edge: e.label(),
-                            message: format!(
-                                "at {loc}: abduction follows one rebound variable, and `{}` is rebound elsewhere",
-                                vars[r]
-                            ),
-                        });
-                    }
-                    _ => rebound = Some(v),
+                if !rebound.contains(&v) {
+                    rebound.push(v);
                 }
             }
+        }
+        rebound.sort_unstable();
+        if rebound.len() > MAX_REBOUND {
+            return Err(AbduceError::Constraint(format!(
+                "{} variables are rebound; abduction follows at most {MAX_REBOUND}",
+                rebound.len()
+            )));
+        }
+        for (i, e) in kb.edges.iter().enumerate() {
             let (learned, once, actions) = match &e.behaviour {
                 Behaviour::Primitive { action, .. } => (false, false, vec![action.clone()]),
                 Behaviour::Learned { actions, steps, .. } => (
@@ -295,7 +301,12 @@ impl CompiledKb {
                 once,
                 actions,
                 effects,
-                rebinds: !e.rebind.is_empty(),
+                rebinds: e
+                    .rebind
+                    .iter()
+                    .filter_map(|(v, _)| slot(v).ok())
+                    .filter_map(|v| rebound.iter().position(|&r| r == v as usize))
+                    .fold(0, |m, i| m | 1 << i),
             });
         }
         let out: Vec<Vec<usize>> = (0..kb.nodes.len()).map(|n| kb.out_edges(n)).collect();

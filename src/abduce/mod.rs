@@ -254,19 +254,29 @@ impl<'k> Abductor<'k> {
             memo: Default::default(),
         };
         let mut candidates = self.candidates(ckb, traj)?;
-        // A rebound variable is followed along the demo by the DP (its lanes), not enumerated.
-        let lanes: Vec<usize> = match ckb.rebound {
-            Some(r) => {
+        // Rebound variables are followed along the demo by the DP, not enumerated: its lanes are
+        // their tuples of distinct candidate objects.
+        let mut lanes: Vec<Vec<usize>> = Vec::new();
+        if !ckb.rebound.is_empty() {
+            lanes.push(Vec::new());
+            for &r in &ckb.rebound {
                 let objs: Vec<usize> = candidates[r]
                     .iter()
                     .copied()
                     .filter(|&o| o != UNBOUND)
                     .collect();
                 candidates[r] = vec![UNBOUND];
-                objs
+                let mut longer = Vec::new();
+                for tuple in &lanes {
+                    for &o in objs.iter().filter(|o| !tuple.contains(o)) {
+                        let mut t = tuple.clone();
+                        t.push(o);
+                        longer.push(t);
+                    }
+                }
+                lanes = longer;
             }
-            None => Vec::new(),
-        };
+        }
         let mut best: Option<(f32, Vec<usize>, Path)> = None;
         // Node costs by the objects of the variables each node mentions, shared by every
         // binding tried (most bindings differ in variables a given node does not mention).
@@ -331,17 +341,20 @@ impl<'k> Abductor<'k> {
         };
         let mut binding = binding;
         let mut rebinds = Vec::new();
-        if let Some(r) = ckb.rebound
-            && let Some(&first) = path.lanes.first()
-        {
-            binding[r] = lanes[first];
+        if let Some(first) = path.lanes.first().and_then(|&k| lanes.get(k)) {
+            for (i, &r) in ckb.rebound.iter().enumerate() {
+                binding[r] = first[i];
+            }
             for t in 1..path.lanes.len() {
-                if path.lanes[t] != path.lanes[t - 1] {
-                    rebinds.push(Rebind {
-                        t,
-                        var: r,
-                        object: lanes[path.lanes[t]],
-                    });
+                let (before, now) = (&lanes[path.lanes[t - 1]], &lanes[path.lanes[t]]);
+                for (i, &r) in ckb.rebound.iter().enumerate() {
+                    if before[i] != now[i] {
+                        rebinds.push(Rebind {
+                            t,
+                            var: r,
+                            object: now[i],
+                        });
+                    }
                 }
             }
         }
@@ -409,7 +422,7 @@ struct Path {
     /// `(t, edge, at)`: edges whose effects take hold at state t, with the step whose binding
     /// their arguments read.
     effects: Vec<(usize, usize, usize)>,
-    /// The rebound variable's lane at each state (empty when nothing is rebound).
+    /// The rebound variables' lane at each state (empty when nothing is rebound).
     lanes: Vec<usize>,
     cost: f32,
 }
@@ -418,15 +431,16 @@ fn allows(ckb: &CompiledKb, e: usize, action: &str) -> bool {
     ckb.edges[e].actions.iter().any(|a| a == action)
 }
 
-/// Viterbi over (t, node, next edge, lane) for one binding. A lane is a candidate object of the
-/// KB's rebound variable (one lane when nothing is rebound): it stays along edges and changes only
-/// where an edge that rebinds it is entered (or was taken for zero steps), so the operator that
-/// rebinds already runs with its new object. `Err((t, why))` says how far it got.
+/// Viterbi over (t, node, next edge, lane) for one binding. A lane is a tuple of candidate objects
+/// of the KB's rebound variables (one lane when nothing is rebound): it stays along edges, and a
+/// variable's object changes only where an edge that rebinds it is entered (or was taken for zero
+/// steps), so the operator that rebinds already runs with its new object. `Err((t, why))` says how
+/// far it got.
 fn dp<T: Trajectory, P: Perception>(
     ckb: &CompiledKb,
     scene: &Scene<T, P>,
     binding: &[usize],
-    lane_objects: &[usize],
+    lane_objects: &[Vec<usize>],
     memo: &mut CostMemo,
 ) -> Result<Path, (usize, String)> {
     let traj = scene.traj;
@@ -436,8 +450,10 @@ fn dp<T: Trajectory, P: Perception>(
     let lane_binding: Vec<Vec<usize>> = (0..k_lanes)
         .map(|k| {
             let mut b = binding.to_vec();
-            if let (Some(r), Some(&o)) = (ckb.rebound, lane_objects.get(k)) {
-                b[r] = o;
+            if let Some(tuple) = lane_objects.get(k) {
+                for (&r, &o) in ckb.rebound.iter().zip(tuple) {
+                    b[r] = o;
+                }
             }
             b
         })
@@ -493,19 +509,19 @@ fn dp<T: Trajectory, P: Perception>(
                   base: f32,
                   prev: (u32, u32),
                   lane: usize,
-                  rebinding: bool,
+                  rebinding: u32,
                   v: &mut Vec<f32>,
                   back: &mut Vec<Back>,
                   cost_of: &mut CostFn,
                   slots: &mut Vec<usize>| {
         // The node an operator arrives at holds under that operator's binding even where the
         // next operator rebinds (so a loop's node may say what the last pass achieved). Only a
-        // node that mentions the rebound variable can tell the two bindings apart.
+        // node that mentions a rebound variable can tell the two bindings apart.
         let arrived_mentions =
-            prev.0 != NONE && ckb.rebound.is_some_and(|r| ckb.node_vars[m].contains(&r));
+            prev.0 != NONE && ckb.rebound.iter().any(|r| ckb.node_vars[m].contains(r));
         for (m2, chain) in &ckb.closure[m] {
-            let rebinds_here = chain.iter().any(|&e| ckb.edges[e].rebinds);
-            let fresh = rebinding || rebinds_here;
+            let rebinds_here = chain.iter().fold(0, |a, &e| a | ckb.edges[e].rebinds);
+            let fresh = rebinding | rebinds_here;
             for &s in &index[*m2] {
                 let ok = match states[s].edge {
                     None => t == last,
@@ -514,15 +530,15 @@ fn dp<T: Trajectory, P: Perception>(
                 if !ok {
                     continue;
                 }
-                // The rebound variable may take any object where an edge that rebinds it is
-                // entered (or was taken for zero steps); elsewhere the lane stays.
-                let free = fresh || states[s].edge.is_some_and(|e| ckb.edges[e].rebinds);
+                // A rebound variable may take any object where an edge that rebinds it is
+                // entered (or was taken for zero steps); elsewhere its object stays.
+                let free = fresh | states[s].edge.map_or(0, |e| ckb.edges[e].rebinds);
                 for k in 0..k_lanes {
-                    if !free && k != lane {
+                    if k != lane && !compatible(lane_objects, lane, k, free) {
                         continue;
                     }
                     let mut c = cost_of(*m2, k, t, slots);
-                    if arrived_mentions && (rebinds_here || k != lane) {
+                    if arrived_mentions && (rebinds_here != 0 || k != lane) {
                         c += cost_of(m, lane, t, slots);
                     }
                     if c < f32::INFINITY && base + c < v[at(t, s, k)] {
@@ -541,7 +557,7 @@ fn dp<T: Trajectory, P: Perception>(
                 0.0,
                 (NONE, NONE),
                 k,
-                false,
+                0,
                 &mut v,
                 &mut back,
                 &mut cost_of,
@@ -576,7 +592,7 @@ fn dp<T: Trajectory, P: Perception>(
                     (s as u32, k as u32),
                     k,
                     // The lane an edge runs in was chosen where it was entered.
-                    false,
+                    0,
                     &mut v,
                     &mut back,
                     &mut cost_of,
@@ -647,13 +663,26 @@ fn dp<T: Trajectory, P: Perception>(
         nodes,
         ops,
         effects,
-        lanes: if ckb.rebound.is_some() {
+        lanes: if !ckb.rebound.is_empty() {
             lanes
         } else {
             Vec::new()
         },
         cost,
     })
+}
+
+/// Whether lane `b` keeps lane `a`'s object for every rebound variable outside `free` (a mask over
+/// [`CompiledKb::rebound`]).
+fn compatible(lanes: &[Vec<usize>], a: usize, b: usize, free: u32) -> bool {
+    match (lanes.get(a), lanes.get(b)) {
+        (Some(x), Some(y)) => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .all(|(i, (p, q))| free & (1 << i) != 0 || p == q),
+        _ => a == b,
+    }
 }
 
 /// Why no state survives at step `dead`: where the demo could still be at `dead − 1`, and the action
