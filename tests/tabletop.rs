@@ -367,3 +367,59 @@ fn abil_regresses_pick_and_place_poses_and_packs_the_shape_the_mission_names() {
     let bc = common::cell(&doc, "basic", "BC");
     assert!(abil > bc, "ABIL-BC {abil} vs BC {bc}");
 }
+
+#[test]
+fn abil_reading_crops_places_red_in_green_and_its_checkpoint_replays_the_report() {
+    // `--perception crops`: a CNN on each object's crop, trained by abduction alone, answers the
+    // colours for abduction and acting. The quick protocol on 500 demos, 20 episodes (measured:
+    // ABIL-BC 1.000, BC 0.283; on 150 demos ABIL-BC has 0.575).
+    let dir = tempfile::tempdir().unwrap();
+    let doc = common::table(
+        &[
+            "tabletop",
+            "--quick",
+            "--tasks",
+            "place-red-in-green",
+            "--demos",
+            "500",
+            "--episodes",
+            "20",
+            "--methods",
+            "bc,abil-bc",
+            "--perception",
+            "crops",
+            "--checkpoints",
+        ],
+        dir.path(),
+    );
+    let grounding = doc["runs"][0]["reports"][0]["grounding"][0]
+        .as_f64()
+        .unwrap();
+    assert!(grounding >= 0.9, "grounding accuracy {grounding}");
+    let abil = common::cell(&doc, "basic", "ABIL-BC");
+    let bc = common::cell(&doc, "basic", "BC");
+    assert!(abil >= 0.8, "ABIL-BC reward {abil}");
+    assert!(abil > bc, "ABIL-BC {abil} vs BC {bc}");
+
+    // The checkpoint keeps the crop net: loaded with the task's KB, it replays the episodes.
+    let kb = kb(Task::PlaceRedInGreen);
+    let ckpt = dir.path().join("checkpoints/place-red-in-green-seed0");
+    assert!(ckpt.join("crops.bpk").exists());
+    let trained = abil::agent::checkpoint::load(&ckpt, &kb).unwrap();
+    assert!(trained.tables.crops.is_some());
+    let mut policy =
+        abil::policy::AbilPolicy::new(&kb, trained.tables.clone(), trained.modules.unwrap());
+    let r = abil::eval::evaluate::<Tabletop>(
+        &mut policy,
+        Task::PlaceRedInGreen,
+        Variant::Basic,
+        20,
+        1,
+        100,
+    );
+    assert!(
+        (r.mean_score() - abil).abs() < 1e-9,
+        "replayed {} against the report's {abil}",
+        r.mean_score()
+    );
+}

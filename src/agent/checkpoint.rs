@@ -43,6 +43,17 @@ pub struct Manifest {
     /// The perception embeds whole object codes (the authors' variant) instead of their parts.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub perception_whole_code: bool,
+    /// Where the perception reads crops (`crops.bpk`): their side and the predicate of each
+    /// logit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crops: Option<CropsManifest>,
+}
+
+/// The crop perception's shape, in a checkpoint's manifest.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct CropsManifest {
+    pub side: usize,
+    pub heads: Vec<String>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -72,12 +83,17 @@ fn file_err(path: &Path, e: impl std::fmt::Debug) -> CheckpointError {
     }
 }
 
+/// The crop perception's weights, where there is one.
+const CROPS_FILE: &str = "crops.bpk";
+
 /// The KB's source beside the networks ([`save`] writes it).
 pub const KB_FILE: &str = "kb.kb";
 
 /// What [`save`] writes: the perception, every method's networks.
 pub struct Nets<'a> {
     pub perception: &'a PerceptionNet,
+    /// The crop perception, where the unary predicates read crops.
+    pub crops: Option<&'a crate::learn::crops::CropPerception>,
     /// Modules of ABIL-BC and of ABIL-DT (either may be empty).
     pub modules: &'a [Module],
     pub baselines: &'a [&'a BaselineHead],
@@ -99,6 +115,14 @@ pub fn save(dir: &Path, kb: &KnowledgeBase, nets: &Nets) -> Result<(), Checkpoin
         kb_fingerprint: kb.fingerprint(),
         domain: kb.domain.clone(),
         perception_whole_code: nets.perception.is_whole_code(),
+        crops: nets.crops.map(|c| CropsManifest {
+            side: c.side,
+            heads: c
+                .heads
+                .iter()
+                .map(|&p| kb.spec.predicates[p as usize].name.clone())
+                .collect(),
+        }),
     };
     let p = dir.join(MANIFEST);
     let json = serde_json::to_string_pretty(&manifest).map_err(|e| file_err(&p, e))?;
@@ -112,6 +136,10 @@ pub fn save(dir: &Path, kb: &KnowledgeBase, nets: &Nets) -> Result<(), Checkpoin
         .clone()
         .save_file(&p)
         .map_err(|e| file_err(&p, e))?;
+    if let Some(c) = nets.crops {
+        let p = dir.join(CROPS_FILE);
+        c.net.clone().save_file(&p).map_err(|e| file_err(&p, e))?;
+    }
     for b in nets.baselines {
         let r = match b {
             BaselineHead::Bc(n) => {
@@ -204,7 +232,35 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
     )
     .try_load_file(&p)
     .map_err(|e| file_err(&p, e))?;
-    let tables = Tables::of(&pnet, &heads, &device);
+    let mut tables = Tables::of(&pnet, &heads, &device);
+    if let Some(c) = &manifest.crops {
+        let p = dir.join(CROPS_FILE);
+        let heads = c
+            .heads
+            .iter()
+            .map(|name| {
+                kb.spec
+                    .predicate(name)
+                    .map(|(i, _)| i as u16)
+                    .ok_or_else(|| {
+                        file_err(
+                            &dir.join(MANIFEST),
+                            format!("crop head `{name}` is not a predicate of the domain"),
+                        )
+                    })
+            })
+            .collect::<Result<Vec<u16>, _>>()?;
+        let net = crate::nn::crops::CropNet::new(c.side, heads.len(), &device)
+            .try_load_file(&p)
+            .map_err(|e| file_err(&p, e))?;
+        tables.crops = Some(super::tables::CropReader::of(
+            &crate::learn::crops::CropPerception {
+                net,
+                heads,
+                side: c.side,
+            },
+        ));
+    }
     let bc_actions = kb_actions(kb);
     let p = dir.join("bc.bpk");
     let bc = if p.exists() {

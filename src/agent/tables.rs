@@ -99,6 +99,108 @@ pub struct Tables {
     pub pair: MlpWeights,
     /// Forced imperfect grounding per reading, if any (the imperfect-grounding study).
     pub noise: Option<ReadingNoise>,
+    /// Where the perception reads each object's image crop (`abil table --perception crops`):
+    /// its heads' readings replace the code table's for those predicates.
+    pub crops: Option<CropReader>,
+}
+
+/// A crop perception read out for abduction and acting: the net's plain weights and, per crop
+/// already read, its probabilities (an object keeps its crop while it stays put, and the
+/// policies ask about the same objects many times a step). Shared by clones, so every thread's
+/// policy reads through one cache; the readings are a pure function of the crop.
+#[derive(Clone)]
+pub struct CropReader {
+    pub weights: std::sync::Arc<crate::nn::crops::CropWeights>,
+    /// The domain predicate of each logit.
+    pub heads: Vec<u16>,
+    cache: std::sync::Arc<std::sync::Mutex<CropCache>>,
+}
+
+/// Readings by crop: the crops asked about last (found by their buffer's address, then
+/// compared byte for byte, so a reused address never reads another crop's values), then every
+/// crop read so far by a hash of its bytes.
+#[derive(Default)]
+struct CropCache {
+    recent: std::collections::VecDeque<(usize, Vec<u8>, std::sync::Arc<[f32]>)>,
+    by_hash: crate::abduce::FxMap<u64, std::sync::Arc<[f32]>>,
+}
+
+/// Crops a reader keeps before it starts its cache again, and those it finds by address.
+const CROP_CACHE: usize = 1 << 18;
+const RECENT_CROPS: usize = 64;
+
+impl std::fmt::Debug for CropReader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CropReader")
+            .field("heads", &self.heads)
+            .finish_non_exhaustive()
+    }
+}
+
+/// A hash of a crop's bytes, eight at a time in four independent lanes.
+fn crop_hash(bytes: &[u8]) -> u64 {
+    const K: u64 = 0x517c_c1b7_2722_0a95;
+    let mut lanes = [0u64, 1, 2, 3];
+    let mut words = bytes.chunks_exact(8);
+    for (i, w) in words.by_ref().enumerate() {
+        let l = &mut lanes[i & 3];
+        *l =
+            (l.rotate_left(5) ^ u64::from_le_bytes(w.try_into().unwrap_or([0; 8]))).wrapping_mul(K);
+    }
+    let mut h = bytes.len() as u64;
+    for (i, &b) in words.remainder().iter().enumerate() {
+        h ^= (b as u64) << (8 * i);
+    }
+    for l in lanes {
+        h = (h.rotate_left(5) ^ l).wrapping_mul(K);
+    }
+    h
+}
+
+impl CropReader {
+    pub fn of(p: &crate::learn::crops::CropPerception) -> CropReader {
+        CropReader {
+            weights: std::sync::Arc::new(p.net.weights(p.side)),
+            heads: p.heads.clone(),
+            cache: Default::default(),
+        }
+    }
+
+    /// P(the head's predicate) of the object whose crop is `rgba`.
+    pub fn prob(&self, rgba: &[u8], head: usize) -> f32 {
+        let addr = rgba.as_ptr() as usize;
+        let lock = || self.cache.lock().unwrap_or_else(|e| e.into_inner());
+        {
+            let c = lock();
+            if let Some((_, _, v)) = c
+                .recent
+                .iter()
+                .find(|(a, bytes, _)| *a == addr && bytes[..] == *rgba)
+            {
+                return v[head];
+            }
+        }
+        let key = crop_hash(rgba);
+        let known = lock().by_hash.get(&key).cloned();
+        let p = known.unwrap_or_else(|| {
+            self.weights
+                .logits(rgba)
+                .iter()
+                .map(|&z| 1.0 / (1.0 + (-z).exp()))
+                .collect()
+        });
+        let v = p[head];
+        let mut c = lock();
+        if c.by_hash.len() >= CROP_CACHE {
+            c.by_hash.clear();
+        }
+        c.by_hash.insert(key, p.clone());
+        if c.recent.len() >= RECENT_CROPS {
+            c.recent.pop_back();
+        }
+        c.recent.push_front((addr, rgba.to_vec(), p));
+        v
+    }
 }
 
 /// Forced imperfect grounding per reading (the paper's Table 5): every learned atom read in a
@@ -191,6 +293,7 @@ impl Tables {
             nextto,
             pair: net.nextto_weights(),
             noise: None,
+            crops: None,
         }
     }
 
@@ -220,6 +323,13 @@ impl Tables {
 
     /// P(pred(objects)) in scene `s` as the network reads it.
     fn clean_prob(&self, s: &Scene, pred: u16, objs: &[usize]) -> f32 {
+        if let Some(r) = &self.crops
+            && let Some(h) = r.heads.iter().position(|&p| p == pred)
+            && let [o] = objs
+            && let Some(crop) = s.objects.get(*o).and_then(|o| o.crop.as_ref())
+        {
+            return r.prob(&crop.pixels, h);
+        }
         if let Some(c) = self.column(pred) {
             return objs
                 .first()

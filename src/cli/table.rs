@@ -72,6 +72,11 @@ pub struct TableArgs {
     /// code, as the authors' perception)
     #[arg(long, value_parser = Choice::<PerceptionCode>::new("perception-code"))]
     perception_code: Option<PerceptionCode>,
+    /// What the perception's unary predicates read of an object: `code` (its discrete parts,
+    /// the default) or `crops` (its image crop, through a small CNN trained by abduction; for
+    /// domains whose scenes have crops, the tabletop)
+    #[arg(long, value_parser = Choice::<PerceptionInput>::new("perception"))]
+    perception: Option<PerceptionInput>,
     /// Merge these reports (`table.json` of runs of this experiment, e.g. one task or seed per
     /// process) into one, pooling each task's seeds, instead of training.
     #[arg(long, num_args = 1.., value_name = "TABLE_JSON")]
@@ -155,6 +160,13 @@ enum Repeats {
 enum PerceptionCode {
     Parts,
     Whole,
+}
+
+/// `--perception`.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum PerceptionInput {
+    Code,
+    Crops,
 }
 
 /// `--acting`, for [`abil::policy::Acting`].
@@ -289,6 +301,9 @@ pub fn run(a: &TableArgs) -> Result<()> {
     let mut cfg = TableConfig::of_manifest(&manifest, a.quick);
     if let Some(c) = a.perception_code {
         cfg.perception.whole_code = c == PerceptionCode::Whole;
+    }
+    if let Some(p) = a.perception {
+        cfg.perception.crops = p == PerceptionInput::Crops;
     }
     if let Some(x) = a.acting {
         cfg.acting = match x {

@@ -289,6 +289,10 @@ pub enum TableError {
     Abduce(#[from] crate::abduce::AbduceError),
     #[error(transparent)]
     Checkpoint(#[from] crate::agent::checkpoint::CheckpointError),
+    #[error(
+        "--perception crops: the {domain} domain's scenes have no image crops (the tabletop's do)"
+    )]
+    NoCrops { domain: String },
     #[error("cancelled")]
     Cancelled,
 }
@@ -560,9 +564,31 @@ pub fn run<D: Domain>(
             seed,
             ..cfg.perception.clone()
         };
-        let (pnet, tables, rounds) = train(kb, &ds, &pcfg, progress)?;
+        let (pnet, mut tables, rounds) = train(kb, &ds, &pcfg, progress)?;
         let losses = rounds.iter().map(|r| r.final_loss).collect();
         keep(&curves, seed, "perception".into(), losses);
+        // Reading crops: a CNN, trained by abduction too, answers the unary predicates.
+        let crops = if pcfg.crops {
+            let ccfg = crate::learn::crops::CropConfig {
+                seed,
+                ..Default::default()
+            };
+            let Some((cp, rounds)) = crate::learn::crops::train(kb, &ds, &ccfg, progress)? else {
+                return Err(TableError::NoCrops {
+                    domain: kb.domain.clone(),
+                });
+            };
+            keep(
+                &curves,
+                seed,
+                "perception (crops)".into(),
+                rounds.iter().map(|r| r.final_loss).collect(),
+            );
+            tables.crops = Some(crate::agent::tables::CropReader::of(&cp));
+            Some(cp)
+        } else {
+            None
+        };
         let forced = cfg
             .forced_grounding
             .map(|acc| force_grounding(&tables, acc, cfg.grounding_noise, seed));
@@ -682,12 +708,14 @@ pub fn run<D: Domain>(
                 kb,
                 &crate::agent::checkpoint::Nets {
                     perception: &pnet.valid(),
+                    crops: crops.as_ref(),
                     modules: &modules,
                     baselines: &baselines,
                 },
             )?;
         }
         let mut w = vec![crate::nn::fingerprint(&pnet)];
+        w.extend(crops.as_ref().map(|c| crate::nn::fingerprint(&c.net)));
         for m in &cfg.methods {
             match m {
                 Method::Bc => w.extend(bc.iter().map(|(n, _)| n.fingerprint())),

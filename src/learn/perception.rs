@@ -35,6 +35,11 @@ pub struct PerceptionConfig {
     /// has, instead of each predicate reading only the part it is about.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub whole_code: bool,
+    /// Read each object's image crop with a small CNN ([`crate::learn::crops`], trained by
+    /// abduction as well) for the unary predicates, where the domain's scenes have crops; the
+    /// code-reading network keeps the rest (a pairwise head).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub crops: bool,
 }
 
 fn default_goal_batch() -> usize {
@@ -51,6 +56,7 @@ impl Default for PerceptionConfig {
             goal_weight: 0.0,
             goal_batch: default_goal_batch(),
             whole_code: false,
+            crops: false,
         }
     }
 }

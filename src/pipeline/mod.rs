@@ -56,6 +56,21 @@ impl TableConfig {
                 "--goal-weight {w} must be a finite number ≥ 0"
             )));
         }
+        if self.perception.crops && self.perception.whole_code {
+            return Err(PipelineError::Config(
+                "--perception crops reads images, not codes: it takes no --perception-code".into(),
+            ));
+        }
+        if self.perception.crops
+            && self.forced_grounding.is_some()
+            && self.grounding_noise == crate::eval::table::GroundingNoise::Code
+        {
+            return Err(PipelineError::Config(
+                "--grounding-noise code corrupts the code table's entries, which --perception \
+                 crops does not read; use --grounding-noise reading"
+                    .into(),
+            ));
+        }
         if self.seeds.is_empty() || self.methods.is_empty() {
             return Err(PipelineError::Config(
                 "at least one seed and one method are needed".into(),
@@ -76,7 +91,13 @@ pub fn progress_steps(train_kb: &KnowledgeBase, evals: usize, cfg: &TableConfig)
         .collect();
     ops.sort_unstable();
     ops.dedup();
+    let crop_rounds = if cfg.perception.crops {
+        crate::learn::crops::CropConfig::default().rounds
+    } else {
+        0
+    };
     let per_seed = cfg.perception.rounds
+        + crop_rounds
         + cfg
             .methods
             .iter()
