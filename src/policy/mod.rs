@@ -432,6 +432,11 @@ pub struct AbilPolicy<'k> {
     /// plan first, the planner's own first among the shortest (the KB's alternatives: pick from
     /// the floor or the table; go to the cabinet to open it, or straight in when it is open).
     plans: Vec<Option<(usize, Vec<usize>)>>,
+    /// Edges from the start node to each node ([`usize::MAX`] where none leads): of two nodes
+    /// that hold with plans equally long, the agent is further along in the deeper (holding the
+    /// plate and facing the closed cabinet is past "holding the plate", though either leaves two
+    /// steps: open and put, or go and put).
+    depth: Vec<usize>,
     /// Greedy (this step's readings) or on the belief kept over the episode.
     pub acting: Acting,
     belief: Belief,
@@ -510,6 +515,7 @@ impl<'k> AbilPolicy<'k> {
             learned: kb.spec.learned_mask(),
             compiled: Default::default(),
             plans,
+            depth: depths(kb),
             acting: Acting::Greedy,
             belief: Belief::new(belief::MIN_ERROR),
             is_static: kb
@@ -637,6 +643,24 @@ impl<'k> AbilPolicy<'k> {
             }
         }
     }
+}
+
+/// Edges from the KB's start node to each node, [`usize::MAX`] where none leads.
+fn depths(kb: &KnowledgeBase) -> Vec<usize> {
+    let mut d = vec![usize::MAX; kb.nodes.len()];
+    let start = kb.start_index();
+    d[start] = 0;
+    let mut q = std::collections::VecDeque::from([start]);
+    while let Some(n) = q.pop_front() {
+        for e in kb.out_edges(n) {
+            let t = kb.edge_target(e);
+            if d[t] == usize::MAX {
+                d[t] = d[n] + 1;
+                q.push_back(t);
+            }
+        }
+    }
+    d
 }
 
 /// Where the agent can be now if it was in node `m` a step ago, for every `m`, with weights:
@@ -818,11 +842,15 @@ impl AbilPolicy<'_> {
         let mut bound = vec![Vec::new(); exprs.len()];
         for (n, e) in exprs.iter().enumerate() {
             let remaining = self.plans[n].as_ref().map(|(l, _)| *l);
-            // Greedily, nodes no more advanced than the best so far need no look.
-            if !filter
-                && (remaining.is_none()
-                    || best.as_ref().is_some_and(|c| remaining.unwrap_or(0) >= c.0))
-            {
+            // Greedily, nodes no more advanced than the best so far need no look: a longer plan,
+            // or one as long from a node no deeper.
+            let behind = |c: &(usize, usize, Vec<usize>)| {
+                let r = remaining.unwrap_or(0);
+                r > c.0
+                    || (r == c.0
+                        && self.depth[n].wrapping_add(1) <= self.depth[c.1].wrapping_add(1))
+            };
+            if !filter && (remaining.is_none() || best.as_ref().is_some_and(behind)) {
                 continue;
             }
             let mut vars = Vec::new();
@@ -850,9 +878,16 @@ impl AbilPolicy<'_> {
                 if b[n] <= 0.0 || b[n] < PLAUSIBLE * top {
                     continue;
                 }
+                let deeper = |c: &(usize, usize, Vec<usize>)| {
+                    let (d, dc) = (
+                        self.depth[n].wrapping_add(1),
+                        self.depth[c.1].wrapping_add(1),
+                    );
+                    d > dc || (d == dc && b[n] > b[c.1])
+                };
                 let better = best
                     .as_ref()
-                    .is_none_or(|c| r < c.0 || (r == c.0 && b[n] > b[c.1]));
+                    .is_none_or(|c| r < c.0 || (r == c.0 && deeper(c)));
                 if better {
                     best = Some((r, n, bound[n].clone()));
                 }
