@@ -64,6 +64,17 @@ sleep "${WAIT_TABLETOP:-15}"
 import -window root "$OUT/rollouts-tabletop.png"
 kill "$APP" 2>/dev/null || true
 wait "$APP" 2>/dev/null || true
+# A trained ABIL-BC agent on Placing red in green, where `abil table tabletop --tasks
+# place-red-in-green --methods abil-bc,bc --checkpoints --out-dir runs/table-tabletop` left it.
+CK=runs/table-tabletop/checkpoints/place-red-in-green-seed0
+if [ -d "$CK" ]; then
+  "$BIN" gui --tab rollouts --kb kbs/tabletop/place-red-in-green.kb --checkpoint "$CK" >/dev/null 2>&1 &
+  APP=$!
+  sleep "${WAIT_TABLETOP:-15}"
+  import -window root "$OUT/rollouts-tabletop-trained.png"
+  kill "$APP" 2>/dev/null || true
+  wait "$APP" 2>/dev/null || true
+fi
 # The household data budgets (success and grounding against demos) on the dashboard.
 if [ -d assets/reports/budgets-minibehavior ]; then
   "$BIN" gui --tab dashboard --runs assets/reports/budgets-minibehavior >/dev/null 2>&1 &

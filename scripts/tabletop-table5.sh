@@ -4,7 +4,8 @@
 # probability 1 − A, in learning and acting), one process per accuracy and seed, each writing
 # assets/reports/table5-tabletop/acc<A>-seed<S>/ (a finished one is skipped). The baselines read no
 # perception: their column is Table 3's (scripts/tabletop-table.sh).
-# Usage: scripts/tabletop-table5.sh [SEEDS, default "0"] [extra abil flags]
+# ACTING=filter acts on a belief over the KB's state (`--acting filter`; reports in
+# acc<A>-seed<S>-filter/). Usage: scripts/tabletop-table5.sh [SEEDS, default "0"] [extra abil flags]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds="${1:-0}"
@@ -16,11 +17,11 @@ bin=/tmp/abil-tabletop-table5
 dir=assets/reports/table5-tabletop
 for s in $seeds; do
   for a in 0.9 0.75 0.5; do
-    out="$dir/acc$a-seed$s"
+    out="$dir/acc$a-seed$s${ACTING:+-$ACTING}"
     [ -f "$out/table.json" ] && continue
     mkdir -p "$dir"
     "$bin" table tabletop --tasks blocks-in-bowls --methods abil-bc,abil-dt --grounding-acc "$a" \
-      --seeds "$s" --out-dir "$out" -q "$@" > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
+      ${ACTING:+--acting "$ACTING"} --seeds "$s" --out-dir "$out" -q "$@" > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
     mkdir -p "$out" && mv "$out.log" "$out/log.txt"
   done
 done

@@ -137,6 +137,55 @@ fn rollout_recording_covers_every_episode() {
 }
 
 #[test]
+fn a_tabletop_rollout_recording_has_its_pick_and_place_arrows() {
+    // `record rollout` plays any domain's task: the oracle on Placing red in green.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("table.rrd");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args([
+            "record",
+            "rollout",
+            "--task",
+            "place-red-in-green",
+            "--episodes",
+            "2",
+            "-o",
+        ])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("2/2 episodes succeeded"));
+    let (entities, _, _) = read_back(&path);
+    assert!(
+        entities.contains_key("/world/action"),
+        "{:?}",
+        entities.keys().collect::<Vec<_>>()
+    );
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args([
+            "record",
+            "rollout",
+            "--task",
+            "place-red-in-green",
+            "--variant",
+            "gen",
+        ])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("has no variant `gen` (it has: basic)"),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
+}
+
+#[test]
 fn bad_record_and_gui_arguments_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
     let ds = dir.path().join("p.abd");

@@ -1,7 +1,6 @@
 //! `abil record`: Rerun recordings (`.rrd`) of a demo, a dataset's abduction, or policy rollouts.
 
 use super::{Choice, load_kb};
-use abil::babyai::{Task, Variant};
 use abil::demos::Dataset;
 use abil::domain::Domain;
 use abil::policy::Method;
@@ -44,15 +43,17 @@ pub enum RecordCommand {
     },
     /// Policy rollouts (the expert, or ABIL-BC, ABIL-DT, BC or DT from a checkpoint folder).
     Rollout {
+        /// A task of any domain (babyai: pickup, …; minibehavior: sorting-books, …; tabletop:
+        /// place-red-in-green, …).
         #[arg(long)]
-        task: Task,
+        task: String,
         #[arg(long, default_value = "basic")]
-        variant: Variant,
+        variant: String,
         /// expert, abil (ABIL-BC), abil-dt, bc or dt.
         #[arg(long, default_value = "expert", ignore_case = true,
               value_parser = Choice::<Agent>::new("agent"))]
         agent: Agent,
-        /// Checkpoint folder for the learned agents (`abil table babyai --checkpoints` writes them).
+        /// Checkpoint folder for the learned agents (`abil table <domain> --checkpoints` writes them).
         #[arg(long)]
         checkpoint: Option<PathBuf>,
         #[arg(long, default_value_t = 1)]
@@ -147,12 +148,14 @@ fn record_demo<D: abil::domain::Domain>(
     Ok((path, rec))
 }
 
+/// Where a recording goes: `-o`, else `recordings/<default>`.
+fn out(o: &Option<PathBuf>, default: String) -> PathBuf {
+    o.clone()
+        .unwrap_or_else(|| PathBuf::from("recordings").join(default))
+}
+
 pub fn run(cmd: RecordCommand) -> Result<()> {
     use abil::abduce::Abductor;
-    let out = |o: &Option<PathBuf>, default: String| {
-        o.clone()
-            .unwrap_or_else(|| PathBuf::from("recordings").join(default))
-    };
     let (path, rec) = match cmd {
         RecordCommand::Demo { src, demo: i } => {
             // A dataset names its domain in its header.
@@ -198,59 +201,33 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
             reading_error,
             output,
         } => {
-            use abil::policy::{ExpertPolicy, Policy};
-            let agent_name = agent.name();
-            let path = out(
-                &output,
-                format!(
-                    "rollout-{agent_name}-{}-{}-s{seed}.rrd",
-                    task.name(),
-                    variant.name()
-                ),
-            );
-            let entry = abil::catalogue::task("babyai", task.name())?;
-            let kb = load_kb(&entry.kb)?;
-            let method = agent.method();
-            let trained = match method {
-                None => None,
-                Some(m) => {
-                    let dir = checkpoint
-                        .as_ref()
-                        .with_context(|| format!("--checkpoint DIR is needed for {}", m.name()))?;
-                    Some(abil::agent::checkpoint::load(dir, &kb)?)
-                }
+            let r = RolloutArgs {
+                task: &task,
+                variant: &variant,
+                agent,
+                checkpoint: checkpoint.as_deref(),
+                seed,
+                episodes,
+                filter,
+                reading_error,
+                output: &output,
             };
-            let rec = abil::record::to_file("abil-rollout", &path)?;
-            let node_names: Vec<String> = kb.nodes.iter().map(|n| n.name.clone()).collect();
-            let mut successes = 0;
-            let mut expert = abil::babyai::BabyAi::expert();
-            for i in 0..episodes {
-                let ep = abil::eval::episode::<abil::babyai::BabyAi>(task, variant, seed, i);
-                let mut policy: Box<dyn Policy<abil::babyai::BabyAi> + '_> =
-                    match (&trained, method) {
-                        (Some(t), Some(m)) => {
-                            abil::policy::from_checkpoint(t, m, &kb).map_err(|e| {
-                                anyhow::anyhow!(
-                                    "{}: {e}",
-                                    checkpoint.as_deref().unwrap_or(Path::new("")).display()
-                                )
-                            })?
-                        }
-                        _ => Box::new(ExpertPolicy::new(
-                            abil::babyai::BabyAi::expert_plan(task, &ep, &mut expert)
-                                .unwrap_or_default(),
-                        )),
-                    };
-                if filter {
-                    policy.set_acting(abil::policy::Acting::Filter, reading_error);
-                }
-                let r = abil::eval::rollout(policy.as_mut(), &ep, entry.eval_cap);
-                successes += r.success as usize;
-                rec.set_time_sequence("episode", i as i64);
-                abil::record::rollout(&rec, &r, &node_names)?;
+            let task = task.as_str();
+            // Task names are distinct across the domains: the one that has it records.
+            if abil::babyai::BabyAi::task_from_name(task).is_some() {
+                record_rollouts::<abil::babyai::BabyAi>(&r)?
+            } else if abil::envs::minibehavior::MiniBehavior::task_from_name(task).is_some() {
+                record_rollouts::<abil::envs::minibehavior::MiniBehavior>(&r)?
+            } else if abil::envs::tabletop::Tabletop::task_from_name(task).is_some() {
+                record_rollouts::<abil::envs::tabletop::Tabletop>(&r)?
+            } else {
+                anyhow::bail!(
+                    "unknown task `{task}` (babyai: {}; minibehavior: {}; tabletop: {})",
+                    names::<abil::babyai::BabyAi>(),
+                    names::<abil::envs::minibehavior::MiniBehavior>(),
+                    names::<abil::envs::tabletop::Tabletop>()
+                )
             }
-            eprintln!("{agent_name}: {successes}/{episodes} episodes succeeded");
-            (path, rec)
         }
     };
     rec.flush_blocking()?;
@@ -279,4 +256,100 @@ fn record_inspected<D: abil::domain::Domain>(
     let ins = abil::abduce::inspect::inspect(ab, &traj, &perc);
     abil::record::demo(rec, demo, Some(ab.kb), Some(&ins))?;
     Ok(())
+}
+
+/// `record rollout`'s arguments, for [`record_rollouts`].
+struct RolloutArgs<'a> {
+    task: &'a str,
+    variant: &'a str,
+    agent: Agent,
+    checkpoint: Option<&'a Path>,
+    seed: u64,
+    episodes: usize,
+    filter: bool,
+    reading_error: f32,
+    output: &'a Option<PathBuf>,
+}
+
+/// A domain's task names, for an error.
+fn names<D: Domain>() -> String {
+    D::tasks()
+        .iter()
+        .map(|&t| D::task_name(t))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `record rollout` in the domain that has the task.
+fn record_rollouts<D: Domain>(a: &RolloutArgs) -> Result<(PathBuf, rerun::RecordingStream)> {
+    use abil::policy::{ExpertPolicy, Policy};
+    let task = D::task_from_name(a.task).context("checked by the caller")?;
+    // The variant's long names too, as `abil demos` takes them.
+    let wanted = match a.variant {
+        "generalisation" | "generalization" => "gen",
+        v => v,
+    };
+    let variant = D::variants(task)
+        .iter()
+        .copied()
+        .find(|&v| D::variant_name(v) == wanted)
+        .with_context(|| {
+            format!(
+                "task `{}` has no variant `{}` (it has: {})",
+                a.task,
+                a.variant,
+                D::variants(task)
+                    .iter()
+                    .map(|&v| D::variant_name(v))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })?;
+    let agent_name = a.agent.name();
+    let path = out(
+        a.output,
+        format!(
+            "rollout-{agent_name}-{}-{}-s{}.rrd",
+            a.task, a.variant, a.seed
+        ),
+    );
+    let entry = abil::catalogue::task(&D::spec().name, a.task)?;
+    let kb = load_kb(&entry.kb)?;
+    let method = a.agent.method();
+    let trained = match method {
+        None => None,
+        Some(m) => {
+            let dir = a
+                .checkpoint
+                .with_context(|| format!("--checkpoint DIR is needed for {}", m.name()))?;
+            Some(abil::agent::checkpoint::load(dir, &kb)?)
+        }
+    };
+    let rec = abil::record::to_file("abil-rollout", &path)?;
+    let node_names: Vec<String> = kb.nodes.iter().map(|n| n.name.clone()).collect();
+    let mut successes = 0;
+    let mut expert = D::expert();
+    for i in 0..a.episodes {
+        let ep = abil::eval::episode::<D>(task, variant, a.seed, i);
+        let mut policy: Box<dyn Policy<D> + '_> = match (&trained, method) {
+            (Some(t), Some(m)) => abil::policy::from_checkpoint(t, m, &kb).map_err(|e| {
+                anyhow::anyhow!("{}: {e}", a.checkpoint.unwrap_or(Path::new("")).display())
+            })?,
+            _ => Box::new(ExpertPolicy::new(
+                D::expert_plan(task, &ep, &mut expert).unwrap_or_default(),
+            )),
+        };
+        if a.filter {
+            policy.set_acting(abil::policy::Acting::Filter, a.reading_error);
+        }
+        let r = abil::eval::rollout(policy.as_mut(), &ep, entry.eval_cap);
+        successes += r.success as usize;
+        rec.set_time_sequence("episode", i as i64);
+        abil::record::rollout(&rec, &r, &node_names)?;
+    }
+    eprintln!(
+        "{agent_name}: {successes}/{} episodes succeeded",
+        a.episodes
+    );
+    Ok((path, rec))
 }
