@@ -291,7 +291,7 @@ fn a_tabletop_loop_has_a_once_operator_and_an_instant_choice_that_print_back() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("kbs/tabletop/place-red-in-green.kb"),
     )
     .unwrap()
-    .replace("next(b) instant", "next(b) learned []");
+    .replace("next(b, c) instant", "next(b, c) learned []");
     let err = abil::catalogue::parse_kb(&text, "t.kb").unwrap_err();
     assert!(
         err.diagnostics

@@ -86,11 +86,12 @@ pub fn run(cmd: KbCommand) -> Result<()> {
                 }
                 for e in &kb.edges {
                     let how = e.behaviour.describe();
-                    let rebind: String = e
-                        .rebind
-                        .iter()
-                        .map(|(v, _)| format!(" rebind {v}"))
-                        .collect();
+                    let rebind = if e.rebind.is_empty() {
+                        String::new()
+                    } else {
+                        let vars: Vec<&str> = e.rebind.iter().map(|(v, _)| v.as_str()).collect();
+                        format!(" rebind {}", vars.join(", "))
+                    };
                     s += &format!(
                         "  edge {} -> {}: {} {how}{rebind}\n",
                         e.from.0,
