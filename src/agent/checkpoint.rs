@@ -92,8 +92,9 @@ pub const KB_FILE: &str = "kb.kb";
 /// What [`save`] writes: the perception, every method's networks.
 pub struct Nets<'a> {
     pub perception: &'a PerceptionNet,
-    /// The crop perception, where the unary predicates read crops.
-    pub crops: Option<&'a crate::learn::crops::CropPerception>,
+    /// The crop perception, where the unary predicates read crops: its net, the predicate of
+    /// each logit, and the crops' side.
+    pub crops: Option<(&'a crate::nn::crops::CropNet, &'a [u16], usize)>,
     /// Modules of ABIL-BC and of ABIL-DT (either may be empty).
     pub modules: &'a [Module],
     pub baselines: &'a [&'a BaselineHead],
@@ -115,10 +116,9 @@ pub fn save(dir: &Path, kb: &KnowledgeBase, nets: &Nets) -> Result<(), Checkpoin
         kb_fingerprint: kb.fingerprint(),
         domain: kb.domain.clone(),
         perception_whole_code: nets.perception.is_whole_code(),
-        crops: nets.crops.map(|c| CropsManifest {
-            side: c.side,
-            heads: c
-                .heads
+        crops: nets.crops.map(|(_, heads, side)| CropsManifest {
+            side,
+            heads: heads
                 .iter()
                 .map(|&p| kb.spec.predicates[p as usize].name.clone())
                 .collect(),
@@ -136,9 +136,9 @@ pub fn save(dir: &Path, kb: &KnowledgeBase, nets: &Nets) -> Result<(), Checkpoin
         .clone()
         .save_file(&p)
         .map_err(|e| file_err(&p, e))?;
-    if let Some(c) = nets.crops {
+    if let Some((net, _, _)) = nets.crops {
         let p = dir.join(CROPS_FILE);
-        c.net.clone().save_file(&p).map_err(|e| file_err(&p, e))?;
+        net.clone().save_file(&p).map_err(|e| file_err(&p, e))?;
     }
     for b in nets.baselines {
         let r = match b {
@@ -253,13 +253,7 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
         let net = crate::nn::crops::CropNet::new(c.side, heads.len(), &device)
             .try_load_file(&p)
             .map_err(|e| file_err(&p, e))?;
-        tables.crops = Some(super::tables::CropReader::of(
-            &crate::learn::crops::CropPerception {
-                net,
-                heads,
-                side: c.side,
-            },
-        ));
+        tables.crops = Some(super::tables::CropReader::of(&net, &heads, c.side));
     }
     let bc_actions = kb_actions(kb);
     let p = dir.join("bc.bpk");

@@ -158,10 +158,11 @@ fn crop_hash(bytes: &[u8]) -> u64 {
 }
 
 impl CropReader {
-    pub fn of(p: &crate::learn::crops::CropPerception) -> CropReader {
+    /// The reader of a crop net for crops of `side` pixels, whose logits are `heads`.
+    pub fn of(net: &crate::nn::crops::CropNet, heads: &[u16], side: usize) -> CropReader {
         CropReader {
-            weights: std::sync::Arc::new(p.net.weights(p.side)),
-            heads: p.heads.clone(),
+            weights: std::sync::Arc::new(net.weights(side)),
+            heads: heads.to_vec(),
             cache: Default::default(),
         }
     }

@@ -289,9 +289,7 @@ pub enum TableError {
     Abduce(#[from] crate::abduce::AbduceError),
     #[error(transparent)]
     Checkpoint(#[from] crate::agent::checkpoint::CheckpointError),
-    #[error(
-        "--perception crops: the {domain} domain's scenes have no image crops (the tabletop's do)"
-    )]
+    #[error("--perception crops: the {domain} domain's scenes have no image crops")]
     NoCrops { domain: String },
     #[error("cancelled")]
     Cancelled,
@@ -516,6 +514,15 @@ fn fit_queued(
     (out_abil_bc, out_bc, out_abil_dt, out_dt)
 }
 
+/// Rounds of the crop perception's training per seed (`--perception crops`), for progress bars.
+pub fn crop_rounds(cfg: &TableConfig) -> usize {
+    if cfg.perception.crops {
+        crate::learn::crops::CropConfig::default().rounds
+    } else {
+        0
+    }
+}
+
 pub fn run<D: Domain>(
     proto: &Protocol<D>,
     cfg: &TableConfig,
@@ -584,7 +591,9 @@ pub fn run<D: Domain>(
                 "perception (crops)".into(),
                 rounds.iter().map(|r| r.final_loss).collect(),
             );
-            tables.crops = Some(crate::agent::tables::CropReader::of(&cp));
+            tables.crops = Some(crate::agent::tables::CropReader::of(
+                &cp.net, &cp.heads, cp.side,
+            ));
             Some(cp)
         } else {
             None
@@ -708,7 +717,7 @@ pub fn run<D: Domain>(
                 kb,
                 &crate::agent::checkpoint::Nets {
                     perception: &pnet.valid(),
-                    crops: crops.as_ref(),
+                    crops: crops.as_ref().map(|c| (&c.net, &c.heads[..], c.side)),
                     modules: &modules,
                     baselines: &baselines,
                 },

@@ -91,13 +91,8 @@ pub fn progress_steps(train_kb: &KnowledgeBase, evals: usize, cfg: &TableConfig)
         .collect();
     ops.sort_unstable();
     ops.dedup();
-    let crop_rounds = if cfg.perception.crops {
-        crate::learn::crops::CropConfig::default().rounds
-    } else {
-        0
-    };
     let per_seed = cfg.perception.rounds
-        + crop_rounds
+        + crate::eval::table::crop_rounds(cfg)
         + cfg
             .methods
             .iter()
