@@ -26,8 +26,8 @@ def cell(r, method):
 for repeats in ["avoid", "repeat"]:
     base = report(f"baselines-{repeats}")
     print(f"\n**repeats: {repeats}** (BC {cell(base, 'BC')[0]}, DT {cell(base, 'DT')[0]} at every A: they read no perception)\n")
-    print("| noise | A | grounding | reading error (filter) | ABIL-BC filter | ABIL-BC greedy | ABIL-DT filter | ABIL-DT greedy | paper ABIL-BC | paper ABIL-DT |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| noise | A | grounding | reading error (filter) | staying put (filter) | ABIL-BC filter | ABIL-BC greedy | ABIL-DT filter | ABIL-DT greedy | paper ABIL-BC | paper ABIL-DT |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     rows = [("none", "1", "a1")] + [(n, a, f"{n}-{a}") for n in ["reading", "code"] for a in ["0.9", "0.75", "0.5"]]
     for noise, a, stem in rows:
         f, g = report(f"{stem}-filter-{repeats}"), report(f"{stem}-greedy-{repeats}")
@@ -36,10 +36,11 @@ for repeats in ["avoid", "repeat"]:
             continue
         ground = sum(r["grounding"]) / len(r["grounding"])
         err = " / ".join(f"{e:.3f}" for e in (f or {}).get("reading_error", [])) or "–"
+        put = " / ".join(f"{e:.3f}" for e in (f or {}).get("persistent_error", [])) or "–"
         fb, pb = cell(f, "ABIL-BC")
         gb, pb2 = cell(g, "ABIL-BC")
         fd, pd = cell(f, "ABIL-DT")
         gd, pd2 = cell(g, "ABIL-DT")
         pb, pd = pb or pb2, pd or pd2
         paper = lambda p: f"{p[0]:.3f} / {p[1]:.3f}" if p else "–"
-        print(f"| {noise} | {a} | {ground:.3f} | {err} | {fb} | {gb} | {fd} | {gd} | {paper(pb)} | {paper(pd)} |")
+        print(f"| {noise} | {a} | {ground:.3f} | {err} | {put} | {fb} | {gb} | {fd} | {gd} | {paper(pb)} | {paper(pd)} |")

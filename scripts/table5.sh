@@ -8,7 +8,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --quiet --locked
-BIN=${CARGO_TARGET_DIR:-target}/debug/abil
+# A copy, so that rebuilding while the table runs does not change the program under it.
+cp "${CARGO_TARGET_DIR:-target}/debug/abil" /tmp/abil-table5
+BIN=/tmp/abil-table5
 OUT=assets/reports/table5
 mkdir -p "$OUT"
 run() { # name, args...

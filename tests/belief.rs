@@ -19,7 +19,7 @@ fn trained(dir: &std::path::Path) -> (abil::kb::KnowledgeBase, abil::agent::chec
             "pickup",
             "--methods",
         ])
-        .args(["abil-bc", "--checkpoints", "-q", "--out-dir"])
+        .args(["abil-bc,bc", "--checkpoints", "-q", "--out-dir"])
         .arg(dir)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
@@ -146,12 +146,102 @@ fn the_filter_decides_as_greedy_on_exact_readings_and_holds_its_binding_through_
     );
     let code = estimate(abil::eval::table::GroundingNoise::Code);
     assert!(code < 0.01, "errors that stay put read as none: {code}");
-    let clean =
-        abil::policy::belief::estimate_reading_error::<BabyAi>(&kb, &t.tables, states.into_iter());
+    let clean = abil::policy::belief::estimate_reading_error::<BabyAi>(
+        &kb,
+        &t.tables,
+        states.clone().into_iter(),
+    );
     assert!(clean < 0.01, "{clean}");
+    // What stays put comes back from the KB's one-of groups (one colour, one type): the same
+    // readings, with the reading error taken out.
+    let persistent = |kind, reading| {
+        let tables = abil::eval::table::force_grounding(&t.tables, 0.8, kind, 0);
+        abil::policy::belief::estimate_persistent_error::<BabyAi>(
+            &kb,
+            &tables,
+            states.clone().into_iter(),
+            reading,
+        )
+    };
+    let p = persistent(abil::eval::table::GroundingNoise::Code, code);
+    assert!(
+        (p - 0.2).abs() < 0.07,
+        "estimated {p} for entries wrong at 0.2"
+    );
+    let p = persistent(abil::eval::table::GroundingNoise::Reading, reading);
+    assert!(
+        p < 0.03,
+        "readings wrong independently leave nothing that stays put: {p}"
+    );
+    let p = abil::policy::belief::estimate_persistent_error::<BabyAi>(
+        &kb,
+        &t.tables,
+        states.into_iter(),
+        clean,
+    );
+    assert!(p < 0.01, "{p}");
 
     assert!(
         flipped_greedy > 0,
         "the wrong reading turns the greedy policy away somewhere (else the test shows nothing)"
+    );
+}
+
+/// With errors that stay put, a binding whose colour the belief doubts is the baseline's to act
+/// on; the same readings with no such errors assumed leave the KB acting.
+#[test]
+fn a_doubtful_binding_under_errors_that_stay_put_gives_way_to_the_baseline() {
+    let dir = tempfile::tempdir().unwrap();
+    let (kb, t) = trained(dir.path());
+    let task = BabyAi::task_from_name("pickup").unwrap();
+    let variant = BabyAi::variants(task)[0];
+    let bc = || abil::policy::BcPolicy::new(&kb, t.bc.clone().unwrap(), t.bc_actions.clone());
+    let (mut doubted, mut checked) = (0, 0);
+    for i in 0..20 {
+        let ep = abil::eval::episode::<BabyAi>(task, variant, 1, i);
+        let s = BabyAi::observe(&ep.world);
+        let scene = BabyAi::scene(&s);
+        let params = BabyAi::mission_params(&ep.mission);
+        let colour = &params.iter().find(|(k, _)| k == "C").unwrap().1;
+        let pred = kb.spec.predicate(&format!("is-{colour}")).unwrap().0 as u16;
+        let column = t
+            .tables
+            .heads
+            .unary
+            .iter()
+            .position(|&p| p == pred)
+            .unwrap();
+        let n = t.tables.heads.unary.len();
+        // Every object of the mission's colour read as not of it, in every state.
+        let mut tables = t.tables.clone();
+        for o in scene.objects.iter().filter(|o| !o.scenery) {
+            let code = t.tables.code(o);
+            if t.tables.unary[code * n + column] > 0.5 {
+                tables.unary[code * n + column] = 0.0;
+            }
+        }
+        let policy = |persistent| {
+            AbilPolicy::new(&kb, tables.clone(), t.modules.clone().unwrap())
+                .acting(Acting::Filter, 0.0)
+                .persistent_error(persistent)
+                .with_fallback(Some(bc()))
+        };
+        let mut staying = policy(0.2);
+        let d: Decision<BabyAi> = staying.act(&s, &ep.mission);
+        let b: Decision<BabyAi> = bc().act(&s, &ep.mission);
+        checked += 1;
+        if d.operator.as_deref() == Some("fallback (doubtful binding)") {
+            doubted += 1;
+            assert_eq!(d.action, b.action, "episode {i}: the baseline's action");
+        }
+        let d: Decision<BabyAi> = policy(abil::policy::belief::MIN_ERROR).act(&s, &ep.mission);
+        assert!(
+            !d.operator.is_some_and(|o| o.starts_with("fallback")),
+            "episode {i}: no errors that stay put, the KB acts"
+        );
+    }
+    assert_eq!(
+        doubted, checked,
+        "no object reads of the mission's colour: every binding doubted"
     );
 }

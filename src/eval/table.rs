@@ -180,6 +180,10 @@ pub struct TaskReport {
     /// the acting perception's own readings on the training demos.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub reading_error: Vec<f32>,
+    /// Per seed, with `--acting filter`: the share of readings wrong in a way that stays put,
+    /// estimated from the KB's one-of groups on the same readings.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub persistent_error: Vec<f32>,
 }
 
 /// One fit's training loss.
@@ -541,6 +545,7 @@ pub fn run<D: Domain>(
     let mut phases = PhaseSeconds::default();
     let curves: Curves = std::sync::Mutex::new(Vec::new());
     let mut reading_errors = Vec::new();
+    let mut persistent_errors = Vec::new();
     // Between phases: stop when asked to, and say what comes next.
     let phase = |what: String| -> Result<(), TableError> {
         if cfg
@@ -619,8 +624,19 @@ pub fn run<D: Domain>(
             ),
             crate::policy::Acting::Greedy => crate::policy::belief::MIN_ERROR,
         };
+        // And what of it stays put, from the KB's one-of groups (one colour, one type).
+        let persistent_error = match cfg.acting {
+            crate::policy::Acting::Filter => crate::policy::belief::estimate_persistent_error::<D>(
+                kb,
+                act_tables,
+                ds.demos.iter().take(100).map(|d| d.states()),
+                reading_error,
+            ),
+            crate::policy::Acting::Greedy => crate::policy::belief::MIN_ERROR,
+        };
         if cfg.acting == crate::policy::Acting::Filter {
             reading_errors.push(reading_error);
+            persistent_errors.push(persistent_error);
         }
         phase(format!("seed {seed}: abduction"))?;
         let abductions: Vec<_> = if has(Method::AbilBc) || has(Method::AbilDt) {
@@ -661,11 +677,13 @@ pub fn run<D: Domain>(
             })
         };
         let abil_bc_jobs = jobs_for(HeadKind::Bc)?;
-        // Acting on a belief over readings no better than chance, the baseline acts instead: it
-        // is trained for that even where its own column is not asked for.
+        // Acting on a belief over readings no better than chance, or with errors that stay put
+        // (a binding the belief doubts), the baseline acts instead: it is trained for that even
+        // where its own column is not asked for.
         let fallback_needed = |m: Method| {
             cfg.acting == crate::policy::Acting::Filter
-                && reading_error >= crate::policy::FLAT_ERROR
+                && (reading_error >= crate::policy::FLAT_ERROR
+                    || persistent_error >= crate::policy::PERSISTENT_FLOOR)
                 && has(m)
         };
         let bc_job = (has(Method::Bc) || fallback_needed(Method::AbilBc))
@@ -759,6 +777,7 @@ pub fn run<D: Domain>(
                         AbilPolicy::new(ekb, act_tables.clone(), mods.clone())
                             .avoiding_repeats(cfg.avoid_repeats)
                             .acting(cfg.acting, reading_error)
+                            .persistent_error(persistent_error)
                             .with_fallback(fallback.clone())
                     })
                 };
@@ -824,6 +843,7 @@ pub fn run<D: Domain>(
             c
         },
         reading_error: reading_errors,
+        persistent_error: persistent_errors,
     })
 }
 
@@ -894,12 +914,22 @@ pub fn markdown(reports: &[TaskReport]) -> String {
         .filter(|r| !r.reading_error.is_empty())
         .map(|r| {
             let e: Vec<String> = r.reading_error.iter().map(|e| format!("{e:.3}")).collect();
-            format!("{} {}", r.task, e.join(" / "))
+            let p: Vec<String> = r
+                .persistent_error
+                .iter()
+                .map(|e| format!("{e:.3}"))
+                .collect();
+            format!(
+                "{} {} (staying put {})",
+                r.task,
+                e.join(" / "),
+                p.join(" / ")
+            )
         })
         .collect();
     if !errors.is_empty() {
         s += &format!(
-            "\nActing on a belief; the reading error it assumed per seed (from the perception's own readings): {}.\n",
+            "\nActing on a belief; the reading error it assumed per seed (from the perception's own readings), and the share of readings wrong for good (from the KB's one-of groups): {}.\n",
             errors.join(", ")
         );
     }

@@ -347,6 +347,7 @@ fn pool(into: &mut TaskReport, r: TaskReport) {
     into.weights.extend(r.weights);
     into.fits.extend(r.fits);
     into.reading_error.extend(r.reading_error);
+    into.persistent_error.extend(r.persistent_error);
     into.fits
         .sort_by(|a, b| (a.seed, &a.fit).cmp(&(b.seed, &b.fit)));
     into.train_seconds += r.train_seconds;
@@ -395,6 +396,7 @@ mod tests {
                         losses: vec![1.0, 0.5],
                     }],
                     reading_error: Vec::new(),
+                    persistent_error: Vec::new(),
                 }],
             }],
         }

@@ -3,7 +3,10 @@
 //! filter keeps, across the steps of an episode,
 //! - per object, the log-odds of each static learned atom (colours, types): every step's reading
 //!   adds its evidence, at most `ln((1 − ε) / ε)` for a reading wrong with probability `ε`, so one
-//!   wrong reading does not outvote the ones before it;
+//!   wrong reading does not outvote the ones before it; an error that stays put (a perception
+//!   table entry wrong in every reading, [`persistent_error`]) bounds what any number of readings
+//!   can say, and the KB's one-of groups (one colour, one type) weigh an atom against the others
+//!   of its group;
 //! - a posterior over the KB's nodes: a forward filter whose transitions are staying put or the
 //!   KB's edges (a learned edge any step, a primitive edge only when its action was just
 //!   executed), whose evidence is each node's condition on the belief's atom values, given atoms
@@ -47,6 +50,13 @@ pub const LEAK: f32 = 0.01;
 pub struct Belief {
     /// The assumed probability that one reading is wrong.
     pub error: f32,
+    /// The assumed probability that what the perception reads of an atom is wrong in every
+    /// reading of it (errors that stay put: looking again does not settle them).
+    pub persistent: f32,
+    /// The KB's one-of groups of static learned unary predicates (`exactly-one`, `at-most-one`).
+    groups: Vec<Group>,
+    /// Per predicate, its group.
+    group_of: Vec<Option<usize>>,
     /// Accumulated log-odds of static atoms, by (predicate, object id).
     /// (By predicate, then object id: a policy looks them up for every binding it weighs.)
     statics: Vec<Vec<Option<f32>>>,
@@ -72,17 +82,82 @@ fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + (-x).exp())
 }
 
+/// A group of predicates of which an object has exactly one (`exact`) or at most one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    pub preds: Vec<u16>,
+    pub exact: bool,
+}
+
+/// The KB's `exactly-one` and `at-most-one` constraints over static learned unary predicates,
+/// as predicate indices of its spec.
+pub fn groups(kb: &crate::kb::KnowledgeBase) -> Vec<Group> {
+    use crate::kb::ConstraintKind;
+    let static_learned = |name: &str| {
+        kb.spec.predicate(name).and_then(|(i, p)| {
+            (p.arity == 1
+                && p.kind == crate::domain::PredicateKind::Learned
+                && kb.predicate(name).is_some_and(|d| d.is_static))
+            .then_some(i as u16)
+        })
+    };
+    kb.constraints
+        .iter()
+        .filter(|c| {
+            matches!(
+                c.kind,
+                ConstraintKind::ExactlyOne | ConstraintKind::AtMostOne
+            )
+        })
+        .filter_map(|c| {
+            let preds: Option<Vec<u16>> = c.preds.iter().map(|(n, _)| static_learned(n)).collect();
+            Some(Group {
+                preds: preds.filter(|p| p.len() > 1)?,
+                exact: c.kind == ConstraintKind::ExactlyOne,
+            })
+        })
+        .collect()
+}
+
 impl Belief {
     /// A belief for readings each wrong with probability `error` (clamped to
-    /// `[MIN_ERROR, 0.5]`).
+    /// `[MIN_ERROR, 0.5]`), no errors that stay put and no groups.
     pub fn new(error: f32) -> Belief {
         Belief {
             error: error.clamp(MIN_ERROR, 0.5),
+            persistent: MIN_ERROR,
+            groups: Vec::new(),
+            group_of: Vec::new(),
             statics: Vec::new(),
             nodes: Vec::new(),
             seen: Default::default(),
             looks: HashMap::new(),
         }
+    }
+
+    /// This belief assuming each atom's reading wrong in every state with probability
+    /// `persistent` (clamped to `[MIN_ERROR, 0.5]`), and weighing atoms within the KB's `groups`.
+    pub fn with_groups(mut self, persistent: f32, groups: Vec<Group>) -> Belief {
+        self.persistent = persistent.clamp(MIN_ERROR, 0.5);
+        let n = groups
+            .iter()
+            .flat_map(|g| g.preds.iter())
+            .map(|&p| p as usize + 1)
+            .max()
+            .unwrap_or(0);
+        self.group_of = vec![None; n];
+        for (i, g) in groups.iter().enumerate() {
+            for &p in &g.preds {
+                self.group_of[p as usize] = Some(i);
+            }
+        }
+        self.groups = groups;
+        self
+    }
+
+    /// The KB's groups this belief weighs atoms within.
+    pub fn groups(&self) -> &[Group] {
+        &self.groups
     }
 
     pub fn reset(&mut self) {
@@ -127,13 +202,32 @@ impl Belief {
         *row[o_i].get_or_insert(0.0) += logit(p).clamp(-cap, cap);
     }
 
-    /// P(`pred(object)`) from every reading so far; `None` before the first. Each atom on its
-    /// own: the KB's exclusive groups (one colour) are not used, since an error that stays put
-    /// (two colours read true of one object, every time) would then make the true colour look
-    /// doubtful for ever.
+    /// P(`pred(object)`) from every reading so far; `None` before the first. What the readings
+    /// say of the atom is wrong with probability [`Self::persistent`] however often it was read;
+    /// within a one-of group the atom is weighed against the others: with independent evidence
+    /// per atom, P(colour = c) = odds_c / Σ_k odds_k (plus 1 for "none" in an at-most-one group).
     pub fn static_prob(&self, pred: u16, object: u32) -> Option<f32> {
+        let q = self.atom_prob(pred, object)?;
+        let Some(g) = self.group_of.get(pred as usize).copied().flatten() else {
+            return Some(q);
+        };
+        let odds = |q: f32| q / (1.0 - q);
+        let g = &self.groups[g];
+        let others: f32 = g
+            .preds
+            .iter()
+            .map(|&k| self.atom_prob(k, object).map_or(1.0, odds))
+            .sum();
+        let none = if g.exact { 0.0 } else { 1.0 };
+        Some((odds(q) / (others + none)).clamp(1e-6, 1.0 - 1e-6))
+    }
+
+    /// P(`pred(object)`) from its own readings alone, errors that stay put included.
+    fn atom_prob(&self, pred: u16, object: u32) -> Option<f32> {
         let l = (*self.statics.get(pred as usize)?.get(object as usize)?)?;
-        Some(sigmoid(l).clamp(1e-6, 1.0 - 1e-6))
+        let y = sigmoid(l);
+        let e = self.persistent;
+        Some(((1.0 - e) * y + e * (1.0 - y)).clamp(1e-6, 1.0 - 1e-6))
     }
 
     /// A reading of a changing atom, as evidence: this step's reading, no surer than `1 − ε`.
@@ -199,6 +293,77 @@ pub fn reading_error(readings: impl IntoIterator<Item = Vec<bool>>) -> f32 {
     (((1.0 - (2.0 * a - 1.0).sqrt()) / 2.0) as f32).clamp(MIN_ERROR, 0.5)
 }
 
+/// The share of perception readings wrong in a way that stays put, estimated without labels from
+/// the KB's `exactly-one` groups: in one state, each atom of a group read wrong independently with
+/// probability `e` (whatever the cause), an object of a k-member group reads `m` of them true with
+/// probability `(1 − e)·B(m − 1; k − 1, e) + e·B(m; k − 1, e)`. `counts`: (k, m, how many
+/// readings). The most likely `e` on a grid of 0.001 is what both kinds of error do together;
+/// the reading error `reading` (independent per state) is taken out of it: `e = r + p − 2rp`.
+/// A perception whose readings say nothing (`reading` ≥ 0.4) has nothing left to attribute.
+pub fn persistent_error(counts: &[(usize, usize, u64)], reading: f32) -> f32 {
+    let binom = |n: usize, k: usize, e: f64| -> f64 {
+        if k > n {
+            return 0.0;
+        }
+        let c = (0..k).fold(1.0f64, |c, i| c * (n - i) as f64 / (i + 1) as f64);
+        c * e.powi(k as i32) * (1.0 - e).powi((n - k) as i32)
+    };
+    let log_like = |e: f64| -> f64 {
+        counts
+            .iter()
+            .map(|&(k, m, n)| {
+                let kept = if m >= 1 { binom(k - 1, m - 1, e) } else { 0.0 };
+                let p = (1.0 - e) * kept + e * binom(k - 1, m, e);
+                n as f64 * p.max(1e-300).ln()
+            })
+            .sum()
+    };
+    if counts.is_empty() || reading >= 0.4 {
+        return MIN_ERROR;
+    }
+    let best = (0..=500)
+        .map(|i| (i as f64 / 1000.0).max(1e-6))
+        .map(|e| (e, log_like(e)))
+        .fold((1e-6, f64::MIN), |b, x| if x.1 > b.1 { x } else { b })
+        .0;
+    let r = reading as f64;
+    (((best - r) / (1.0 - 2.0 * r)) as f32).clamp(MIN_ERROR, 0.5)
+}
+
+/// [`persistent_error`] of `tables` on demos (their states, in order): every object the policy's
+/// variables range over, in every distinct state, against every `exactly-one` group of the KB.
+pub fn estimate_persistent_error<D: crate::domain::Domain>(
+    kb: &crate::kb::KnowledgeBase,
+    tables: &crate::agent::tables::Tables,
+    demos: impl Iterator<Item = Vec<D::State>>,
+    reading: f32,
+) -> f32 {
+    let exact: Vec<Group> = groups(kb).into_iter().filter(|g| g.exact).collect();
+    if exact.is_empty() {
+        return MIN_ERROR;
+    }
+    let mut counts: std::collections::BTreeMap<(usize, usize), u64> = Default::default();
+    for states in demos {
+        let mut seen = std::collections::HashSet::new();
+        for st in states.iter().filter(|st| seen.insert(D::noise_hash(0, st))) {
+            let scene = D::scene(st);
+            for o in crate::agent::features::behaviour_objects(&scene) {
+                for g in &exact {
+                    let m = g
+                        .preds
+                        .iter()
+                        .filter(|&&p| tables.prob::<D>(st, &scene, p, &[o]) > 0.5)
+                        .count();
+                    *counts.entry((g.preds.len(), m)).or_default() += 1;
+                }
+            }
+        }
+    }
+    let counts: Vec<(usize, usize, u64)> =
+        counts.into_iter().map(|((k, m), n)| (k, m, n)).collect();
+    persistent_error(&counts, reading)
+}
+
 /// [`reading_error`] of `tables` on demos (their states, in order): every static learned unary
 /// atom of the KB on every object the policy's variables range over, in every distinct state.
 pub fn estimate_reading_error<D: crate::domain::Domain>(
@@ -261,6 +426,83 @@ mod tests {
         assert!((b.static_prob(3, 7).unwrap() - 27.0 / 28.0).abs() < 1e-5);
         assert_eq!(b.static_prob(3, 8), None, "other objects are apart");
         assert_eq!(b.dynamic(0.999), 0.9);
+    }
+
+    #[test]
+    fn errors_that_stay_put_bound_the_evidence_and_a_group_weighs_its_members() {
+        // Three colours (predicates 0, 1, 2), exactly one true; a fourth predicate on its own.
+        let groups = vec![Group {
+            preds: vec![0, 1, 2],
+            exact: true,
+        }];
+        // Readings exact (ε at the floor), but each atom's reading wrong for good one time in five.
+        let mut b = Belief::new(0.0).with_groups(0.2, groups.clone());
+        // Object 7 read red, not green, not blue, three times.
+        for _ in 0..3 {
+            b.observe(0, 7, 0.999_999);
+            b.observe(1, 7, 0.000_001);
+            b.observe(2, 7, 0.000_001);
+            b.observe(3, 7, 0.999_999);
+        }
+        // Each atom alone: 0.8 however often it was read; so odds red 4, the others 1/4 each:
+        // P(red) = 4 / (4 + 1/4 + 1/4) = 8/9.
+        let red = b.static_prob(0, 7).unwrap();
+        assert!((red - 8.0 / 9.0).abs() < 1e-4, "{red}");
+        let green = b.static_prob(1, 7).unwrap();
+        assert!((green - (0.25 / 4.5)).abs() < 1e-4, "{green}");
+        assert!(
+            (b.static_prob(3, 7).unwrap() - 0.8).abs() < 1e-4,
+            "no group: the atom alone"
+        );
+        // Object 8 read red and green: even odds between them, blue 1/4 : 8.25.
+        b.observe(0, 8, 0.999_999);
+        b.observe(1, 8, 0.999_999);
+        b.observe(2, 8, 0.000_001);
+        let (r, g) = (b.static_prob(0, 8).unwrap(), b.static_prob(1, 8).unwrap());
+        assert!(
+            (r - 4.0 / 8.25).abs() < 1e-4 && (r - g).abs() < 1e-6,
+            "{r} {g}"
+        );
+        // At most one: "none" counts as one more outcome of odds 1.
+        let mut b = Belief::new(0.0).with_groups(
+            0.2,
+            vec![Group {
+                preds: vec![0, 1],
+                exact: false,
+            }],
+        );
+        b.observe(0, 1, 0.000_001);
+        b.observe(1, 1, 0.000_001);
+        let p = b.static_prob(0, 1).unwrap();
+        assert!((p - 0.25 / 1.5).abs() < 1e-4, "{p}");
+    }
+
+    #[test]
+    fn the_persistent_error_comes_back_from_one_of_groups() {
+        // A six-member group read with each atom wrong with probability e: the expected counts.
+        let expected = |e: f64, n: f64| -> Vec<(usize, usize, u64)> {
+            let b = |k: usize, m: usize| {
+                let c = (0..m).fold(1.0f64, |c, i| c * (k - i) as f64 / (i + 1) as f64);
+                c * e.powi(m as i32) * (1.0 - e).powi((k - m) as i32)
+            };
+            (0..=6)
+                .map(|m| {
+                    let kept = if m >= 1 { b(5, m - 1) } else { 0.0 };
+                    let p = (1.0 - e) * kept + e * if m <= 5 { b(5, m) } else { 0.0 };
+                    (6, m, (p * n).round() as u64)
+                })
+                .collect()
+        };
+        for e in [0.1, 0.25, 0.5] {
+            let got = persistent_error(&expected(e, 1e6), MIN_ERROR);
+            assert!((got as f64 - e).abs() < 0.003, "{e}: {got}");
+        }
+        // Exact readings: the floor. Half of the 0.25 from readings wrong independently at 0.1:
+        // what stays put is (0.25 − 0.1) / 0.8.
+        assert_eq!(persistent_error(&[(6, 1, 1000)], MIN_ERROR), MIN_ERROR);
+        let got = persistent_error(&expected(0.25, 1e6), 0.1);
+        assert!((got - 0.15 / 0.8).abs() < 0.005, "{got}");
+        assert_eq!(persistent_error(&expected(0.5, 1e6), 0.45), MIN_ERROR);
     }
 
     #[test]

@@ -415,6 +415,10 @@ struct NodeConditions {
     now: Vec<Expr>,
     /// Each as an operator that brings it about will leave it ([`relax_positive_given`]).
     after: Vec<Expr>,
+    /// `now` and `after` with only their static learned atoms: what a binding claims of the
+    /// objects' colours and types ([`only_static`]).
+    now_static: Vec<Expr>,
+    after_static: Vec<Expr>,
 }
 
 /// ABIL-BC and ABIL-DT: KB-driven operator selection with learned modules for learned operators.
@@ -462,9 +466,14 @@ pub const PLAUSIBLE: f32 = 0.45;
 /// fallback acts, or the operator that leads to the node, for one more look.
 pub const PRIMITIVE_CONFIDENCE: f32 = 0.9;
 
-/// A perception whose readings are wrong this often or more (the belief's reading error) tells
-/// nothing: the belief stays flat, and the fallback acts.
+/// A perception whose readings are wrong this often or more (the belief's reading error, or its
+/// errors that stay put) tells nothing: the belief stays flat, and the fallback acts.
 pub const FLAT_ERROR: f32 = 0.4;
+
+/// With errors that stay put this often or more ([`Belief::persistent`]), a binding whose static
+/// atoms the belief holds at no more than the KB's threshold is the fallback's to act on: looking
+/// again will not settle it.
+pub const PERSISTENT_FLOOR: f32 = 0.01;
 
 impl<'k> AbilPolicy<'k> {
     pub fn new(kb: &'k KnowledgeBase, tables: Tables, modules: Vec<Module>) -> AbilPolicy<'k> {
@@ -517,7 +526,8 @@ impl<'k> AbilPolicy<'k> {
             plans,
             depth: depths(kb),
             acting: Acting::Greedy,
-            belief: Belief::new(belief::MIN_ERROR),
+            belief: Belief::new(belief::MIN_ERROR)
+                .with_groups(belief::MIN_ERROR, belief::groups(kb)),
             is_static: kb
                 .spec
                 .predicates
@@ -541,7 +551,18 @@ impl<'k> AbilPolicy<'k> {
     /// [`Self::acting`] in place.
     pub fn set_acting(&mut self, acting: Acting, error: f32) {
         self.acting = acting;
-        self.belief = Belief::new(error);
+        self.belief =
+            Belief::new(error).with_groups(self.belief.persistent, self.belief.groups().to_vec());
+    }
+
+    /// This policy's belief assuming each atom's reading wrong in every state with probability
+    /// `error` ([`belief::estimate_persistent_error`] estimates it): with errors that stay put
+    /// this often or more ([`PERSISTENT_FLOOR`]), a binding the belief is not sure of is the
+    /// fallback's to act on.
+    pub fn persistent_error(mut self, error: f32) -> AbilPolicy<'k> {
+        let groups = self.belief.groups().to_vec();
+        self.belief = Belief::new(self.belief.error).with_groups(error, groups);
+        self
     }
 
     /// The baseline that acts where the belief is flat (with [`Acting::Filter`]).
@@ -572,13 +593,23 @@ impl<'k> AbilPolicy<'k> {
                     compile(&n.condition, &vars, params, &resolve).unwrap_or(Expr::Const(false))
                 })
                 .collect();
-            let after = now
+            let after: Vec<Expr> = now
                 .iter()
                 .map(|e| relax_positive_given(e, &self.learned))
                 .collect();
+            let keep: Vec<bool> = (0..self.learned.len())
+                .map(|p| self.learned[p] && self.is_static[p])
+                .collect();
+            let now_static = now.iter().map(|e| only_static(e, &keep)).collect();
+            let after_static = after.iter().map(|e| only_static(e, &keep)).collect();
             self.compiled.insert(
                 params.to_vec(),
-                std::rc::Rc::new(NodeConditions { now, after }),
+                std::rc::Rc::new(NodeConditions {
+                    now,
+                    after,
+                    now_static,
+                    after_static,
+                }),
             );
         }
         self.compiled[params].clone()
@@ -753,6 +784,26 @@ fn relax_positive_given(e: &Expr, learned: &[bool]) -> Expr {
     }
 }
 
+/// `e` with every literal but those of `keep`'s predicates made true.
+fn only_static(e: &Expr, keep: &[bool]) -> Expr {
+    match e {
+        Expr::Lit { pred, .. } if !keep.get(*pred as usize).copied().unwrap_or(false) => {
+            Expr::Const(true)
+        }
+        Expr::Const(_) | Expr::Lit { .. } => e.clone(),
+        Expr::And(xs) => Expr::And(xs.iter().map(|x| only_static(x, keep)).collect()),
+        Expr::Or(xs) => Expr::Or(xs.iter().map(|x| only_static(x, keep)).collect()),
+        Expr::Exists { slot, body } => Expr::Exists {
+            slot: *slot,
+            body: Box::new(only_static(body, keep)),
+        },
+        Expr::Forall { slot, body } => Expr::Forall {
+            slot: *slot,
+            body: Box::new(only_static(body, keep)),
+        },
+    }
+}
+
 /// KB variables a compiled expression mentions.
 fn vars_in(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
     match e {
@@ -775,7 +826,12 @@ impl AbilPolicy<'_> {
     /// Whether this step's node and binding come from the belief: acting on it, with readings
     /// better than chance (else the fallback acts, or without one the greedy rule).
     fn on_belief(&self) -> bool {
-        self.acting == Acting::Filter && self.belief.error < FLAT_ERROR
+        self.acting == Acting::Filter && !self.flat()
+    }
+
+    /// Whether the perception's readings, independent or staying put, are no better than chance.
+    fn flat(&self) -> bool {
+        self.belief.error >= FLAT_ERROR || self.belief.persistent >= FLAT_ERROR
     }
 
     /// [`Self::bind`] on this step's readings (greedy) or on the belief (filter).
@@ -995,7 +1051,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
         // more reading).
         if self.acting == Acting::Filter {
             let primitive = matches!(self.kb.edges[edge].behaviour, Behaviour::Primitive { .. });
-            let flat = self.belief.error >= FLAT_ERROR;
+            let flat = self.flat();
             // Only while looking again can tell more: in a state seen before the readings are the
             // same, and waiting would go round in circles; an object looked at enough times reads
             // the way it will keep reading.
@@ -1004,7 +1060,34 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                 .iter()
                 .all(|&v| looked(slots[v]) >= belief::ENOUGH_LOOKS);
             let unsure = primitive && value < PRIMITIVE_CONFIDENCE && self.new_state && !settled;
-            if flat {
+            // What the binding claims of its objects' static atoms (colours, types), on the
+            // belief: with errors that stay put, looking again will not make it surer, and a
+            // claim at even odds or less leaves the KB's nodes unable to follow the agent (the
+            // node the operator leads to never holds).
+            let doubtful = || {
+                let target = self.kb.edge_target(edge);
+                let view: BeliefView<D> = BeliefView {
+                    now: OneState {
+                        state: s,
+                        scene: &now,
+                        tables: &self.tables,
+                        learned: &self.learned,
+                    },
+                    belief: &self.belief,
+                    is_static: &self.is_static,
+                };
+                let mut sl = slots.clone();
+                let claim = [
+                    &conditions.now_static[node],
+                    &conditions.after_static[target],
+                ]
+                .iter()
+                .map(|e| eval(e, &mut sl, &view))
+                .fold(f32::MAX, f32::min);
+                claim <= self.kb.threshold
+            };
+            let doubtful = !flat && self.belief.persistent >= PERSISTENT_FLOOR && doubtful();
+            if flat || doubtful {
                 if let Some((f, active)) = &mut self.fallback {
                     if !*active {
                         Policy::<D>::reset(f);
@@ -1015,7 +1098,14 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                     self.last_action = d.action.map(|a| D::action_name(a).to_string());
                     return Decision {
                         node: Some(self.kb.nodes[node].name.clone()),
-                        operator: Some("fallback (flat belief)".into()),
+                        operator: Some(
+                            if flat {
+                                "fallback (flat belief)"
+                            } else {
+                                "fallback (doubtful binding)"
+                            }
+                            .into(),
+                        ),
                         belief,
                         ..d
                     };
