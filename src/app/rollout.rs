@@ -47,6 +47,8 @@ pub struct RolloutViewer<D: Domain> {
     /// How an ABIL agent picks its node and binding, and the reading error its belief assumes.
     pub acting: crate::policy::Acting,
     pub reading_error: f32,
+    /// Acting on a belief: how often a reading is taken to be wrong in every state.
+    pub persistent_error: f32,
     pub rollout: Option<Rollout<D>>,
     /// The KB the rollout's task ran with (drawn beside it).
     pub kb: Option<KnowledgeBase>,
@@ -105,6 +107,7 @@ impl<D: Domain> RolloutViewer<D> {
             checkpoint,
             acting: crate::policy::Acting::Greedy,
             reading_error: 0.1,
+            persistent_error: 0.0,
             rollout: None,
             kb: None,
             tables: None,
@@ -146,7 +149,8 @@ impl<D: Domain> RolloutViewer<D> {
     pub fn run(&mut self) {
         let (task, variant, seed, i, agent) =
             (self.task, self.variant, self.seed, self.episode, self.agent);
-        let (acting, reading_error) = (self.acting, self.reading_error);
+        let (acting, reading_error, persistent_error) =
+            (self.acting, self.reading_error, self.persistent_error);
         let ckpt = PathBuf::from(self.checkpoint.trim());
         self.error = None;
         self.message = None;
@@ -186,6 +190,7 @@ impl<D: Domain> RolloutViewer<D> {
                             crate::catalogue::manifest(D::NAME).map_err(|e| e.to_string())?;
                         policy.avoid_repeats(manifest.acting.avoid_repeats);
                         policy.set_acting(acting, reading_error);
+                        policy.set_persistent_error(persistent_error);
                         tables = Some(trained.tables.clone());
                         rollout(policy.as_mut(), &ep, cap)
                     }
@@ -288,6 +293,16 @@ impl<D: Domain> RolloutViewer<D> {
                             .prefix("reading error "),
                     )
                     .on_hover_text("how often the belief takes one reading to be wrong");
+                    ui.add(
+                        egui::DragValue::new(&mut self.persistent_error)
+                            .range(0.0..=0.5)
+                            .speed(0.005)
+                            .prefix("staying put "),
+                    )
+                    .on_hover_text(
+                        "how often the belief takes a reading to be wrong in every state \
+                         (a perception table entry wrong for good)",
+                    );
                 }
             }
             ui.label("task:");

@@ -66,6 +66,10 @@ pub enum RecordCommand {
         filter: bool,
         #[arg(long, default_value_t = 0.1)]
         reading_error: f32,
+        /// With --filter: readings taken to be wrong in every state with this probability
+        /// (errors that stay put).
+        #[arg(long, default_value_t = 0.0)]
+        persistent_error: f32,
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
@@ -199,6 +203,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
             episodes,
             filter,
             reading_error,
+            persistent_error,
             output,
         } => {
             let r = RolloutArgs {
@@ -210,6 +215,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                 episodes,
                 filter,
                 reading_error,
+                persistent_error,
                 output: &output,
             };
             let task = task.as_str();
@@ -268,6 +274,7 @@ struct RolloutArgs<'a> {
     episodes: usize,
     filter: bool,
     reading_error: f32,
+    persistent_error: f32,
     output: &'a Option<PathBuf>,
 }
 
@@ -341,6 +348,7 @@ fn record_rollouts<D: Domain>(a: &RolloutArgs) -> Result<(PathBuf, rerun::Record
         };
         if a.filter {
             policy.set_acting(abil::policy::Acting::Filter, a.reading_error);
+            policy.set_persistent_error(a.persistent_error);
         }
         let r = abil::eval::rollout(policy.as_mut(), &ep, entry.eval_cap);
         successes += r.success as usize;

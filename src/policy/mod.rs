@@ -158,6 +158,9 @@ pub trait Policy<D: Domain> {
     /// How a KB-driven policy picks its node and binding ([`Acting`]), on readings each wrong
     /// with probability `error`; the others ignore it.
     fn set_acting(&mut self, _acting: Acting, _error: f32) {}
+    /// How often a KB-driven policy's belief takes a reading to be wrong in every state (errors
+    /// that stay put, [`Belief::persistent`]); the others ignore it.
+    fn set_persistent_error(&mut self, _error: f32) {}
 }
 
 /// The actions a policy has taken from each state of the episode, by the state's hash, for
@@ -977,6 +980,10 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
     }
     fn set_acting(&mut self, acting: Acting, error: f32) {
         AbilPolicy::set_acting(self, acting, error);
+    }
+    fn set_persistent_error(&mut self, error: f32) {
+        let groups = self.belief.groups().to_vec();
+        self.belief = Belief::new(self.belief.error).with_groups(error, groups);
     }
     fn act(&mut self, s: &D::State, mission: &D::Mission) -> Decision<D> {
         let params = D::mission_params(mission);
