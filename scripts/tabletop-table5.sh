@@ -5,7 +5,8 @@
 # assets/reports/table5-tabletop/acc<A>-seed<S>/ (a finished one is skipped). The baselines read no
 # perception: their column is Table 3's (scripts/tabletop-table.sh).
 # ACTING=filter acts on a belief over the KB's state (`--acting filter`; reports in
-# acc<A>-seed<S>-filter/). Usage: scripts/tabletop-table5.sh [SEEDS, default "0"] [extra abil flags]
+# acc<A>-seed<S>-filter/); NOISE=code makes whole perception table entries wrong instead
+# (`--grounding-noise code`, errors that stay put; reports in acc<A>-seed<S>-code[-filter]/). Usage: scripts/tabletop-table5.sh [SEEDS, default "0"] [extra abil flags]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds="${1:-0}"
@@ -17,11 +18,11 @@ bin=/tmp/abil-tabletop-table5
 dir=assets/reports/table5-tabletop
 for s in $seeds; do
   for a in 0.9 0.75 0.5; do
-    out="$dir/acc$a-seed$s${ACTING:+-$ACTING}"
+    out="$dir/acc$a-seed$s${NOISE:+-$NOISE}${ACTING:+-$ACTING}"
     [ -f "$out/table.json" ] && continue
     mkdir -p "$dir"
     "$bin" table tabletop --tasks blocks-in-bowls --methods abil-bc,abil-dt --grounding-acc "$a" \
-      ${ACTING:+--acting "$ACTING"} --seeds "$s" --out-dir "$out" -q "$@" > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
+      ${NOISE:+--grounding-noise "$NOISE"} ${ACTING:+--acting "$ACTING"} --seeds "$s" --out-dir "$out" -q "$@" > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
     mkdir -p "$out" && mv "$out.log" "$out/log.txt"
   done
 done

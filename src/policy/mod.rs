@@ -439,10 +439,10 @@ pub struct AbilPolicy<'k> {
     /// plan first, the planner's own first among the shortest (the KB's alternatives: pick from
     /// the floor or the table; go to the cabinet to open it, or straight in when it is open).
     plans: Vec<Option<(usize, Vec<usize>)>>,
-    /// Edges from the start node to each node ([`usize::MAX`] where none leads): of two nodes
-    /// that hold with plans equally long, the agent is further along in the deeper (holding the
-    /// plate and facing the closed cabinet is past "holding the plate", though either leaves two
-    /// steps: open and put, or go and put).
+    /// Per node, one more than the edges from the start node to it, 0 where none leads
+    /// ([`depths`]): of two nodes that hold with plans equally long, the agent is further along in
+    /// the deeper (holding the plate and facing the closed cabinet is past "holding the plate",
+    /// though either leaves two steps: open and put, or go and put).
     depth: Vec<usize>,
     /// Greedy (this step's readings) or on the belief kept over the episode.
     pub acting: Acting,
@@ -679,22 +679,24 @@ impl<'k> AbilPolicy<'k> {
     }
 }
 
-/// Edges from the KB's start node to each node, [`usize::MAX`] where none leads.
+/// Per node of the KB, one more than the edges from its start node to it (the start 1), and 0
+/// where none leads: a node the start cannot reach is never the deeper.
 fn depths(kb: &KnowledgeBase) -> Vec<usize> {
-    let mut d = vec![usize::MAX; kb.nodes.len()];
+    let mut d: Vec<Option<usize>> = vec![None; kb.nodes.len()];
     let start = kb.start_index();
-    d[start] = 0;
+    d[start] = Some(0);
     let mut q = std::collections::VecDeque::from([start]);
     while let Some(n) = q.pop_front() {
+        let here = d[n].unwrap_or(0);
         for e in kb.out_edges(n) {
             let t = kb.edge_target(e);
-            if d[t] == usize::MAX {
-                d[t] = d[n] + 1;
+            if d[t].is_none() {
+                d[t] = Some(here + 1);
                 q.push_back(t);
             }
         }
     }
-    d
+    d.into_iter().map(|x| x.map_or(0, |x| x + 1)).collect()
 }
 
 /// Where the agent can be now if it was in node `m` a step ago, for every `m`, with weights:
@@ -905,9 +907,7 @@ impl AbilPolicy<'_> {
             // or one as long from a node no deeper.
             let behind = |c: &(usize, usize, Vec<usize>)| {
                 let r = remaining.unwrap_or(0);
-                r > c.0
-                    || (r == c.0
-                        && self.depth[n].wrapping_add(1) <= self.depth[c.1].wrapping_add(1))
+                r > c.0 || (r == c.0 && self.depth[n] <= self.depth[c.1])
             };
             if !filter && (remaining.is_none() || best.as_ref().is_some_and(behind)) {
                 continue;
@@ -938,10 +938,7 @@ impl AbilPolicy<'_> {
                     continue;
                 }
                 let deeper = |c: &(usize, usize, Vec<usize>)| {
-                    let (d, dc) = (
-                        self.depth[n].wrapping_add(1),
-                        self.depth[c.1].wrapping_add(1),
-                    );
+                    let (d, dc) = (self.depth[n], self.depth[c.1]);
                     d > dc || (d == dc && b[n] > b[c.1])
                 };
                 let better = best
