@@ -101,87 +101,74 @@ fn demo_recording_has_grid_kb_lanes_and_atoms_per_step() {
     assert!(entities.keys().any(|e| e.starts_with("/labels/")));
 }
 
+/// `abil ARGS…`, its output.
+fn abil<S: AsRef<std::ffi::OsStr>>(args: impl IntoIterator<Item = S>) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// The expert on two episodes of `task`, recorded to `path` (which must succeed, both episodes
+/// too); what the recording holds.
+fn expert_rollouts(
+    task: &str,
+    path: &Path,
+) -> (BTreeMap<String, BTreeSet<i64>>, bool, Vec<String>) {
+    let mut args: Vec<std::ffi::OsString> =
+        ["record", "rollout", "--task", task, "--episodes", "2", "-o"]
+            .iter()
+            .map(Into::into)
+            .collect();
+    args.push(path.into());
+    let out = abil(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("2/2 episodes succeeded"), "{stderr}");
+    read_back(path)
+}
+
+/// `abil ARGS…` fails, saying `what`.
+fn fails_saying(args: &[&str], what: &str) {
+    let bad = abil(args);
+    assert!(!bad.status.success());
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(stderr.contains(what), "{stderr}");
+}
+
 #[test]
 fn rollout_recording_covers_every_episode() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("rollout.rrd");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
-        .args([
-            "record",
-            "rollout",
-            "--task",
-            "unlock",
-            "--episodes",
-            "2",
-            "-o",
-        ])
-        .arg(&path)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("2/2 episodes succeeded"));
-    let (entities, blueprint, ops) = read_back(&path);
+    let (entities, blueprint, ops) = expert_rollouts("unlock", &dir.path().join("rollout.rrd"));
     assert!(blueprint);
     assert!(entities.contains_key("/world/grid") && entities.contains_key("/summary"));
     assert!(ops.iter().all(|o| o == "expert"), "{ops:?}");
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
-        .args(["record", "rollout", "--task", "unlock", "--agent", "abil"])
-        .output()
-        .unwrap();
-    assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("--checkpoint"));
+    fails_saying(
+        &["record", "rollout", "--task", "unlock", "--agent", "abil"],
+        "--checkpoint",
+    );
 }
 
 #[test]
 fn a_tabletop_rollout_recording_has_its_pick_and_place_arrows() {
     // `record rollout` plays any domain's task: the oracle on Placing red in green.
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("table.rrd");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
-        .args([
-            "record",
-            "rollout",
-            "--task",
-            "place-red-in-green",
-            "--episodes",
-            "2",
-            "-o",
-        ])
-        .arg(&path)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("2/2 episodes succeeded"));
-    let (entities, _, _) = read_back(&path);
+    let (entities, _, _) = expert_rollouts("place-red-in-green", &dir.path().join("table.rrd"));
     assert!(
         entities.contains_key("/world/action"),
         "{:?}",
         entities.keys().collect::<Vec<_>>()
     );
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_abil"))
-        .args([
+    fails_saying(
+        &[
             "record",
             "rollout",
             "--task",
             "place-red-in-green",
             "--variant",
             "gen",
-        ])
-        .output()
-        .unwrap();
-    assert!(!bad.status.success());
-    assert!(
-        String::from_utf8_lossy(&bad.stderr).contains("has no variant `gen` (it has: basic)"),
-        "{}",
-        String::from_utf8_lossy(&bad.stderr)
+        ],
+        "has no variant `gen` (it has: basic)",
     );
 }
 
