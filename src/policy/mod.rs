@@ -74,16 +74,34 @@ pub fn from_checkpoint<'k, D: Domain>(
             trained.dt.clone().ok_or_else(missing)?,
             trained.bc_actions.clone(),
         )),
-        Method::AbilBc => Box::new(AbilPolicy::new(
-            kb,
-            trained.tables.clone(),
-            trained.modules.clone().ok_or_else(missing)?,
-        )),
-        Method::AbilDt => Box::new(AbilPolicy::new(
-            kb,
-            trained.tables.clone(),
-            trained.dt_modules.clone().ok_or_else(missing)?,
-        )),
+        // The baseline of the same head, where the checkpoint has it, acts where a belief is flat
+        // or doubts its binding (acting on a belief only).
+        Method::AbilBc => Box::new(
+            AbilPolicy::new(
+                kb,
+                trained.tables.clone(),
+                trained.modules.clone().ok_or_else(missing)?,
+            )
+            .with_fallback(
+                trained
+                    .bc
+                    .clone()
+                    .map(|n| BcPolicy::new(kb, n, trained.bc_actions.clone())),
+            ),
+        ),
+        Method::AbilDt => Box::new(
+            AbilPolicy::new(
+                kb,
+                trained.tables.clone(),
+                trained.dt_modules.clone().ok_or_else(missing)?,
+            )
+            .with_fallback(
+                trained
+                    .dt
+                    .clone()
+                    .map(|n| BcPolicy::new(kb, n, trained.bc_actions.clone())),
+            ),
+        ),
     })
 }
 
