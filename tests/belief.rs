@@ -30,6 +30,19 @@ fn trained(dir: &std::path::Path) -> (abil::kb::KnowledgeBase, abil::agent::chec
     (kb, t)
 }
 
+/// The perception table's column of the mission's colour predicate, and the table's width.
+fn colour_column(
+    kb: &abil::kb::KnowledgeBase,
+    t: &abil::agent::checkpoint::Trained,
+    mission: &<BabyAi as Domain>::Mission,
+) -> (usize, usize) {
+    let params = BabyAi::mission_params(mission);
+    let colour = &params.iter().find(|(k, _)| k == "C").unwrap().1;
+    let pred = kb.spec.predicate(&format!("is-{colour}")).unwrap().0 as u16;
+    let heads = &t.tables.heads.unary;
+    (heads.iter().position(|&p| p == pred).unwrap(), heads.len())
+}
+
 fn same(a: &Decision<BabyAi>, b: &Decision<BabyAi>) -> bool {
     (&a.node, &a.operator, &a.objects, a.action) == (&b.node, &b.operator, &b.objects, b.action)
 }
@@ -71,20 +84,7 @@ fn the_filter_decides_as_greedy_on_exact_readings_and_holds_its_binding_through_
         let mut filter = new(Acting::Filter, 0.1);
         Policy::<BabyAi>::reset(&mut filter);
         let mut w = ep.world.clone();
-        let colour = &BabyAi::mission_params(&ep.mission)
-            .into_iter()
-            .find(|(k, _)| k == "C")
-            .unwrap()
-            .1;
-        let pred = kb.spec.predicate(&format!("is-{colour}")).unwrap().0 as u16;
-        let column = t
-            .tables
-            .heads
-            .unary
-            .iter()
-            .position(|&p| p == pred)
-            .unwrap();
-        let n = t.tables.heads.unary.len();
+        let (column, n) = colour_column(&kb, &t, &ep.mission);
         for step in 0..6 {
             let s = BabyAi::observe(&w);
             let before: Decision<BabyAi> = filter.act(&s, &ep.mission);
@@ -201,17 +201,7 @@ fn a_doubtful_binding_under_errors_that_stay_put_gives_way_to_the_baseline() {
         let ep = abil::eval::episode::<BabyAi>(task, variant, 1, i);
         let s = BabyAi::observe(&ep.world);
         let scene = BabyAi::scene(&s);
-        let params = BabyAi::mission_params(&ep.mission);
-        let colour = &params.iter().find(|(k, _)| k == "C").unwrap().1;
-        let pred = kb.spec.predicate(&format!("is-{colour}")).unwrap().0 as u16;
-        let column = t
-            .tables
-            .heads
-            .unary
-            .iter()
-            .position(|&p| p == pred)
-            .unwrap();
-        let n = t.tables.heads.unary.len();
+        let (column, n) = colour_column(&kb, &t, &ep.mission);
         // Every object of the mission's colour read as not of it, in every state.
         let mut tables = t.tables.clone();
         for o in scene.objects.iter().filter(|o| !o.scenery) {

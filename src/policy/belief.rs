@@ -293,6 +293,21 @@ pub fn reading_error(readings: impl IntoIterator<Item = Vec<bool>>) -> f32 {
     (((1.0 - (2.0 * a - 1.0).sqrt()) / 2.0) as f32).clamp(MIN_ERROR, 0.5)
 }
 
+/// `f(state, scene, object)` for every object the policy's variables range over in every distinct
+/// state of a demo: a state seen again reads the same (one draw), so it counts once.
+fn each_object_once<D: crate::domain::Domain>(
+    states: &[D::State],
+    mut f: impl FnMut(&D::State, &crate::domain::Scene, usize),
+) {
+    let mut seen = std::collections::HashSet::new();
+    for st in states.iter().filter(|st| seen.insert(D::noise_hash(0, st))) {
+        let scene = D::scene(st);
+        for o in crate::agent::features::behaviour_objects(&scene) {
+            f(st, &scene, o);
+        }
+    }
+}
+
 /// The share of perception readings wrong in a way that stays put, estimated without labels from
 /// the KB's `exactly-one` groups: in one state, each atom of a group read wrong independently with
 /// probability `e` (whatever the cause), an object of a k-member group reads `m` of them true with
@@ -344,20 +359,16 @@ pub fn estimate_persistent_error<D: crate::domain::Domain>(
     }
     let mut counts: std::collections::BTreeMap<(usize, usize), u64> = Default::default();
     for states in demos {
-        let mut seen = std::collections::HashSet::new();
-        for st in states.iter().filter(|st| seen.insert(D::noise_hash(0, st))) {
-            let scene = D::scene(st);
-            for o in crate::agent::features::behaviour_objects(&scene) {
-                for g in &exact {
-                    let m = g
-                        .preds
-                        .iter()
-                        .filter(|&&p| tables.prob::<D>(st, &scene, p, &[o]) > 0.5)
-                        .count();
-                    *counts.entry((g.preds.len(), m)).or_default() += 1;
-                }
+        each_object_once::<D>(&states, |st, scene, o| {
+            for g in &exact {
+                let m = g
+                    .preds
+                    .iter()
+                    .filter(|&&p| tables.prob::<D>(st, scene, p, &[o]) > 0.5)
+                    .count();
+                *counts.entry((g.preds.len(), m)).or_default() += 1;
             }
-        }
+        });
     }
     let counts: Vec<(usize, usize, u64)> =
         counts.into_iter().map(|((k, m), n)| (k, m, n)).collect();
@@ -386,18 +397,13 @@ pub fn estimate_reading_error<D: crate::domain::Domain>(
     let mut readings = Vec::new();
     for states in demos {
         let mut per: std::collections::BTreeMap<(u16, u32), Vec<bool>> = Default::default();
-        // A state seen again reads the same: one draw, counted once.
-        let mut seen = std::collections::HashSet::new();
-        for st in states.iter().filter(|st| seen.insert(D::noise_hash(0, st))) {
-            let scene = D::scene(st);
-            for o in crate::agent::features::behaviour_objects(&scene) {
-                for &p in &preds {
-                    per.entry((p, scene.objects[o].id))
-                        .or_default()
-                        .push(tables.prob::<D>(st, &scene, p, &[o]) > 0.5);
-                }
+        each_object_once::<D>(&states, |st, scene, o| {
+            for &p in &preds {
+                per.entry((p, scene.objects[o].id))
+                    .or_default()
+                    .push(tables.prob::<D>(st, scene, p, &[o]) > 0.5);
             }
-        }
+        });
         readings.extend(per.into_values());
     }
     reading_error(readings)

@@ -63,6 +63,17 @@ pub fn from_checkpoint<'k, D: Domain>(
     kb: &'k KnowledgeBase,
 ) -> Result<Box<dyn Policy<D> + 'k>, MissingNetworks> {
     let missing = || MissingNetworks(method);
+    // An ABIL agent with its modules; the baseline of the same head, where the checkpoint has
+    // it, acts where a belief is flat or doubts its binding (acting on a belief only).
+    let abil = |modules: &Option<Vec<Module>>, baseline: &Option<BaselineHead>| {
+        let fallback = baseline
+            .clone()
+            .map(|n| BcPolicy::new(kb, n, trained.bc_actions.clone()));
+        modules.clone().map(|m| {
+            Box::new(AbilPolicy::new(kb, trained.tables.clone(), m).with_fallback(fallback))
+                as Box<dyn Policy<D> + 'k>
+        })
+    };
     Ok(match method {
         Method::Bc => Box::new(BcPolicy::new(
             kb,
@@ -74,34 +85,8 @@ pub fn from_checkpoint<'k, D: Domain>(
             trained.dt.clone().ok_or_else(missing)?,
             trained.bc_actions.clone(),
         )),
-        // The baseline of the same head, where the checkpoint has it, acts where a belief is flat
-        // or doubts its binding (acting on a belief only).
-        Method::AbilBc => Box::new(
-            AbilPolicy::new(
-                kb,
-                trained.tables.clone(),
-                trained.modules.clone().ok_or_else(missing)?,
-            )
-            .with_fallback(
-                trained
-                    .bc
-                    .clone()
-                    .map(|n| BcPolicy::new(kb, n, trained.bc_actions.clone())),
-            ),
-        ),
-        Method::AbilDt => Box::new(
-            AbilPolicy::new(
-                kb,
-                trained.tables.clone(),
-                trained.dt_modules.clone().ok_or_else(missing)?,
-            )
-            .with_fallback(
-                trained
-                    .dt
-                    .clone()
-                    .map(|n| BcPolicy::new(kb, n, trained.bc_actions.clone())),
-            ),
-        ),
+        Method::AbilBc => abil(&trained.modules, &trained.bc).ok_or_else(missing)?,
+        Method::AbilDt => abil(&trained.dt_modules, &trained.dt).ok_or_else(missing)?,
     })
 }
 
@@ -581,9 +566,14 @@ impl<'k> AbilPolicy<'k> {
     /// this often or more ([`PERSISTENT_FLOOR`]), a binding the belief is not sure of is the
     /// fallback's to act on.
     pub fn persistent_error(mut self, error: f32) -> AbilPolicy<'k> {
+        self.set_persistent_error(error);
+        self
+    }
+
+    /// [`Self::persistent_error`] in place.
+    pub fn set_persistent_error(&mut self, error: f32) {
         let groups = self.belief.groups().to_vec();
         self.belief = Belief::new(self.belief.error).with_groups(error, groups);
-        self
     }
 
     /// The baseline that acts where the belief is flat (with [`Acting::Filter`]).
@@ -857,6 +847,24 @@ impl AbilPolicy<'_> {
         self.belief.error >= FLAT_ERROR || self.belief.persistent >= FLAT_ERROR
     }
 
+    /// Atom values of state `s` as the belief holds them.
+    fn belief_view<'a, D: Domain>(
+        &'a self,
+        s: &'a D::State,
+        scene: &'a Scene,
+    ) -> BeliefView<'a, D> {
+        BeliefView {
+            now: OneState {
+                state: s,
+                scene,
+                tables: &self.tables,
+                learned: &self.learned,
+            },
+            belief: &self.belief,
+            is_static: &self.is_static,
+        }
+    }
+
     /// [`Self::bind`] on this step's readings (greedy) or on the belief (filter).
     fn value<D: Domain>(
         &self,
@@ -872,16 +880,7 @@ impl AbilPolicy<'_> {
             learned: &self.learned,
         };
         if self.on_belief() {
-            let view: BeliefView<D> = BeliefView {
-                now: OneState {
-                    state: s,
-                    scene,
-                    tables: &self.tables,
-                    learned: &self.learned,
-                },
-                belief: &self.belief,
-                is_static: &self.is_static,
-            };
+            let view = self.belief_view::<D>(s, scene);
             Self::bind(terms, (&view, Some(&now)), slots, vars, cands)
         } else {
             Self::bind(terms, (&now, None::<&OneState<D>>), slots, vars, cands)
@@ -997,8 +996,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
         AbilPolicy::set_acting(self, acting, error);
     }
     fn set_persistent_error(&mut self, error: f32) {
-        let groups = self.belief.groups().to_vec();
-        self.belief = Belief::new(self.belief.error).with_groups(error, groups);
+        AbilPolicy::set_persistent_error(self, error);
     }
     fn act(&mut self, s: &D::State, mission: &D::Mission) -> Decision<D> {
         let params = D::mission_params(mission);
@@ -1088,16 +1086,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             // node the operator leads to never holds).
             let doubtful = || {
                 let target = self.kb.edge_target(edge);
-                let view: BeliefView<D> = BeliefView {
-                    now: OneState {
-                        state: s,
-                        scene: &now,
-                        tables: &self.tables,
-                        learned: &self.learned,
-                    },
-                    belief: &self.belief,
-                    is_static: &self.is_static,
-                };
+                let view = self.belief_view::<D>(s, &now);
                 let mut sl = slots.clone();
                 let claim = [
                     &conditions.now_static[node],
