@@ -1,7 +1,8 @@
 //! Acting on a belief over the KB's state (`--acting filter`) on a trained Pickup agent: with
 //! exact readings it decides as the greedy policy does, step for step; one wrong reading of the
 //! target's colour turns the greedy policy to another object and leaves the filter's binding
-//! where it was.
+//! where it was; a binding doubted under errors that stay put, and a choice made again from a
+//! state (repeats not avoided), are the baseline's to act on.
 
 use abil::domain::Domain;
 use abil::envs::babyai::BabyAi;
@@ -233,5 +234,70 @@ fn a_doubtful_binding_under_errors_that_stay_put_gives_way_to_the_baseline() {
     assert_eq!(
         doubted, checked,
         "no object reads of the mission's colour: every binding doubted"
+    );
+}
+
+/// Repeats not avoided (the authors' argmax), a choice the KB made from a state, made again from
+/// it, would go round the same loop: that step is the baseline's. With repeats avoided the
+/// policy leaves loops itself, and the baseline never takes a step for that.
+#[test]
+fn without_avoiding_repeats_a_choice_made_again_from_a_state_is_the_baselines() {
+    let dir = tempfile::tempdir().unwrap();
+    let (kb, t) = trained(dir.path());
+    let task = BabyAi::task_from_name("pickup").unwrap();
+    let variant = BabyAi::variants(task)[0];
+    let tables = abil::eval::table::force_grounding(
+        &t.tables,
+        0.75,
+        abil::eval::table::GroundingNoise::Reading,
+        0,
+    );
+    let policy = |avoid| {
+        let bc = abil::policy::BcPolicy::new(&kb, t.bc.clone().unwrap(), t.bc_actions.clone())
+            .avoiding_repeats(avoid);
+        AbilPolicy::new(&kb, tables.clone(), t.modules.clone().unwrap())
+            .acting(Acting::Filter, 0.25)
+            .avoiding_repeats(avoid)
+            .with_fallback(Some(bc))
+    };
+    let loop_step = |d: &Decision<BabyAi>| d.operator.as_deref() == Some("fallback (loop)");
+    let (mut repeating, mut avoiding) = (policy(false), policy(true));
+    let mut loops = 0;
+    for i in 0..40 {
+        let ep = abil::eval::episode::<BabyAi>(task, variant, 1, i);
+        let r = abil::eval::rollout::<BabyAi>(&mut repeating, &ep, 30);
+        // The KB's last choice in each state, by the state's hash.
+        let mut chosen = std::collections::HashMap::new();
+        for (t, (w, d)) in r.worlds.iter().zip(&r.decisions).enumerate() {
+            let key = BabyAi::noise_hash(0, &BabyAi::observe(w));
+            let choice = (d.node.clone(), d.operator.clone(), d.objects.clone());
+            if loop_step(d) {
+                loops += 1;
+                assert!(
+                    chosen.contains_key(&key),
+                    "episode {i}, step {t}: the baseline took a step for a loop in a new state"
+                );
+            } else if !d
+                .operator
+                .as_deref()
+                .is_some_and(|o| o.starts_with("fallback"))
+            {
+                assert_ne!(
+                    chosen.get(&key),
+                    Some(&choice),
+                    "episode {i}, step {t}: the KB made the same choice again from this state"
+                );
+                chosen.insert(key, choice);
+            }
+        }
+        let r = abil::eval::rollout::<BabyAi>(&mut avoiding, &ep, 30);
+        assert!(
+            !r.decisions.iter().any(loop_step),
+            "episode {i}: repeats avoided, no loop is left to the baseline"
+        );
+    }
+    assert!(
+        loops > 0,
+        "some episode comes back to a choice (else the test shows nothing)"
     );
 }

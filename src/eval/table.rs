@@ -677,13 +677,15 @@ pub fn run<D: Domain>(
             })
         };
         let abil_bc_jobs = jobs_for(HeadKind::Bc)?;
-        // Acting on a belief over readings no better than chance, or with errors that stay put
-        // (a binding the belief doubts), the baseline acts instead: it is trained for that even
-        // where its own column is not asked for.
+        // Acting on a belief over readings no better than chance, with errors that stay put (a
+        // binding the belief doubts), or without avoiding repeats (a choice made again from a
+        // state it was made from), the baseline acts instead: it is trained for that even where
+        // its own column is not asked for.
         let fallback_needed = |m: Method| {
             cfg.acting == crate::policy::Acting::Filter
                 && (reading_error >= crate::policy::FLAT_ERROR
-                    || persistent_error >= crate::policy::PERSISTENT_FLOOR)
+                    || persistent_error >= crate::policy::PERSISTENT_FLOOR
+                    || !cfg.avoid_repeats)
                 && has(m)
         };
         let bc_job = (has(Method::Bc) || fallback_needed(Method::AbilBc))

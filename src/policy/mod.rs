@@ -12,6 +12,7 @@ use crate::logic::{AtomValues, Expr, compile, eval};
 use crate::nn::policy::{SceneBatch, scene_batch};
 use burn::prelude::*;
 use serde::Serialize;
+use std::collections::HashMap;
 
 pub mod belief;
 pub use belief::{Acting, Belief};
@@ -461,6 +462,12 @@ pub struct AbilPolicy<'k> {
     learned_reach: Vec<Vec<(usize, f32)>>,
     /// Whether this step's state is new to the episode (filter: its readings are evidence).
     new_state: bool,
+    /// Filter, repeats not avoided: per state acted from (its hash), the edge and bound objects
+    /// chosen there last. The same choice again goes round the same loop (the worlds are
+    /// deterministic, and a state seen before reads the same), so the fallback acts instead.
+    acted: HashMap<u64, (usize, Vec<u32>)>,
+    /// Per node, the targets of its edges (other than itself).
+    successors: Vec<Vec<usize>>,
 }
 
 /// A node whose posterior is at least this share of the largest is plausible; the most advanced
@@ -544,6 +551,19 @@ impl<'k> AbilPolicy<'k> {
             last_action: None,
             learned_reach: (0..kb.nodes.len()).map(|m| learned_reach(kb, m)).collect(),
             new_state: false,
+            acted: HashMap::new(),
+            successors: (0..kb.nodes.len())
+                .map(|n| {
+                    let mut t: Vec<usize> = kb
+                        .out_edges(n)
+                        .into_iter()
+                        .map(|e| kb.edge_target(e))
+                        .filter(|&m| m != n)
+                        .collect();
+                    t.dedup();
+                    t
+                })
+                .collect(),
         }
     }
 
@@ -887,6 +907,31 @@ impl AbilPolicy<'_> {
         }
     }
 
+    /// The fallback's decision this step (`why` names it as the operator), when there is one.
+    fn fallback_acts<D: Domain>(
+        &mut self,
+        s: &D::State,
+        mission: &D::Mission,
+        node: usize,
+        belief: &[f32],
+        why: &str,
+    ) -> Option<Decision<D>> {
+        let (f, active) = self.fallback.as_mut()?;
+        if !*active {
+            Policy::<D>::reset(f);
+        }
+        *active = true;
+        let d: Decision<D> = f.act(s, mission);
+        self.history = None;
+        self.last_action = d.action.map(|a| D::action_name(a).to_string());
+        Some(Decision {
+            node: Some(self.kb.nodes[node].name.clone()),
+            operator: Some(why.into()),
+            belief: belief.to_vec(),
+            ..d
+        })
+    }
+
     /// The node to act from, and its binding: greedily, the most advanced node whose condition
     /// holds on this step's readings; on the belief, after this step's readings are added, the
     /// most advanced of the nodes whose posterior is at least half the largest.
@@ -915,59 +960,63 @@ impl AbilPolicy<'_> {
                 self.belief.looked_at(now.objects[o].id);
             }
         }
-        let mut best: Option<(usize, usize, Vec<usize>)> = None; // (remaining, node, slots)
         let mut like = vec![0.0f32; exprs.len()];
         let mut bound = vec![Vec::new(); exprs.len()];
         for (n, e) in exprs.iter().enumerate() {
-            let remaining = self.plans[n].as_ref().map(|(l, _)| *l);
-            // Greedily, nodes no more advanced than the best so far need no look: a longer plan,
-            // or one as long from a node no deeper.
-            let behind = |c: &(usize, usize, Vec<usize>)| {
-                let r = remaining.unwrap_or(0);
-                r > c.0 || (r == c.0 && self.depth[n] <= self.depth[c.1])
-            };
-            if !filter && (remaining.is_none() || best.as_ref().is_some_and(behind)) {
+            // Greedily, a node without a plan is never acted from: no look.
+            if !filter && self.plans[n].is_none() {
                 continue;
             }
             let mut vars = Vec::new();
             vars_in(e, n_vars, &mut vars);
             let mut slots = vec![cands[0]; n_vars];
-            let v = self.value::<D>(&[e], (s, now), &mut slots, (&vars, cands));
-            like[n] = v;
-            if let (false, Some(r)) = (filter, remaining)
-                && v > self.kb.threshold
-            {
-                best = Some((r, n, slots.clone()));
-            }
+            like[n] = self.value::<D>(&[e], (s, now), &mut slots, (&vars, cands));
             bound[n] = slots;
         }
-        if filter {
+        // The nodes the agent may be in: greedily those whose condition holds; on the belief,
+        // after this step's readings are added, those whose posterior is at least `PLAUSIBLE` of
+        // the largest.
+        let candidate: Vec<bool> = if filter {
             let reach = reach(self.kb, &self.learned_reach, self.last_action.as_ref());
             self.belief.step(&reach, &like);
             let b = &self.belief.nodes;
             let top = b.iter().copied().fold(0.0f32, f32::max);
-            best = None;
-            for n in 0..exprs.len() {
-                let Some(r) = self.plans[n].as_ref().map(|(l, _)| *l) else {
-                    continue;
-                };
-                if b[n] <= 0.0 || b[n] < PLAUSIBLE * top {
-                    continue;
-                }
-                let deeper = |c: &(usize, usize, Vec<usize>)| {
-                    let (d, dc) = (self.depth[n], self.depth[c.1]);
-                    d > dc || (d == dc && b[n] > b[c.1])
-                };
-                let better = best
-                    .as_ref()
-                    .is_none_or(|c| r < c.0 || (r == c.0 && deeper(c)));
-                if better {
-                    best = Some((r, n, bound[n].clone()));
-                }
+            (0..exprs.len())
+                .map(|n| self.plans[n].is_some() && b[n] > 0.0 && b[n] >= PLAUSIBLE * top)
+                .collect()
+        } else {
+            (0..exprs.len())
+                .map(|n| self.plans[n].is_some() && like[n] > self.kb.threshold)
+                .collect()
+        };
+        // Of a node and the target of one of its edges, both possible, the agent is at the target:
+        // that edge's operator has done its work (facing a tool at the loop's head: the loop's
+        // head leaves a shorter plan, through a shoe, but the agent stands before the tool).
+        let frontier: Vec<bool> = (0..exprs.len())
+            .map(|n| candidate[n] && !self.successors[n].iter().any(|&m| candidate[m]))
+            .collect();
+        let pool = if frontier.iter().any(|&f| f) {
+            &frontier
+        } else {
+            &candidate
+        };
+        // Then the one with the shortest plan; of those, the deepest (on the belief, then the
+        // most probable).
+        let mut best: Option<(usize, usize)> = None; // (remaining, node)
+        for n in (0..exprs.len()).filter(|&n| pool[n]) {
+            let Some(r) = self.plans[n].as_ref().map(|(l, _)| *l) else {
+                continue;
+            };
+            let deeper = |c: usize| {
+                let (d, dc) = (self.depth[n], self.depth[c]);
+                d > dc || (d == dc && filter && self.belief.nodes[n] > self.belief.nodes[c])
+            };
+            if best.is_none_or(|(cr, c)| r < cr || (r == cr && deeper(c))) {
+                best = Some((r, n));
             }
         }
         match best {
-            Some((_, n, sl)) => (n, sl),
+            Some((_, n)) => (n, std::mem::take(&mut bound[n])),
             None => (self.kb.start_index(), vec![cands[0]; n_vars]),
         }
     }
@@ -980,6 +1029,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
         self.history = None;
         self.tried.reset();
         self.belief.reset();
+        self.acted.clear();
         self.last_action = None;
         if let Some((f, active)) = &mut self.fallback {
             Policy::<D>::reset(f);
@@ -1099,27 +1149,13 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             };
             let doubtful = !flat && self.belief.persistent >= PERSISTENT_FLOOR && doubtful();
             if flat || doubtful {
-                if let Some((f, active)) = &mut self.fallback {
-                    if !*active {
-                        Policy::<D>::reset(f);
-                    }
-                    *active = true;
-                    let d: Decision<D> = f.act(s, mission);
-                    self.history = None;
-                    self.last_action = d.action.map(|a| D::action_name(a).to_string());
-                    return Decision {
-                        node: Some(self.kb.nodes[node].name.clone()),
-                        operator: Some(
-                            if flat {
-                                "fallback (flat belief)"
-                            } else {
-                                "fallback (doubtful binding)"
-                            }
-                            .into(),
-                        ),
-                        belief,
-                        ..d
-                    };
+                let why = if flat {
+                    "fallback (flat belief)"
+                } else {
+                    "fallback (doubtful binding)"
+                };
+                if let Some(d) = self.fallback_acts(s, mission, node, &belief, why) {
+                    return d;
                 }
             }
             if unsure
@@ -1130,17 +1166,32 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             {
                 edge = e;
             }
-            if let Some((_, active)) = &mut self.fallback {
-                *active = false;
-            }
         }
-        let e = &self.kb.edges[edge];
         let arg_vars = arg_vars_of(edge);
         let objects: Vec<usize> = arg_vars.iter().map(|&v| slots[v]).collect();
         let ids: Vec<u32> = objects
             .iter()
             .filter_map(|&o| now.objects.get(o).map(|x| x.id))
             .collect();
+        if self.acting == Acting::Filter {
+            // On the belief, repeats not avoided: the choice made from this state before, made
+            // again, goes round the same loop; the fallback takes this step.
+            if self.on_belief() && !self.tried.on && self.fallback.is_some() {
+                let choice = (edge, ids.clone());
+                let key = D::noise_hash(0, s);
+                if self.acted.get(&key) == Some(&choice) {
+                    let d = self.fallback_acts(s, mission, node, &belief, "fallback (loop)");
+                    if let Some(d) = d {
+                        return d;
+                    }
+                }
+                self.acted.insert(key, choice);
+            }
+            if let Some((_, active)) = &mut self.fallback {
+                *active = false;
+            }
+        }
+        let e = &self.kb.edges[edge];
         let mut probs = Vec::new();
         let mut history = None;
         let action = match &e.behaviour {
