@@ -211,3 +211,61 @@ fn unique_and_closed_constraints_label_the_other_objects_false() {
         );
     }
 }
+
+/// With nothing perceived (0.5 everywhere), what the KB forces wins over what abduction only
+/// chose: the witness of "some tool or shoe is not yet in the sink" may be any object, but a shoe
+/// set on a tool is a shoe (and so, by `at-most-one`, no tool), and the soap that never moves is
+/// neither (the last step's "every tool and shoe is in"). Every such label stands (weight 1);
+/// before, the chosen witnesses' labels contradicted the forced ones and both were dropped.
+#[test]
+fn labels_the_kb_forces_override_the_witnesses_abduction_chose() {
+    let kb = kb(Task::CleaningShoes);
+    let ds = demos(Task::CleaningShoes, Variant::Basic, 5);
+    let pred = |name: &str| kb.spec.predicate(name).unwrap().0 as u16;
+    let (shoe, tool) = (pred("is-shoe"), pred("is-tool"));
+    let results = all(
+        &kb,
+        &ds,
+        Synthetic::Uniform,
+        &indicatif::ProgressBar::hidden(),
+    )
+    .unwrap();
+    let mut checked = 0;
+    for (r, demo) in results.iter().zip(&ds.demos) {
+        let traj = abil::demos::DemoTrajectory::new(demo);
+        let kind = |l: &abil::abduce::PseudoLabel| {
+            use abil::domain::Trajectory;
+            let slot = traj.slot_of(l.t as usize, l.args[0] as usize).unwrap();
+            let parts = &traj.scenes[l.t as usize].objects[slot].parts;
+            *abil::envs::minibehavior::Kind::ALL
+                .iter()
+                .find(|k| k.info().index as u16 == parts[0])
+                .unwrap()
+        };
+        for l in &r.outcome.as_ref().unwrap().labels {
+            if l.pred != shoe && l.pred != tool {
+                continue;
+            }
+            let k = kind(l);
+            let truth = match k {
+                abil::envs::minibehavior::Kind::Shoe => l.pred == shoe,
+                abil::envs::minibehavior::Kind::Towel | abil::envs::minibehavior::Kind::Rag => {
+                    l.pred == tool
+                }
+                _ => false,
+            };
+            assert_eq!(
+                l.weight, 1.0,
+                "{k:?}: {} left unlabelled",
+                kb.spec.predicates[l.pred as usize].name
+            );
+            assert_eq!(
+                l.value, truth,
+                "{k:?}: {}",
+                kb.spec.predicates[l.pred as usize].name
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 0);
+}

@@ -114,13 +114,18 @@ impl<T: Trajectory, P: Perception> Scene<'_, T, P> {
         acc
     }
 
-    /// The learned literals the cheapest satisfying assignment asserts: `(pred, objects, value)`.
+    /// The learned literals the cheapest satisfying assignment asserts: `(pred, objects, value,
+    /// forced)`. A literal is forced where the given atoms leave no other way to satisfy `e`
+    /// (`forced` coming in: so far); under an `or` with more than one branch, or an `exists` with
+    /// more than one object, that the given atoms allow, it is a choice: the cheapest, which
+    /// follows the perception being trained and gives way to what the KB forces.
     pub fn labels(
         &self,
         e: &Expr,
         slots: &mut Vec<usize>,
         t: usize,
-        out: &mut Vec<(u16, Vec<usize>, bool)>,
+        forced: bool,
+        out: &mut Vec<(u16, Vec<usize>, bool, bool)>,
     ) {
         match e {
             Expr::Const(_) => {}
@@ -130,18 +135,25 @@ impl<T: Trajectory, P: Perception> Scene<'_, T, P> {
                         *pred,
                         args.iter().map(|&s| slots[s as usize]).collect(),
                         !*neg,
+                        forced,
                     ));
                 }
             }
-            Expr::And(xs) => xs.iter().for_each(|x| self.labels(x, slots, t, out)),
+            Expr::And(xs) => xs
+                .iter()
+                .for_each(|x| self.labels(x, slots, t, forced, out)),
             Expr::Or(xs) => {
-                let best = xs
-                    .iter()
-                    .enumerate()
-                    .map(|(i, x)| (i, self.cost(x, slots, t)))
-                    .fold((0, f32::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+                let mut best = (0, f32::INFINITY);
+                let mut possible = 0;
+                for (i, x) in xs.iter().enumerate() {
+                    let c = self.cost(x, slots, t);
+                    possible += usize::from(c.is_finite());
+                    if c < best.1 {
+                        best = (i, c);
+                    }
+                }
                 if let Some(x) = xs.get(best.0) {
-                    self.labels(x, slots, t, out);
+                    self.labels(x, slots, t, forced && possible <= 1, out);
                 }
             }
             Expr::Exists { slot, body } | Expr::Forall { slot, body } => {
@@ -152,19 +164,21 @@ impl<T: Trajectory, P: Perception> Scene<'_, T, P> {
                 if matches!(e, Expr::Forall { .. }) {
                     for o in 0..self.traj.n_objects() {
                         slots[s] = o;
-                        self.labels(body, slots, t, out);
+                        self.labels(body, slots, t, forced, out);
                     }
                 } else {
                     let mut best = (0, f32::INFINITY);
+                    let mut possible = 0;
                     for o in 0..self.traj.n_objects() {
                         slots[s] = o;
                         let c = self.cost(body, slots, t);
+                        possible += usize::from(c.is_finite());
                         if c < best.1 {
                             best = (o, c);
                         }
                     }
                     slots[s] = best.0;
-                    self.labels(body, slots, t, out);
+                    self.labels(body, slots, t, forced && possible <= 1, out);
                 }
             }
         }

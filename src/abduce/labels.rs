@@ -17,21 +17,28 @@ impl Abductor<'_> {
         path: &Path,
     ) -> Vec<PseudoLabel> {
         let n = scene.traj.n_states();
-        // (t, pred, args) → (value, weight); hashed for speed, read in key order wherever the
-        // order decides anything, so the result is the same as with an ordered map.
-        let mut map: FxMap<AtomAt, (bool, f32)> = FxMap::default();
+        // (t, pred, args) → (value, weight, forced); hashed for speed, read in key order wherever
+        // the order decides anything, so the result is the same as with an ordered map. A label
+        // is forced where the KB and the given atoms leave no other way, else a choice (the
+        // cheapest witness of an `exists`, branch of an `or`): a forced label overrides a choice,
+        // two forced ones that disagree, or two choices, leave the atom unlabelled (weight 0).
+        let mut map: FxMap<AtomAt, (bool, f32, bool)> = FxMap::default();
         fn put(
-            map: &mut FxMap<AtomAt, (bool, f32)>,
+            map: &mut FxMap<AtomAt, (bool, f32, bool)>,
             t: usize,
             pred: u16,
             args: &[usize],
             value: bool,
+            forced: bool,
         ) {
             let v = map
                 .entry((t as u16, pred, Args::of(args)))
-                .or_insert((value, 1.0));
-            if v.0 != value {
-                v.1 = 0.0;
+                .or_insert((value, 1.0, forced));
+            match (v.2, forced) {
+                (false, true) => *v = (value, 1.0, true),
+                (true, false) => {}
+                _ if v.0 != value => v.1 = 0.0,
+                _ => {}
             }
         }
         // 1. What each step's node asserts.
@@ -39,9 +46,9 @@ impl Abductor<'_> {
         for t in 0..n {
             raw.clear();
             let mut slots = a.binding_at(t);
-            scene.labels(&ckb.nodes[path.nodes[t]], &mut slots, t, &mut raw);
-            for (pred, args, value) in raw.drain(..) {
-                put(&mut map, t, pred, &args, value);
+            scene.labels(&ckb.nodes[path.nodes[t]], &mut slots, t, true, &mut raw);
+            for (pred, args, value, forced) in raw.drain(..) {
+                put(&mut map, t, pred, &args, value, forced);
             }
         }
         // 2. Effects: an atom changes where an edge adds or deletes it and keeps its value between.
@@ -59,49 +66,62 @@ impl Abductor<'_> {
                     Some(&(_, v)) => v,
                     None => !list[0].1,
                 };
-                put(&mut map, t, *pred, objs, value);
+                put(&mut map, t, *pred, objs, value, true);
             }
         }
         // 3. Static predicates hold at every step once labelled at one.
-        let mut statics: Vec<(AtomAt, bool)> = map
+        let mut statics: Vec<(AtomAt, bool, bool)> = map
             .iter()
             .filter(|(k, v)| ckb.is_static[k.1 as usize] && v.1 > 0.0)
-            .map(|(k, v)| (*k, v.0))
+            .map(|(k, v)| (*k, v.0, v.2))
             .collect();
         statics.sort_unstable_by_key(|a| a.0);
-        for ((_, pred, args), value) in statics {
+        for ((_, pred, args), value, forced) in statics {
             let objs: Vec<usize> = args.as_slice().iter().map(|&a| a as usize).collect();
             for t in 0..n {
-                put(&mut map, t, pred, &objs, value);
+                put(&mut map, t, pred, &objs, value, forced);
             }
         }
         // 4. Integrity constraints: one member true makes the others false; exactly-one with all
         //    others false makes the last true.
         for (kind, group) in ckb.groups.iter().filter(|(k, _)| k.per_object()) {
-            let mut per: BTreeMap<(u16, u16), Vec<(u16, bool)>> = BTreeMap::new();
-            for ((t, pred, args), (value, w)) in &map {
+            let mut per: BTreeMap<(u16, u16), Vec<(u16, bool, bool)>> = BTreeMap::new();
+            for ((t, pred, args), (value, w, forced)) in &map {
                 if *w > 0.0 && args.1 == 1 && group.contains(pred) {
                     per.entry((*t, args.0[0]))
                         .or_default()
-                        .push((*pred, *value));
+                        .push((*pred, *value, *forced));
                 }
             }
             for ((t, o), mut known) in per {
                 known.sort_unstable();
-                if let Some(&(p, _)) = known.iter().find(|(_, v)| *v) {
+                // A member forced true before one chosen true.
+                let truth = known
+                    .iter()
+                    .find(|(_, v, f)| *v && *f)
+                    .or_else(|| known.iter().find(|(_, v, _)| *v));
+                if let Some(&(p, _, forced)) = truth {
                     for &q in group {
                         if q != p {
-                            put(&mut map, t as usize, q, &[o as usize], false);
+                            put(&mut map, t as usize, q, &[o as usize], false, forced);
                         }
                     }
                 } else if *kind == ConstraintKind::ExactlyOne {
                     let unknown: Vec<u16> = group
                         .iter()
                         .copied()
-                        .filter(|q| !known.iter().any(|(p, _)| p == q))
+                        .filter(|q| !known.iter().any(|(p, _, _)| p == q))
                         .collect();
+                    let forced = known.iter().all(|(_, _, f)| *f);
                     if unknown.len() == 1 {
-                        put(&mut map, t as usize, unknown[0], &[o as usize], true);
+                        put(
+                            &mut map,
+                            t as usize,
+                            unknown[0],
+                            &[o as usize],
+                            true,
+                            forced,
+                        );
                     }
                 }
             }
@@ -112,15 +132,17 @@ impl Abductor<'_> {
             .iter()
             .filter(|(k, _)| *k == ConstraintKind::Unique)
         {
-            let mut holders: Vec<(u16, u16, u16)> = map
+            let mut holders: Vec<(u16, u16, u16, bool)> = map
                 .iter()
-                .filter(|((_, p, args), (v, w))| *v && *w > 0.0 && args.1 == 1 && group.contains(p))
-                .map(|((t, p, args), _)| (*t, *p, args.0[0]))
+                .filter(|((_, p, args), (v, w, _))| {
+                    *v && *w > 0.0 && args.1 == 1 && group.contains(p)
+                })
+                .map(|((t, p, args), (_, _, f))| (*t, *p, args.0[0], *f))
                 .collect();
             holders.sort_unstable();
-            for (t, p, o) in holders {
+            for (t, p, o, forced) in holders {
                 for other in (0..scene.traj.n_objects()).filter(|&x| x != o as usize) {
-                    put(&mut map, t as usize, p, &[other], false);
+                    put(&mut map, t as usize, p, &[other], false, forced);
                 }
             }
         }
@@ -143,15 +165,15 @@ impl Abductor<'_> {
             for t in 0..n {
                 for (o, _) in bound.iter().enumerate().filter(|(_, b)| !**b) {
                     for &p in &closed {
-                        put(&mut map, t, p, &[o], false);
+                        put(&mut map, t, p, &[o], false, true);
                     }
                 }
             }
         }
-        let mut all: Vec<(AtomAt, (bool, f32))> = map.into_iter().collect();
+        let mut all: Vec<(AtomAt, (bool, f32, bool))> = map.into_iter().collect();
         all.sort_unstable_by_key(|a| a.0);
         all.into_iter()
-            .map(|((t, pred, args), (value, weight))| PseudoLabel {
+            .map(|((t, pred, args), (value, weight, _))| PseudoLabel {
                 t,
                 pred,
                 args: args.as_slice().to_vec(),
