@@ -271,6 +271,50 @@ fn every_trace_replays_step_for_step() {
     assert!(steps > 8_000, "{steps} steps replayed");
 }
 
+/// `front-free-k` and `front-free-in`, given atoms read from the state, tell before each of the
+/// authors' `drop_k` and `drop_in` with something in hand whether their env put the object down
+/// (or in): a shelf cell that already holds a book takes no other, nor a sink cell with a plant.
+#[test]
+fn front_free_tells_whether_the_authors_drop_puts_the_object_down() {
+    use abil::envs::minibehavior::MbState;
+    use abil::envs::minibehavior::state::Pred;
+    let mut all = records("traces.jsonl");
+    all.extend(records("traces-file-cabinet-patched-expert.jsonl"));
+    let (mut checked, mut refused, mut wrong) = (0, 0, Vec::new());
+    for r in &all {
+        let mut w = r.initial.level.to_world().unwrap();
+        for (s, name) in r.steps.iter().zip(&r.actions) {
+            let a = Action::from_name(name).unwrap();
+            let pred = match a {
+                Action::Drop(k) => Some((Pred::FrontFree(k as i8), format!("front-free-{k}"))),
+                Action::DropIn => Some((Pred::FrontFreeIn, "front-free-in".to_string())),
+                _ => None,
+            };
+            if let (Some((pred, k)), Some(_)) = (pred, w.carrying) {
+                let free = pred.holds(&MbState::of(&w), &[]);
+                checked += 1;
+                refused += usize::from(!s.action_effective);
+                if free != s.action_effective {
+                    wrong.push(format!(
+                        "{} {} seed {} t={}: {k} {free}, the drop effective {}",
+                        r.task, r.variant, r.seed, s.t, s.action_effective
+                    ));
+                }
+            }
+            w.step(a);
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "{} of {checked} drops:\n{}",
+        wrong.len(),
+        wrong.join("\n")
+    );
+    assert!(checked > 300, "{checked} drops with something in hand");
+    assert!(refused > 0, "no drop refused: the test shows one side only");
+    eprintln!("{checked} drops checked, {refused} of them refused by the env");
+}
+
 #[test]
 fn a_level_survives_json_round_trip() {
     for r in records("traces.jsonl").iter().step_by(7) {

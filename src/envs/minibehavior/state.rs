@@ -54,6 +54,13 @@ pub struct MbState {
     pub dir: u8,
     pub carrying: Option<ObjId>,
     pub items: Vec<Item>,
+    /// The layers of the front cell that `drop_k` would put an object on (bit k = layer k): the
+    /// env's `Drop.drop_dims` there, which depends on walls and stacks the items alone do not
+    /// tell.
+    pub front_drops: u8,
+    /// `drop_in` at the front cell would put an object in (the env's `DropIn.drop_dims` there is
+    /// not empty): a sink cell already holding a plant takes no other.
+    pub front_takes_in: bool,
 }
 
 impl MbState {
@@ -79,11 +86,17 @@ impl MbState {
             states: 0,
             inside_of: None,
         }));
+        let front_drops = w
+            .drop_levels(w.front())
+            .into_iter()
+            .fold(0u8, |bits, l| bits | 1 << l);
         MbState {
             agent: w.agent,
             dir: w.dir,
             carrying: w.carrying,
             items,
+            front_drops,
+            front_takes_in: !w.drop_in_levels(w.front()).is_empty(),
         }
     }
     pub fn front(&self) -> Pos {
@@ -165,6 +178,13 @@ pub enum Pred {
     /// The object lies at level 0, 1 or 2 of its cell (`at-low`, `at-mid`, `at-top`): the level
     /// `pickup_k` reaches (the authors' `item-height`).
     Level(i8),
+    /// The cell in front of the agent has room at level 0, 1 or 2 (`front-free-low`, `-mid`,
+    /// `-top`): `drop_k` there puts the carried object down (a shelf cell already holding a book
+    /// does not take another).
+    FrontFree(i8),
+    /// The furniture in front of the agent has room inside at that cell (`front-free-in`):
+    /// `drop_in` there puts the carried object in.
+    FrontFreeIn,
 }
 
 /// The predicate's name in KBs.
@@ -227,6 +247,13 @@ pub fn predicates() -> Vec<(Pred, PredicateSpec)> {
     for (k, name) in ["at-low", "at-mid", "at-top"].into_iter().enumerate() {
         v.push((Pred::Level(k as i8), PredicateSpec::given(name, 1)));
     }
+    for (k, name) in ["front-free-low", "front-free-mid", "front-free-top"]
+        .into_iter()
+        .enumerate()
+    {
+        v.push((Pred::FrontFree(k as i8), PredicateSpec::given(name, 0)));
+    }
+    v.push((Pred::FrontFreeIn, PredicateSpec::given("front-free-in", 0)));
     v
 }
 
@@ -258,6 +285,8 @@ impl Pred {
             Pred::SameLocation => two(&|x, y| s.same_location(x, y)),
             Pred::NextTo => two(&|x, y| s.next_to(x, y)),
             Pred::Level(k) => one(&|o| !s.carried(o) && s.items[o].level == k),
+            Pred::FrontFree(k) => s.front_drops & (1 << k) != 0,
+            Pred::FrontFreeIn => s.front_takes_in,
             Pred::FrontNextTo => one(&|o| {
                 !s.carried(o)
                     && s.items[o].kind != Kind::Door
