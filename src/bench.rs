@@ -4,6 +4,7 @@
 use crate::babyai::expert::Planner;
 use crate::babyai::{Action, RuleSet, Task, Variant, tasks};
 use crate::demos::{Dataset, GenConfig, demo_seed, generate_one};
+use crate::domain::Domain;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
@@ -201,7 +202,6 @@ fn babyai(budget: Duration, report: &mut Report) {
 /// demos per task, replayed), oracle demos per task and variant, the learners' state (the top-down
 /// image and every crop), and abduction of 200 demos per task, oracle perception.
 fn tabletop(budget: Duration, report: &mut Report) {
-    use crate::domain::Domain;
     use crate::envs::tabletop::{self as tt, Tabletop};
     for task in tt::Task::ALL {
         let cfg = GenConfig::<Tabletop> {
@@ -297,7 +297,6 @@ fn tabletop(budget: Duration, report: &mut Report) {
 /// The household domain: env steps per task (random actions), expert demos per task and
 /// variant, and abduction of 200 demos per task, oracle perception, reported per 1000.
 fn household(budget: Duration, report: &mut Report) {
-    use crate::domain::Domain;
     use crate::envs::minibehavior::{self as mb, MiniBehavior};
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let stream: Vec<mb::Action> = (0..4096)
@@ -409,9 +408,10 @@ fn oracle_abduction<D: crate::domain::Domain>(
 }
 
 /// Time per evaluation episode of every agent in a folder of checkpoints (`<task>-seed<k>`
-/// folders, as `abil table --checkpoints` writes them), on the evaluation layouts the table used
-/// for that seed (`k + 1`), one thread. The success count is printed beside, so a row can be
-/// checked against its table.
+/// folders, as `abil table --checkpoints` writes them, of any domain), on the evaluation layouts
+/// the table used for that seed (`k + 1`), one thread, acting as the domain's manifest says
+/// (`[acting] avoid_repeats`). The success count is printed beside, so a row can be checked
+/// against its table.
 /// `filter`: ABIL agents act on a belief (readings taken to be wrong one time in a thousand: the
 /// checkpoints' own perception).
 pub fn policies(root: &std::path::Path, episodes: usize, filter: bool) -> Result<Report, String> {
@@ -421,11 +421,30 @@ pub fn policies(root: &std::path::Path, episodes: usize, filter: bool) -> Result
         .filter(|p| p.is_dir())
         .collect();
     dirs.sort();
+    let mut report = Report::default();
+    policies_of::<crate::babyai::BabyAi>(&dirs, episodes, filter, &mut report)?;
+    policies_of::<crate::envs::minibehavior::MiniBehavior>(&dirs, episodes, filter, &mut report)?;
+    policies_of::<crate::envs::tabletop::Tabletop>(&dirs, episodes, filter, &mut report)?;
+    if report.rows.is_empty() {
+        return Err(format!(
+            "{}: no `<task>-seed<k>` checkpoint folders (abil table … --checkpoints writes them)",
+            root.display()
+        ));
+    }
+    Ok(report)
+}
+
+/// [`policies`] for the folders whose task is one of `D`'s.
+fn policies_of<D: Domain>(
+    dirs: &[std::path::PathBuf],
+    episodes: usize,
+    filter: bool,
+    report: &mut Report,
+) -> Result<(), String> {
     // What the manifest evaluates a model trained on a task on (a zero-shot study's tasks for its
     // training mix), each with its KB and cap.
-    let manifest = crate::catalogue::manifest("babyai").map_err(|e| e.to_string())?;
+    let manifest = crate::catalogue::manifest(D::NAME).map_err(|e| e.to_string())?;
     let load = |p: &str| crate::catalogue::kb_file_or_bundled(p).map_err(|e| e.to_string());
-    let mut report = Report::default();
     for dir in dirs {
         let name = dir
             .file_name()
@@ -434,20 +453,29 @@ pub fn policies(root: &std::path::Path, episodes: usize, filter: bool) -> Result
             .to_string();
         let Some((task, seed)) = name
             .rsplit_once("-seed")
-            .and_then(|(t, s)| Some((Task::from_name(t)?, s.parse::<u64>().ok()?)))
+            .and_then(|(t, s)| Some((D::task_from_name(t)?, s.parse::<u64>().ok()?)))
         else {
             continue;
         };
-        let Some(entry) = manifest.task(task.name()) else {
-            return Err(format!("{}: no task `{}`", manifest.file, task.name()));
+        let Some(entry) = manifest.task(D::task_name(task)) else {
+            return Err(format!(
+                "{}: no task `{}`",
+                manifest.file,
+                D::task_name(task)
+            ));
         };
         let kb = load(&entry.kb)?;
-        let trained = crate::agent::checkpoint::load(&dir, &kb)
+        let trained = crate::agent::checkpoint::load(dir, &kb)
             .map_err(|e| format!("{}: {e}", dir.display()))?;
-        for e in manifest.evaluations_of(task.name()) {
-            let (Ok(etask), Some(variant)) =
-                (e.task.parse::<Task>(), Variant::from_name(&e.variant))
-            else {
+        for e in manifest.evaluations_of(D::task_name(task)) {
+            let etask = D::task_from_name(&e.task);
+            let variant = etask.and_then(|t| {
+                D::variants(t)
+                    .iter()
+                    .copied()
+                    .find(|&v| D::variant_name(v) == e.variant)
+            });
+            let (Some(etask), Some(variant)) = (etask, variant) else {
                 return Err(format!(
                     "{}: unknown task or variant in {e:?}",
                     manifest.file
@@ -457,11 +485,11 @@ pub fn policies(root: &std::path::Path, episodes: usize, filter: bool) -> Result
             for method in crate::policy::Method::ALL {
                 // The baselines run with the KB they were trained with, ABIL with the evaluation's.
                 let run_kb = if method.is_abil() { &ekb } else { &kb };
-                let Ok(mut policy) = crate::policy::from_checkpoint::<crate::babyai::BabyAi>(
-                    &trained, method, run_kb,
-                ) else {
+                let Ok(mut policy) = crate::policy::from_checkpoint::<D>(&trained, method, run_kb)
+                else {
                     continue;
                 };
+                policy.avoid_repeats(manifest.acting.avoid_repeats);
                 if filter {
                     policy.set_acting(crate::policy::Acting::Filter, 1e-3);
                 }
@@ -476,15 +504,15 @@ pub fn policies(root: &std::path::Path, episodes: usize, filter: bool) -> Result
                 report.rows.push(Row {
                     what: format!(
                         "{} {} {}{} (trained on {}, seed {seed})",
-                        etask.name(),
-                        variant.name(),
+                        D::task_name(etask),
+                        D::variant_name(variant),
                         method.name(),
                         if filter && method.is_abil() {
                             ", filter"
                         } else {
                             ""
                         },
-                        task.name()
+                        D::task_name(task)
                     ),
                     value: r.seconds_per_episode * 1e3,
                     unit: "ms/episode",
@@ -493,13 +521,7 @@ pub fn policies(root: &std::path::Path, episodes: usize, filter: bool) -> Result
             }
         }
     }
-    if report.rows.is_empty() {
-        return Err(format!(
-            "{}: no `<task>-seed<k>` checkpoint folders (abil table babyai --checkpoints writes them)",
-            root.display()
-        ));
-    }
-    Ok(report)
+    Ok(())
 }
 
 /// One network kind fitted by one trainer, for `abil bench --train`.

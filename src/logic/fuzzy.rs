@@ -9,6 +9,15 @@ pub trait Truth: Clone {
     fn and(&self, other: &Self) -> Self;
     fn or(&self, other: &Self) -> Self;
     fn not(&self) -> Self;
+    /// Whether `and` with any value leaves this one (false everywhere): the rest of a conjunction
+    /// or a `forall` need not be read. Never, unless a kind knows it cheaply.
+    fn is_false(&self) -> bool {
+        false
+    }
+    /// Whether `or` with any value leaves this one (true everywhere).
+    fn is_true(&self) -> bool {
+        false
+    }
 }
 
 /// Where atom values come from.
@@ -48,6 +57,13 @@ impl Truth for f32 {
     fn not(&self) -> Self {
         1.0 - self
     }
+    // Truth values lie in [0, 1]: min with 0 is 0, max with 1 is 1.
+    fn is_false(&self) -> bool {
+        *self <= 0.0
+    }
+    fn is_true(&self) -> bool {
+        *self >= 1.0
+    }
 }
 
 /// Evaluates `e` with variable slots `slots` (KB variables already bound; quantifiers fill the rest).
@@ -55,20 +71,49 @@ pub fn eval<T: Truth>(e: &Expr, slots: &mut Vec<usize>, src: &impl AtomValues<T>
     match e {
         Expr::Const(b) => src.constant(if *b { 1.0 } else { 0.0 }),
         Expr::Lit { pred, args, neg } => {
-            let objs: Vec<usize> = args.iter().map(|&s| slots[s as usize]).collect();
-            let v = src.atom(*pred, &objs);
+            // The atom's objects on the stack: this runs once per atom per candidate binding.
+            let mut buf = [0usize; 4];
+            let v = if args.len() <= buf.len() {
+                for (b, &a) in buf.iter_mut().zip(args) {
+                    *b = slots[a as usize];
+                }
+                src.atom(*pred, &buf[..args.len()])
+            } else {
+                let objs: Vec<usize> = args.iter().map(|&s| slots[s as usize]).collect();
+                src.atom(*pred, &objs)
+            };
             if *neg { v.not() } else { v }
         }
-        Expr::And(xs) => fold(
-            xs.iter().map(|x| eval(x, slots, src)),
-            |a, b| a.and(&b),
-            || src.constant(1.0),
-        ),
-        Expr::Or(xs) => fold(
-            xs.iter().map(|x| eval(x, slots, src)),
-            |a, b| a.or(&b),
-            || src.constant(0.0),
-        ),
+        Expr::And(xs) => {
+            let mut acc: Option<T> = None;
+            for x in xs {
+                let v = eval(x, slots, src);
+                let a = match acc {
+                    None => v,
+                    Some(a) => a.and(&v),
+                };
+                if a.is_false() {
+                    return a;
+                }
+                acc = Some(a);
+            }
+            acc.unwrap_or_else(|| src.constant(1.0))
+        }
+        Expr::Or(xs) => {
+            let mut acc: Option<T> = None;
+            for x in xs {
+                let v = eval(x, slots, src);
+                let a = match acc {
+                    None => v,
+                    Some(a) => a.or(&v),
+                };
+                if a.is_true() {
+                    return a;
+                }
+                acc = Some(a);
+            }
+            acc.unwrap_or_else(|| src.constant(0.0))
+        }
         Expr::Exists { slot, body } | Expr::Forall { slot, body } => {
             let exists = matches!(e, Expr::Exists { .. });
             let s = *slot as usize;
@@ -79,21 +124,20 @@ pub fn eval<T: Truth>(e: &Expr, slots: &mut Vec<usize>, src: &impl AtomValues<T>
             for o in 0..src.n_objects() {
                 slots[s] = o;
                 let v = eval(body, slots, src);
-                acc = Some(match acc {
+                let a = match acc {
                     None => v,
                     Some(a) if exists => a.or(&v),
                     Some(a) => a.and(&v),
-                });
+                };
+                if (exists && a.is_true()) || (!exists && a.is_false()) {
+                    // The slot as the full loop leaves it.
+                    slots[s] = src.n_objects() - 1;
+                    return a;
+                }
+                acc = Some(a);
             }
             acc.unwrap_or_else(|| src.constant(if exists { 0.0 } else { 1.0 }))
         }
-    }
-}
-
-fn fold<T>(mut it: impl Iterator<Item = T>, f: impl Fn(T, T) -> T, empty: impl Fn() -> T) -> T {
-    match it.next() {
-        None => empty(),
-        Some(first) => it.fold(first, f),
     }
 }
 
@@ -150,5 +194,79 @@ mod tests {
         let a = run("!(exists o. p(o))", &[], &[]);
         let b = run("forall o. !p(o)", &[], &[]);
         assert_eq!(a, b);
+    }
+
+    /// One state's values, read both as `f32` (which stops a conjunction at 0 and a disjunction
+    /// at 1) and as a one-step `Series` (which reads every part): the same value, and the
+    /// quantifier slots it reaches left as the full loop leaves them.
+    #[test]
+    fn stopping_early_on_one_state_gives_what_reading_everything_gives() {
+        use rand::{RngExt, SeedableRng};
+        struct One(Vec<f32>);
+        impl AtomValues<f32> for One {
+            fn n_objects(&self) -> usize {
+                3
+            }
+            fn atom(&self, pred: u16, args: &[usize]) -> f32 {
+                self.0[(pred as usize * 9 + args[0] * 3 + args.get(1).copied().unwrap_or(0)) % 18]
+            }
+            fn constant(&self, v: f32) -> f32 {
+                v
+            }
+        }
+        impl AtomValues<Series> for One {
+            fn n_objects(&self) -> usize {
+                3
+            }
+            fn atom(&self, pred: u16, args: &[usize]) -> Series {
+                Series(vec![AtomValues::<f32>::atom(self, pred, args)])
+            }
+            fn constant(&self, v: f32) -> Series {
+                Series(vec![v])
+            }
+        }
+        fn random_expr(rng: &mut impl RngExt, depth: u32, bound: u8) -> Expr {
+            match rng.random_range(0..if depth == 0 { 2 } else { 6 }) {
+                0 | 1 => Expr::Lit {
+                    pred: rng.random_range(0..2),
+                    args: (0..rng.random_range(1..3))
+                        .map(|_| rng.random_range(0..bound))
+                        .collect(),
+                    neg: rng.random_bool(0.5),
+                },
+                2 => Expr::And((0..3).map(|_| random_expr(rng, depth - 1, bound)).collect()),
+                3 => Expr::Or((0..3).map(|_| random_expr(rng, depth - 1, bound)).collect()),
+                4 => Expr::Exists {
+                    slot: bound,
+                    body: Box::new(random_expr(rng, depth - 1, bound + 1)),
+                },
+                _ => Expr::Forall {
+                    slot: bound,
+                    body: Box::new(random_expr(rng, depth - 1, bound + 1)),
+                },
+            }
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (mut stopped, mut n) = (0, 0);
+        for _ in 0..2000 {
+            let values = One((0..18)
+                .map(|_| [0.0, 0.3, 0.7, 1.0][rng.random_range(0..4)])
+                .collect());
+            let e = random_expr(&mut rng, 4, 1);
+            let (mut a, mut b) = (vec![1usize], vec![1usize]);
+            let fast: f32 = eval(&e, &mut a, &values);
+            let full: Series = eval(&e, &mut b, &values);
+            assert_eq!(fast, full.0[0], "{e:?}");
+            // A quantifier not reached leaves its slot unsized; one reached leaves it as the
+            // full loop does.
+            let k = a.len().min(b.len());
+            assert_eq!(a[..k], b[..k], "{e:?}");
+            n += 1;
+            stopped += usize::from(fast == 0.0 || fast == 1.0);
+        }
+        assert!(
+            stopped > n / 4,
+            "{stopped} of {n} formulas settle at 0 or 1"
+        );
     }
 }

@@ -650,6 +650,11 @@ impl<'k> AbilPolicy<'k> {
     /// the conjunction (fuzzy min) of `terms`; returns its value.
     /// Ties on `view` (a belief's values saturate near 0 and 1) are broken by `tie`'s values
     /// (this step's readings), when given.
+    ///
+    /// The bindings are read in order (`vars[0]` fastest), the first best kept, as a full
+    /// enumeration would; but the search assigns one variable at a time and reads each conjunct as
+    /// soon as its variables are bound, so a branch whose conjuncts already fall below the best
+    /// (not facing this object) is left unread: the value can only fall further.
     fn bind<V: AtomValues<f32>, W: AtomValues<f32>>(
         terms: &[&Expr],
         (view, tie): (&V, Option<&W>),
@@ -657,53 +662,120 @@ impl<'k> AbilPolicy<'k> {
         vars: &[usize],
         cands: &[usize],
     ) -> f32 {
-        let first = |sl: &mut Vec<usize>| {
-            terms
-                .iter()
-                .map(|e| eval(e, sl, view))
-                .fold(f32::MAX, f32::min)
-        };
-        let second = |sl: &mut Vec<usize>| match tie {
-            Some(t) => terms
-                .iter()
-                .map(|e| eval(e, sl, t))
-                .fold(f32::MAX, f32::min),
-            None => 0.0,
-        };
         if vars.is_empty() || cands.is_empty() {
-            return first(slots);
+            return terms
+                .iter()
+                .map(|e| eval(e, slots, view))
+                .fold(f32::MAX, f32::min);
         }
-        // The best so far: its value, its tie-break value once needed, its binding.
-        let mut best: (f32, Option<f32>, Vec<usize>) = (f32::MIN, None, slots.clone());
-        let mut idx = vec![0usize; vars.len()];
-        loop {
-            for (k, &v) in vars.iter().enumerate() {
-                slots[v] = cands[idx[k]];
-            }
-            let val = first(slots);
-            if val > best.0 {
-                best = (val, None, slots.clone());
-            } else if val == best.0 && tie.is_some() {
-                let mine = second(slots);
-                let theirs = *best.1.get_or_insert_with(|| second(&mut best.2.clone()));
-                if mine > theirs {
-                    best = (val, Some(mine), slots.clone());
-                }
-            }
-            let mut k = 0;
-            loop {
-                if k == vars.len() {
-                    *slots = best.2;
-                    return best.0;
-                }
-                idx[k] += 1;
-                if idx[k] < cands.len() {
+        // The conjuncts, each at the level of the search where its last variable is bound
+        // (level 0: none of `vars`; the search binds `vars[n - 1]` first, `vars[0]` last).
+        let n = vars.len();
+        let mut parts = Vec::new();
+        for t in terms {
+            conjuncts(t, &mut parts);
+        }
+        let mut ready: Vec<Vec<&Expr>> = vec![Vec::new(); n + 1];
+        for e in parts {
+            let mut used = Vec::new();
+            vars_in(e, usize::MAX, &mut used);
+            let level = used
+                .iter()
+                .filter_map(|u| vars.iter().position(|v| v == u))
+                .map(|k| n - k)
+                .max()
+                .unwrap_or(0);
+            ready[level].push(e);
+        }
+        let mut search = Search {
+            ready,
+            view,
+            tie,
+            terms,
+            vars,
+            cands,
+            best: (f32::MIN, None, slots.clone()),
+        };
+        let mut root = f32::MAX;
+        for e in &search.ready[0] {
+            root = root.min(eval(e, slots, view));
+        }
+        search.go(0, root, slots);
+        *slots = search.best.2;
+        search.best.0
+    }
+}
+
+/// `e`'s top-level conjuncts (an empty conjunction is one, true).
+fn conjuncts<'e>(e: &'e Expr, out: &mut Vec<&'e Expr>) {
+    match e {
+        Expr::And(xs) if !xs.is_empty() => xs.iter().for_each(|x| conjuncts(x, out)),
+        _ => out.push(e),
+    }
+}
+
+/// [`AbilPolicy::bind`]'s depth-first search over bindings.
+struct Search<'a, V, W> {
+    ready: Vec<Vec<&'a Expr>>,
+    view: &'a V,
+    tie: Option<&'a W>,
+    terms: &'a [&'a Expr],
+    vars: &'a [usize],
+    cands: &'a [usize],
+    /// The best so far: its value, its tie-break value once needed, its binding.
+    best: (f32, Option<f32>, Vec<usize>),
+}
+
+impl<V: AtomValues<f32>, W: AtomValues<f32>> Search<'_, V, W> {
+    /// Binds the variable of `level` to each candidate in turn; `partial` is the min of the
+    /// conjuncts read so far.
+    fn go(&mut self, level: usize, partial: f32, slots: &mut Vec<usize>) {
+        let n = self.vars.len();
+        let v = self.vars[n - 1 - level];
+        for i in 0..self.cands.len() {
+            slots[v] = self.cands[i];
+            let mut p = partial;
+            for e in &self.ready[level + 1] {
+                if self.hopeless(p) {
                     break;
                 }
-                idx[k] = 0;
-                k += 1;
+                p = p.min(eval(e, slots, self.view));
+            }
+            if self.hopeless(p) {
+                continue;
+            }
+            if level + 1 < n {
+                self.go(level + 1, p, slots);
+                continue;
+            }
+            if p > self.best.0 {
+                self.best = (p, None, slots.clone());
+            } else if p == self.best.0
+                && let Some(t) = self.tie
+            {
+                let second = |sl: &mut Vec<usize>| {
+                    self.terms
+                        .iter()
+                        .map(|e| eval(e, sl, t))
+                        .fold(f32::MAX, f32::min)
+                };
+                let mine = second(slots);
+                let theirs = match self.best.1 {
+                    Some(x) => x,
+                    None => second(&mut self.best.2.clone()),
+                };
+                self.best.1 = Some(theirs);
+                if mine > theirs {
+                    self.best = (p, Some(mine), slots.clone());
+                }
             }
         }
+    }
+
+    /// No binding under a branch whose conjuncts are down to `p` can replace the best: a higher
+    /// value is needed, or with a tie-break an equal one.
+    fn hopeless(&self, p: f32) -> bool {
+        p < self.best.0 || (self.tie.is_none() && p <= self.best.0)
     }
 }
 
@@ -1302,7 +1374,118 @@ impl<D: Domain> Policy<D> for ExpertPolicy<D> {
 
 #[cfg(test)]
 mod tests {
-    use super::Tried;
+    use super::{AbilPolicy, Tried};
+    use crate::logic::{AtomValues, Expr, eval};
+    use rand::{RngExt, SeedableRng};
+
+    /// Values of two predicates (unary and binary) over five objects, some exact, some not.
+    struct Values(Vec<f32>);
+    impl AtomValues<f32> for Values {
+        fn n_objects(&self) -> usize {
+            5
+        }
+        fn atom(&self, pred: u16, args: &[usize]) -> f32 {
+            let b = args.get(1).copied().unwrap_or(0);
+            self.0[(pred as usize * 25 + args[0] * 5 + b) % self.0.len()]
+        }
+        fn constant(&self, v: f32) -> f32 {
+            v
+        }
+    }
+
+    /// The binding every assignment read in order gives (vars[0] fastest, the first best kept,
+    /// ties on equal values broken by `tie`).
+    fn exhaustive(
+        terms: &[&Expr],
+        view: &Values,
+        tie: Option<&Values>,
+        slots: &mut Vec<usize>,
+        vars: &[usize],
+        cands: &[usize],
+    ) -> f32 {
+        let value = |sl: &mut Vec<usize>, v: &Values| {
+            terms
+                .iter()
+                .map(|e| eval(e, sl, v))
+                .fold(f32::MAX, f32::min)
+        };
+        let mut best: (f32, Option<f32>, Vec<usize>) = (f32::MIN, None, slots.clone());
+        let mut idx = vec![0usize; vars.len()];
+        loop {
+            for (k, &v) in vars.iter().enumerate() {
+                slots[v] = cands[idx[k]];
+            }
+            let val = value(slots, view);
+            if val > best.0 {
+                best = (val, None, slots.clone());
+            } else if let (true, Some(t)) = (val == best.0, tie) {
+                let mine = value(slots, t);
+                let theirs = *best.1.get_or_insert_with(|| value(&mut best.2.clone(), t));
+                if mine > theirs {
+                    best = (val, Some(mine), slots.clone());
+                }
+            }
+            let mut k = 0;
+            loop {
+                if k == vars.len() {
+                    *slots = best.2;
+                    return best.0;
+                }
+                idx[k] += 1;
+                if idx[k] < cands.len() {
+                    break;
+                }
+                idx[k] = 0;
+                k += 1;
+            }
+        }
+    }
+
+    /// The search that leaves hopeless branches unread binds what reading every binding binds,
+    /// with and without a tie-break, on random conjunctions over three variables.
+    #[test]
+    fn binding_by_search_is_binding_by_enumeration() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let levels = [0.0, 0.2, 0.5, 0.8, 1.0];
+        let mut below_one = false;
+        for round in 0..3000 {
+            let view = Values((0..50).map(|_| levels[rng.random_range(0..5)]).collect());
+            let tie = Values((0..50).map(|_| levels[rng.random_range(0..5)]).collect());
+            let lit = |rng: &mut rand_chacha::ChaCha8Rng| Expr::Lit {
+                pred: rng.random_range(0..2),
+                args: (0..rng.random_range(1..3))
+                    .map(|_| rng.random_range(0..4))
+                    .collect(),
+                neg: rng.random_bool(0.4),
+            };
+            let term = |rng: &mut rand_chacha::ChaCha8Rng| match rng.random_range(0..4) {
+                0 => Expr::Or(vec![lit(rng), lit(rng)]),
+                1 => Expr::Exists {
+                    slot: 3,
+                    body: Box::new(Expr::And(vec![lit(rng), lit(rng)])),
+                },
+                _ => Expr::And((0..rng.random_range(0..4)).map(|_| lit(rng)).collect()),
+            };
+            let terms: Vec<Expr> = (0..rng.random_range(1..3))
+                .map(|_| term(&mut rng))
+                .collect();
+            let refs: Vec<&Expr> = terms.iter().collect();
+            let vars: Vec<usize> = [vec![0], vec![0, 1], vec![2, 0, 1]][round % 3].clone();
+            let cands: Vec<usize> = (0..rng.random_range(1..6)).collect();
+            for tie in [None, Some(&tie)] {
+                let (mut a, mut b) = (vec![4usize; 4], vec![4usize; 4]);
+                let fast = AbilPolicy::bind(&refs, (&view, tie), &mut a, &vars, &cands);
+                let full = exhaustive(&refs, &view, tie, &mut b, &vars, &cands);
+                assert_eq!(fast, full, "{terms:?}");
+                assert_eq!(a[..3], b[..3], "{terms:?} {vars:?}");
+                below_one |= fast < 1.0;
+            }
+        }
+        assert!(
+            below_one,
+            "every binding satisfied every conjunction: nothing to choose"
+        );
+    }
 
     #[test]
     fn tried_takes_the_next_best_action_in_a_state_it_has_acted_from() {
