@@ -84,35 +84,17 @@ pub fn eval<T: Truth>(e: &Expr, slots: &mut Vec<usize>, src: &impl AtomValues<T>
             };
             if *neg { v.not() } else { v }
         }
-        Expr::And(xs) => {
+        Expr::And(xs) | Expr::Or(xs) => {
+            let conj = matches!(e, Expr::And(_));
             let mut acc: Option<T> = None;
             for x in xs {
-                let v = eval(x, slots, src);
-                let a = match acc {
-                    None => v,
-                    Some(a) => a.and(&v),
-                };
-                if a.is_false() {
+                let (a, settled) = join(conj, acc, eval(x, slots, src));
+                if settled {
                     return a;
                 }
                 acc = Some(a);
             }
-            acc.unwrap_or_else(|| src.constant(1.0))
-        }
-        Expr::Or(xs) => {
-            let mut acc: Option<T> = None;
-            for x in xs {
-                let v = eval(x, slots, src);
-                let a = match acc {
-                    None => v,
-                    Some(a) => a.or(&v),
-                };
-                if a.is_true() {
-                    return a;
-                }
-                acc = Some(a);
-            }
-            acc.unwrap_or_else(|| src.constant(0.0))
+            acc.unwrap_or_else(|| src.constant(if conj { 1.0 } else { 0.0 }))
         }
         Expr::Exists { slot, body } | Expr::Forall { slot, body } => {
             let exists = matches!(e, Expr::Exists { .. });
@@ -123,13 +105,8 @@ pub fn eval<T: Truth>(e: &Expr, slots: &mut Vec<usize>, src: &impl AtomValues<T>
             let mut acc: Option<T> = None;
             for o in 0..src.n_objects() {
                 slots[s] = o;
-                let v = eval(body, slots, src);
-                let a = match acc {
-                    None => v,
-                    Some(a) if exists => a.or(&v),
-                    Some(a) => a.and(&v),
-                };
-                if (exists && a.is_true()) || (!exists && a.is_false()) {
+                let (a, settled) = join(!exists, acc, eval(body, slots, src));
+                if settled {
                     // The slot as the full loop leaves it.
                     slots[s] = src.n_objects() - 1;
                     return a;
@@ -139,6 +116,18 @@ pub fn eval<T: Truth>(e: &Expr, slots: &mut Vec<usize>, src: &impl AtomValues<T>
             acc.unwrap_or_else(|| src.constant(if exists { 0.0 } else { 1.0 }))
         }
     }
+}
+
+/// `v` joined to what came before (`and` for a conjunction or `forall`, else `or`), and whether
+/// the result is settled: nothing after it can move it.
+fn join<T: Truth>(conj: bool, acc: Option<T>, v: T) -> (T, bool) {
+    let a = match acc {
+        None => v,
+        Some(a) if conj => a.and(&v),
+        Some(a) => a.or(&v),
+    };
+    let settled = if conj { a.is_false() } else { a.is_true() };
+    (a, settled)
 }
 
 #[cfg(test)]

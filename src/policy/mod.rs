@@ -663,10 +663,7 @@ impl<'k> AbilPolicy<'k> {
         cands: &[usize],
     ) -> f32 {
         if vars.is_empty() || cands.is_empty() {
-            return terms
-                .iter()
-                .map(|e| eval(e, slots, view))
-                .fold(f32::MAX, f32::min);
+            return conjunction(terms, slots, view);
         }
         // The conjuncts, each at the level of the search where its last variable is bound
         // (level 0: none of `vars`; the search binds `vars[n - 1]` first, `vars[0]` last).
@@ -704,6 +701,14 @@ impl<'k> AbilPolicy<'k> {
         *slots = search.best.2;
         search.best.0
     }
+}
+
+/// The fuzzy conjunction (min) of `terms` under `slots`.
+fn conjunction(terms: &[&Expr], slots: &mut Vec<usize>, values: &impl AtomValues<f32>) -> f32 {
+    terms
+        .iter()
+        .map(|e| eval(e, slots, values))
+        .fold(f32::MAX, f32::min)
 }
 
 /// `e`'s top-level conjuncts (an empty conjunction is one, true).
@@ -753,16 +758,10 @@ impl<V: AtomValues<f32>, W: AtomValues<f32>> Search<'_, V, W> {
             } else if p == self.best.0
                 && let Some(t) = self.tie
             {
-                let second = |sl: &mut Vec<usize>| {
-                    self.terms
-                        .iter()
-                        .map(|e| eval(e, sl, t))
-                        .fold(f32::MAX, f32::min)
-                };
-                let mine = second(slots);
+                let mine = conjunction(self.terms, slots, t);
                 let theirs = match self.best.1 {
                     Some(x) => x,
-                    None => second(&mut self.best.2.clone()),
+                    None => conjunction(self.terms, &mut self.best.2.clone(), t),
                 };
                 self.best.1 = Some(theirs);
                 if mine > theirs {
