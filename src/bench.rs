@@ -414,7 +414,14 @@ fn oracle_abduction<D: crate::domain::Domain>(
 /// against its table.
 /// `filter`: ABIL agents act on a belief (readings taken to be wrong one time in a thousand: the
 /// checkpoints' own perception).
-pub fn policies(root: &std::path::Path, episodes: usize, filter: bool) -> Result<Report, String> {
+/// With `burn`, each agent is timed twice: its networks on burn's layers (as acting was before
+/// the fused forward pass), then on the fused ones.
+pub fn policies(
+    root: &std::path::Path,
+    episodes: usize,
+    filter: bool,
+    burn: bool,
+) -> Result<Report, String> {
     let mut dirs: Vec<_> = std::fs::read_dir(root)
         .map_err(|e| format!("{}: {e}", root.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -422,9 +429,14 @@ pub fn policies(root: &std::path::Path, episodes: usize, filter: bool) -> Result
         .collect();
     dirs.sort();
     let mut report = Report::default();
-    policies_of::<crate::babyai::BabyAi>(&dirs, episodes, filter, &mut report)?;
-    policies_of::<crate::envs::minibehavior::MiniBehavior>(&dirs, episodes, filter, &mut report)?;
-    policies_of::<crate::envs::tabletop::Tabletop>(&dirs, episodes, filter, &mut report)?;
+    policies_of::<crate::babyai::BabyAi>(&dirs, episodes, (filter, burn), &mut report)?;
+    policies_of::<crate::envs::minibehavior::MiniBehavior>(
+        &dirs,
+        episodes,
+        (filter, burn),
+        &mut report,
+    )?;
+    policies_of::<crate::envs::tabletop::Tabletop>(&dirs, episodes, (filter, burn), &mut report)?;
     if report.rows.is_empty() {
         return Err(format!(
             "{}: no `<task>-seed<k>` checkpoint folders (abil table … --checkpoints writes them)",
@@ -438,7 +450,7 @@ pub fn policies(root: &std::path::Path, episodes: usize, filter: bool) -> Result
 fn policies_of<D: Domain>(
     dirs: &[std::path::PathBuf],
     episodes: usize,
-    filter: bool,
+    (filter, burn): (bool, bool),
     report: &mut Report,
 ) -> Result<(), String> {
     // What the manifest evaluates a model trained on a task on (a zero-shot study's tasks for its
@@ -482,7 +494,11 @@ fn policies_of<D: Domain>(
                 ));
             };
             let ekb = load(&e.kb)?;
-            for method in crate::policy::Method::ALL {
+            let paths: &[bool] = if burn { &[false, true] } else { &[true] };
+            for (method, &fused) in crate::policy::Method::ALL
+                .into_iter()
+                .flat_map(|m| paths.iter().map(move |f| (m, f)))
+            {
                 // The baselines run with the KB they were trained with, ABIL with the evaluation's.
                 let run_kb = if method.is_abil() { &ekb } else { &kb };
                 let Ok(mut policy) = crate::policy::from_checkpoint::<D>(&trained, method, run_kb)
@@ -490,6 +506,7 @@ fn policies_of<D: Domain>(
                     continue;
                 };
                 policy.avoid_repeats(manifest.acting.avoid_repeats);
+                policy.set_fused(fused);
                 if filter {
                     policy.set_acting(crate::policy::Acting::Filter, 1e-3);
                 }
@@ -503,7 +520,7 @@ fn policies_of<D: Domain>(
                 );
                 report.rows.push(Row {
                     what: format!(
-                        "{} {} {}{} (trained on {}, seed {seed})",
+                        "{} {} {}{}{} (trained on {}, seed {seed})",
                         D::task_name(etask),
                         D::variant_name(variant),
                         method.name(),
@@ -512,6 +529,7 @@ fn policies_of<D: Domain>(
                         } else {
                             ""
                         },
+                        if fused { "" } else { ", burn" },
                         D::task_name(task)
                     ),
                     value: r.seconds_per_episode * 1e3,

@@ -31,6 +31,10 @@ pub struct BenchArgs {
     /// With --policies: ABIL agents act on a belief over the KB's state (`--acting filter`).
     #[arg(long)]
     filter: bool,
+    /// With --policies: time each agent with its networks on burn's layers too (acting before the
+    /// fused forward pass), beside the fused ones.
+    #[arg(long)]
+    burn: bool,
     /// Measure training instead: examples per second, ms per step and the FLOP rate of every
     /// network kind, burn's autodiff against the fused passes, side by side.
     #[arg(long)]
@@ -56,7 +60,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             .map_err(anyhow::Error::msg);
     }
     if let Some(dir) = &args.policies {
-        return abil::bench::policies(dir, args.episodes, args.filter)
+        return abil::bench::policies(dir, args.episodes, args.filter, args.burn)
             .map(|r| print!("{}", r.to_markdown()))
             .map_err(anyhow::Error::msg);
     }

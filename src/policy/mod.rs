@@ -9,6 +9,7 @@ use crate::agent::tables::Tables;
 use crate::domain::{Domain, Scene, SceneSpec};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::logic::{AtomValues, Expr, compile, eval};
+use crate::nn::fused::{Batch, Frozen, NetKind};
 use crate::nn::policy::{SceneBatch, scene_batch};
 use burn::prelude::*;
 use serde::Serialize;
@@ -165,6 +166,9 @@ pub trait Policy<D: Domain> {
     /// How often a KB-driven policy's belief takes a reading to be wrong in every state (errors
     /// that stay put, [`Belief::persistent`]); the others ignore it.
     fn set_persistent_error(&mut self, _error: f32) {}
+    /// Whether the networks run on the fused layers (`nn::fused`, the default where a network has
+    /// them) or on burn's; the same numbers either way, up to float rounding.
+    fn set_fused(&mut self, _on: bool) {}
 }
 
 /// The actions a policy has taken from each state of the episode, by the state's hash, for
@@ -205,21 +209,23 @@ impl Tried {
     }
 }
 
-/// Scene (and bound-object) tensors for the states of one window, oldest first; `bound[i]` are
-/// the bound objects' slots in `states[i]` (empty: every scene object).
-fn window_tensors(
+/// A window of states (oldest first) as one batch of rows for the networks: each state's objects
+/// for the scene encoder, its `bound` objects (slots; all of them where none) for a module's
+/// object encoder, the mission's `goal` tokens on every row, and the decoder's action tokens
+/// (START, then the previous step's action) for a DT head.
+fn window_batch(
     states: &[&Scene],
     bound: &[Vec<usize>],
     spec: &SceneSpec,
-    device: &Device,
-) -> (SceneBatch, Tensor<3>) {
+    goal: &[i64],
+    prev_action: Option<usize>,
+) -> Batch {
     let scenes: Vec<Vec<usize>> = states
         .iter()
         .map(|s| features::behaviour_objects(s))
         .collect();
     let n = scenes.iter().map(Vec::len).max().unwrap_or(1).max(1);
     let k = bound.iter().map(Vec::len).max().unwrap_or(1).max(1);
-    let dim = spec.item_dim();
     let (mut robot, mut items, mut objs) = (Vec::new(), Vec::new(), Vec::new());
     for ((s, all), b) in states.iter().zip(&scenes).zip(bound) {
         robot.extend_from_slice(&s.agent);
@@ -228,31 +234,46 @@ fn window_tensors(
         features::push_scene_items(s, these, k, spec, &mut objs);
     }
     let t = states.len();
-    (
-        scene_batch(robot, items, t, n, device),
-        crate::nn::cube(objs, t, k, dim, device),
-    )
+    Batch {
+        windows: 1,
+        t,
+        robot,
+        items,
+        n,
+        bound: objs,
+        k,
+        goal: (0..t)
+            .flat_map(|_| goal.iter().map(|&g| g.max(0) as usize))
+            .collect(),
+        goal_width: goal.len(),
+        prev: std::iter::once(0)
+            .chain(prev_action.map(|a| a + 1))
+            .take(t)
+            .collect(),
+        target: vec![0],
+    }
 }
 
-/// The decoder's action tokens for a window: START, then the previous step's action.
-fn window_prev(prev_action: Option<usize>, device: &Device) -> Tensor<2, Int> {
-    let v: Vec<i64> = std::iter::once(0)
-        .chain(prev_action.map(|a| a as i64 + 1))
-        .collect();
-    let t = v.len();
-    Tensor::from_data(TensorData::new(v, [1, t]), device)
-}
-
-/// The mission's goal tokens for `rows` window rows.
-fn goal_tensor(
-    kb: &KnowledgeBase,
-    params: &[(String, String)],
-    rows: usize,
+/// A [`window_batch`] as burn tensors: scenes, bound objects `[T, K, item_dim]`, goal tokens
+/// `[T, width]` and the decoder's tokens `[1, T]`.
+fn burn_inputs(
+    b: &Batch,
     device: &Device,
-) -> Tensor<2, Int> {
-    let goal = goal_tokens(kb, params);
-    let width = goal.len();
-    Tensor::from_data(TensorData::new(goal.repeat(rows), [rows, width]), device)
+) -> (SceneBatch, Tensor<3>, Tensor<2, Int>, Tensor<2, Int>) {
+    let rows = b.rows();
+    let dim = b.bound.len() / (rows * b.k).max(1);
+    let ints = |v: &[usize], shape: [usize; 2]| {
+        Tensor::from_data(
+            TensorData::new(v.iter().map(|&t| t as i64).collect::<Vec<_>>(), shape),
+            device,
+        )
+    };
+    (
+        scene_batch(b.robot.clone(), b.items.clone(), rows, b.n, device),
+        crate::nn::cube(b.bound.clone(), rows, b.k, dim, device),
+        ints(&b.goal, [rows, b.goal_width]),
+        ints(&b.prev, [b.windows, b.t]),
+    )
 }
 
 /// The action named `name` with the numbers the network regressed for it (none where the domain's
@@ -294,10 +315,18 @@ pub struct BcPolicy<'k> {
     /// The previous step of the episode (its scene) and its action (DT).
     history: Option<(Scene, usize)>,
     tried: Tried,
+    /// The network on the fused layers, where it has them; used when `fused`.
+    frozen: Option<Frozen>,
+    fused: bool,
 }
 
 impl<'k> BcPolicy<'k> {
     pub fn new(kb: &'k KnowledgeBase, net: BaselineHead, actions: Vec<String>) -> BcPolicy<'k> {
+        let config = crate::agent::modules::baseline_config(kb, actions.len());
+        let frozen = match &net {
+            BaselineHead::Bc(n) => Frozen::of(n, NetKind::Bc, &config),
+            BaselineHead::Dt(n) => Frozen::of(n, NetKind::Dt, &config),
+        };
         BcPolicy {
             kb,
             net,
@@ -305,7 +334,21 @@ impl<'k> BcPolicy<'k> {
             device: crate::nn::inference_device(),
             history: None,
             tried: Tried::default(),
+            frozen,
+            fused: true,
         }
+    }
+
+    /// The network's outputs on a window.
+    fn outputs(&mut self, b: &Batch) -> Vec<f32> {
+        if let Some(f) = self.frozen.as_mut().filter(|_| self.fused) {
+            return f.logits(b).to_vec();
+        }
+        let (scene, _, goal, prev) = burn_inputs(b, &self.device);
+        crate::nn::to_vec(match &self.net {
+            BaselineHead::Bc(net) => net.forward(scene, goal),
+            BaselineHead::Dt(net) => net.forward(scene, goal, prev),
+        })
     }
 
     /// This policy, avoiding repeated actions or not ([`Tried`]).
@@ -325,6 +368,9 @@ impl<D: Domain> Policy<D> for BcPolicy<'_> {
     fn avoid_repeats(&mut self, on: bool) {
         self.tried.on = on;
     }
+    fn set_fused(&mut self, on: bool) {
+        self.fused = on;
+    }
     fn act(&mut self, s: &D::State, mission: &D::Mission) -> Decision<D> {
         let now = D::scene(s);
         // The window: this step, after the previous one for a DT head.
@@ -333,14 +379,9 @@ impl<D: Domain> Policy<D> for BcPolicy<'_> {
             None => (vec![&now], None),
         };
         let t = states.len();
-        let (scene, _) =
-            window_tensors(&states, &vec![vec![]; t], &self.kb.spec.scene, &self.device);
-        let goal = goal_tensor(self.kb, &D::mission_params(mission), t, &self.device);
-        let out = match &self.net {
-            BaselineHead::Bc(net) => net.forward(scene, goal),
-            BaselineHead::Dt(net) => net.forward(scene, goal, window_prev(prev, &self.device)),
-        };
-        let out = crate::nn::to_vec(out);
+        let goal = goal_tokens(self.kb, &D::mission_params(mission));
+        let batch = window_batch(&states, &vec![vec![]; t], &self.kb.spec.scene, &goal, prev);
+        let out = self.outputs(&batch);
         let (logits, values) = out.split_at(self.actions.len().min(out.len()));
         let i = self.tried.choose(D::noise_hash(0, s), logits);
         if self.net.kind() == HeadKind::Dt {
@@ -456,6 +497,9 @@ pub struct AbilPolicy<'k> {
     /// The baseline that acts where the belief is flat, or an irreversible primitive is not sure
     /// enough (filter only), and whether it acted last step.
     fallback: Option<(BcPolicy<'k>, bool)>,
+    /// Each module's network on the fused layers, where it has them; used when `fused`.
+    frozen: Vec<Option<Frozen>>,
+    fused: bool,
     /// The action executed last step (a primitive edge may have fired).
     last_action: Option<String>,
     /// From each node, where learned operators can take the agent in one step ([`learned_reach`]).
@@ -527,10 +571,22 @@ impl<'k> AbilPolicy<'k> {
                 Some((len, alts.into_iter().map(|(_, e)| e).collect()))
             })
             .collect();
+        let frozen = modules
+            .iter()
+            .map(|m| {
+                let config = crate::agent::modules::net_config(kb, m.actions.len());
+                match &m.net {
+                    ModuleHead::Bc(n) => Frozen::of(n, NetKind::Module, &config),
+                    ModuleHead::Dt(n) => Frozen::of(n, NetKind::ModuleDt, &config),
+                }
+            })
+            .collect();
         AbilPolicy {
             kb,
             tables,
             modules,
+            frozen,
+            fused: true,
             device: crate::nn::inference_device(),
             history: None,
             tried: Tried::default(),
@@ -1119,6 +1175,12 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
     fn set_persistent_error(&mut self, error: f32) {
         AbilPolicy::set_persistent_error(self, error);
     }
+    fn set_fused(&mut self, on: bool) {
+        self.fused = on;
+        if let Some((f, _)) = &mut self.fallback {
+            Policy::<D>::set_fused(f, on);
+        }
+    }
     fn act(&mut self, s: &D::State, mission: &D::Mission) -> Decision<D> {
         let params = D::mission_params(mission);
         let conditions = self.exprs(&params);
@@ -1267,55 +1329,67 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
         let mut history = None;
         let action = match &e.behaviour {
             Behaviour::Primitive { action, .. } => D::action_from_name(action),
-            Behaviour::Learned { .. } => self.modules.iter().find(|m| m.op == e.op).and_then(|m| {
-                let out = match &m.net {
-                    ModuleHead::Bc(net) => {
-                        let (scene, bound) = window_tensors(
-                            &[&now],
-                            std::slice::from_ref(&objects),
-                            &self.kb.spec.scene,
-                            &self.device,
+            Behaviour::Learned { .. } => {
+                self.modules
+                    .iter()
+                    .position(|m| m.op == e.op)
+                    .and_then(|mi| {
+                        let m = &self.modules[mi];
+                        let goal = goal_tokens(self.kb, &params);
+                        let batch = match &m.net {
+                            ModuleHead::Bc(_) => window_batch(
+                                &[&now],
+                                std::slice::from_ref(&objects),
+                                &self.kb.spec.scene,
+                                &goal,
+                                None,
+                            ),
+                            ModuleHead::Dt(_) => {
+                                // The window restarts with each operator, as in training.
+                                let prev = self.history.as_ref().filter(|h| h.edge == edge);
+                                let slots = |st: &Scene| -> Vec<usize> {
+                                    ids.iter()
+                                        .filter_map(|&id| features::scene_slot_of(st, id as usize))
+                                        .collect()
+                                };
+                                let (scenes, pa) = match prev {
+                                    Some(h) => (vec![&h.scene, &now], Some(h.action)),
+                                    None => (vec![&now], None),
+                                };
+                                let bound: Vec<Vec<usize>> =
+                                    scenes.iter().map(|st| slots(st)).collect();
+                                window_batch(&scenes, &bound, &self.kb.spec.scene, &goal, pa)
+                            }
+                        };
+                        let out = match self.frozen[mi].as_mut().filter(|_| self.fused) {
+                            Some(f) => f.logits(&batch).to_vec(),
+                            None => {
+                                let (scene, bound, goal, prev) = burn_inputs(&batch, &self.device);
+                                crate::nn::to_vec(match &m.net {
+                                    ModuleHead::Bc(net) => net.forward(scene, bound, goal),
+                                    ModuleHead::Dt(net) => net.forward(scene, bound, goal, prev),
+                                })
+                            }
+                        };
+                        let (logits, values) = out.split_at(m.actions.len().min(out.len()));
+                        probs = named_probs(&m.actions, logits);
+                        // The state as this operator sees it: the same scene under another operator or
+                        // binding is another choice.
+                        let key = ids.iter().fold(
+                            crate::domain::mix(D::noise_hash(0, s), edge as u64),
+                            |h, &id| crate::domain::mix(h, id as u64),
                         );
-                        net.forward(scene, bound, goal_tensor(self.kb, &params, 1, &self.device))
-                    }
-                    ModuleHead::Dt(net) => {
-                        // The window restarts with each operator, as in training.
-                        let prev = self.history.as_ref().filter(|h| h.edge == edge);
-                        let slots = |st: &Scene| -> Vec<usize> {
-                            ids.iter()
-                                .filter_map(|&id| features::scene_slot_of(st, id as usize))
-                                .collect()
-                        };
-                        let (scenes, pa) = match prev {
-                            Some(h) => (vec![&h.scene, &now], Some(h.action)),
-                            None => (vec![&now], None),
-                        };
-                        let bound: Vec<Vec<usize>> = scenes.iter().map(|st| slots(st)).collect();
-                        let (scene, bound) =
-                            window_tensors(&scenes, &bound, &self.kb.spec.scene, &self.device);
-                        let goal = goal_tensor(self.kb, &params, scenes.len(), &self.device);
-                        net.forward(scene, bound, goal, window_prev(pa, &self.device))
-                    }
-                };
-                let out = crate::nn::to_vec(out);
-                let (logits, values) = out.split_at(m.actions.len().min(out.len()));
-                probs = named_probs(&m.actions, logits);
-                // The state as this operator sees it: the same scene under another operator or
-                // binding is another choice.
-                let key = ids.iter().fold(
-                    crate::domain::mix(D::noise_hash(0, s), edge as u64),
-                    |h, &id| crate::domain::mix(h, id as u64),
-                );
-                let i = self.tried.choose(key, logits);
-                if m.net.kind() == HeadKind::Dt {
-                    history = Some(History {
-                        edge,
-                        scene: now.clone(),
-                        action: i,
-                    });
-                }
-                regressed_action::<D>(s, m.actions.get(i), values)
-            }),
+                        let i = self.tried.choose(key, logits);
+                        if m.net.kind() == HeadKind::Dt {
+                            history = Some(History {
+                                edge,
+                                scene: now.clone(),
+                                action: i,
+                            });
+                        }
+                        regressed_action::<D>(s, m.actions.get(i), values)
+                    })
+            }
         };
         self.history = history;
         self.last_action = action.map(|a| D::action_name(a).to_string());

@@ -116,6 +116,52 @@ impl Params {
     }
 }
 
+/// A trained network's forward pass on the fused layers, for acting: its weights read once from
+/// the burn module, its scratch kept between calls. At a batch of one window, burn's per-op work
+/// costs far more than the arithmetic, as in training.
+pub struct Frozen {
+    net: FusedNet,
+    params: Params,
+    caches: Caches,
+}
+
+impl Clone for Frozen {
+    fn clone(&self) -> Frozen {
+        Frozen {
+            net: self.net.clone(),
+            params: self.params.clone(),
+            caches: Caches::default(),
+        }
+    }
+}
+
+impl Frozen {
+    /// `m`, a network `kind` of shape `c`; `None` where the fused layers do not have it (a head
+    /// that regresses numbers, a module that reads goal tokens).
+    pub fn of<M: Module>(
+        m: &M,
+        kind: NetKind,
+        c: &crate::nn::policy::BehaviourNetConfig,
+    ) -> Option<Frozen> {
+        if c.action_values > 0 {
+            return None;
+        }
+        let params = Params::of(m);
+        let net = FusedNet::new(kind, c, &params.shapes)?;
+        Some(Frozen {
+            net,
+            params,
+            caches: Caches::default(),
+        })
+    }
+
+    /// The logits `[windows, n_actions]` of a batch (its targets unread).
+    pub fn logits(&mut self, b: &Batch) -> &[f32] {
+        self.net.forward(&self.params, b, &mut self.caches);
+        self.caches.logits()
+    }
+}
+
 /// AdamW as burn's (`burn::optim::AdamW`: decoupled weight decay `p ← p·(1 − lr·wd)`, then
 /// `p ← p − lr · m̂ / (√v̂ + ε)` with bias-corrected moments), in place over [`Params`].
 pub struct AdamW {

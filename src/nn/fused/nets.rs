@@ -117,6 +117,13 @@ pub struct Caches {
     logits: Vec<f32>,
 }
 
+impl Caches {
+    /// What the last forward pass gave.
+    pub fn logits(&self) -> &[f32] {
+        &self.logits
+    }
+}
+
 impl FusedNet {
     /// The network `kind` of config `c` over parameters of these shapes (those of the burn module
     /// `c` builds, in its visiting order); `None` if they do not match.

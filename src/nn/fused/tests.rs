@@ -252,3 +252,57 @@ fn the_fused_adamw_steps_as_burn_s_does() {
         }
     }
 }
+
+/// `kind` frozen from `net` (trained weights as a policy holds them, without autodiff) against
+/// burn's forward pass on one window of `t` states, as a policy acts.
+fn check_frozen<M: burn::module::Module>(
+    kind: NetKind,
+    c: &BehaviourNetConfig,
+    net: M,
+    t: usize,
+    logits: impl Fn(&M, Tensors) -> Tensor<2>,
+) {
+    let device = crate::nn::device();
+    let b = batch(1, t, 11 + t as u64);
+    let want = crate::nn::to_vec(logits(&net, tensors(&b, &device)));
+    let mut frozen = Frozen::of(&net, kind, c).expect("the layout matches");
+    let got = frozen.logits(&b).to_vec();
+    assert_eq!(want.len(), got.len(), "{kind:?}");
+    for (a, g) in want.iter().zip(&got) {
+        assert!(
+            (a - g).abs() < 1e-4,
+            "{kind:?}, t = {t}: {want:?} (burn) vs {got:?}"
+        );
+    }
+    // Its scratch kept between calls changes nothing.
+    assert_eq!(frozen.logits(&b), got.as_slice());
+}
+
+#[test]
+fn a_frozen_network_acts_as_burn_s_forward_pass() {
+    let device = crate::nn::device();
+    crate::nn::seed(&device, 12);
+    let c = config();
+    let m = config().with_n_tokens(0);
+    check_frozen(NetKind::Bc, &c, c.init_bc(&device), 1, |n, x| {
+        n.forward(x.scene, x.goal)
+    });
+    check_frozen(NetKind::Module, &m, m.init_module(&device), 1, |n, x| {
+        n.forward(x.scene, x.bound, x.goal)
+    });
+    for t in [1, 2] {
+        check_frozen(NetKind::Dt, &c, c.init_dt(&device), t, |n, x| {
+            n.forward(x.scene, x.goal, x.prev)
+        });
+        check_frozen(
+            NetKind::ModuleDt,
+            &m,
+            m.init_module_dt(&device),
+            t,
+            |n, x| n.forward(x.scene, x.bound, x.goal, x.prev),
+        );
+    }
+    // A head that regresses numbers has no fused layers: burn acts.
+    let r = config().with_action_values(4);
+    assert!(Frozen::of(&r.init_bc(&device), NetKind::Bc, &r).is_none());
+}
