@@ -6,12 +6,17 @@
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
 
-/// Whether this CPU runs the kernel (checked once).
+/// Whether this CPU runs the kernel (checked once). `ABIL_KERNEL=gemm` in the environment
+/// multiplies with gemm even where it does: the two round differently, so a report made on a CPU
+/// without AVX-512 is reproduced bit for bit only that way.
 pub fn available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         static AVX512: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-        *AVX512.get_or_init(|| is_x86_feature_detected!("avx512f"))
+        *AVX512.get_or_init(|| {
+            is_x86_feature_detected!("avx512f")
+                && std::env::var_os("ABIL_KERNEL").is_none_or(|v| v != "gemm")
+        })
     }
     #[cfg(not(target_arch = "x86_64"))]
     false
