@@ -57,6 +57,10 @@ pub struct TableArgs {
     /// `autodiff` (burn's tape, the path before them; kept for the speed comparison).
     #[arg(long, value_parser = Choice::<Trainer>::new("trainer"))]
     trainer: Option<Trainer>,
+    /// Optimiser steps over which the DT heads' learning rate rises linearly from 0 (DT and
+    /// ABIL-DT alike; default 0, the protocol's constant rate).
+    #[arg(long, value_name = "STEPS")]
+    dt_warmup: Option<usize>,
     /// Whether every policy, back in a state it has acted from, takes its best action not yet
     /// taken there (`avoid`) or its argmax again (`repeat`, the authors'); default: the
     /// manifest's `[acting] avoid_repeats`.
@@ -341,6 +345,9 @@ pub fn run(a: &TableArgs) -> Result<()> {
     }
     if let Some(t) = a.trainer {
         cfg.behaviour.trainer = t.into();
+    }
+    if let Some(w) = a.dt_warmup {
+        cfg.behaviour.dt_warmup = w;
     }
     cfg.validate()?;
     let out_dir = a

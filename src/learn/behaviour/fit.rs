@@ -213,7 +213,7 @@ fn fit_limited<M: burn::module::Module>(
             sum += loss.clone().into_scalar::<f32>() as f64;
             n += 1;
             let grads = GradientsParams::from_grads(loss.backward(), &net);
-            net = optim.step(cfg.lr, net, grads);
+            net = optim.step(cfg.lr_at(head, stats.steps), net, grads);
             stats.steps += 1;
             stats.examples += ex.len();
         }
@@ -291,7 +291,7 @@ fn fit_fused(
             };
             sum += loss as f64;
             n += 1;
-            optim.step(cfg.lr, &mut params, &grads);
+            optim.step(cfg.lr_at(head, stats.steps), &mut params, &grads);
             stats.steps += 1;
             stats.examples += ex.len();
         }

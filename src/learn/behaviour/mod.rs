@@ -64,6 +64,10 @@ pub struct BehaviourConfig {
     pub seed: u64,
     /// Fused by default; dropout always trains on burn's tape.
     pub trainer: Trainer,
+    /// Optimiser steps over which a DT head's learning rate rises linearly to `lr` (0: none, the
+    /// protocol's).
+    #[serde(default)]
+    pub dt_warmup: usize,
 }
 
 impl Default for BehaviourConfig {
@@ -78,6 +82,7 @@ impl Default for BehaviourConfig {
             lr: 5e-4,
             seed: 33,
             trainer: Trainer::Fused,
+            dt_warmup: 0,
         }
     }
 }
@@ -89,6 +94,15 @@ impl BehaviourConfig {
             (HeadKind::Bc, _) => self.epochs,
             (HeadKind::Dt, false) => self.dt_epochs,
             (HeadKind::Dt, true) => self.abil_dt_epochs,
+        }
+    }
+    /// The learning rate of optimiser step `step` (from 0) for a head: `lr`, warmed up over
+    /// `dt_warmup` steps for a DT head.
+    pub fn lr_at(&self, head: HeadKind, step: usize) -> f64 {
+        if head == HeadKind::Dt && step < self.dt_warmup {
+            self.lr * (step + 1) as f64 / self.dt_warmup as f64
+        } else {
+            self.lr
         }
     }
     fn dropout_of(&self, abil: bool) -> f64 {
@@ -409,6 +423,22 @@ pub type Baseline = (BaselineHead, Vec<String>);
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_dt_head_warms_up_and_a_bc_head_does_not() {
+        let cfg = BehaviourConfig {
+            dt_warmup: 4,
+            ..BehaviourConfig::default()
+        };
+        let dt: Vec<f64> = (0..6)
+            .map(|s| cfg.lr_at(HeadKind::Dt, s) / cfg.lr)
+            .collect();
+        assert_eq!(dt, [0.25, 0.5, 0.75, 1.0, 1.0, 1.0]);
+        assert!((0..6).all(|s| cfg.lr_at(HeadKind::Bc, s) == cfg.lr));
+        // None by default: the protocol's constant rate.
+        let plain = BehaviourConfig::default();
+        assert_eq!(plain.lr_at(HeadKind::Dt, 0), plain.lr);
+    }
 
     #[test]
     fn every_mission_parameter_gets_a_goal_token() {
