@@ -65,9 +65,13 @@ pub struct BehaviourConfig {
     /// Fused by default; dropout always trains on burn's tape.
     pub trainer: Trainer,
     /// Optimiser steps over which a DT head's learning rate rises linearly to `lr` (0: none, the
-    /// protocol's).
-    #[serde(default)]
+    /// protocol's; left out of a report's config then, as before the option).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub dt_warmup: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl Default for BehaviourConfig {
