@@ -10,7 +10,7 @@ use crate::domain::{Domain, Scene, SceneSpec};
 use crate::kb::{Behaviour, KnowledgeBase};
 use crate::logic::{AtomValues, Expr, compile, eval};
 use crate::nn::fused::{Batch, Frozen, NetKind};
-use crate::nn::policy::{SceneBatch, scene_batch};
+use crate::nn::policy::SceneBatch;
 use burn::prelude::*;
 use serde::Serialize;
 use std::collections::HashMap;
@@ -254,26 +254,22 @@ fn window_batch(
     }
 }
 
-/// A [`window_batch`] as burn tensors: scenes, bound objects `[T, K, item_dim]`, goal tokens
-/// `[T, width]` and the decoder's tokens `[1, T]`.
-fn burn_inputs(
+/// A network's outputs on a window: on its fused layers where `frozen` is given, else on burn's
+/// (`burn` runs the network on the window's tensors: scenes, bound objects, goal and decoder
+/// tokens).
+fn run_net(
+    frozen: Option<&mut Frozen>,
     b: &Batch,
     device: &Device,
-) -> (SceneBatch, Tensor<3>, Tensor<2, Int>, Tensor<2, Int>) {
-    let rows = b.rows();
-    let dim = b.bound.len() / (rows * b.k).max(1);
-    let ints = |v: &[usize], shape: [usize; 2]| {
-        Tensor::from_data(
-            TensorData::new(v.iter().map(|&t| t as i64).collect::<Vec<_>>(), shape),
-            device,
-        )
-    };
-    (
-        scene_batch(b.robot.clone(), b.items.clone(), rows, b.n, device),
-        crate::nn::cube(b.bound.clone(), rows, b.k, dim, device),
-        ints(&b.goal, [rows, b.goal_width]),
-        ints(&b.prev, [b.windows, b.t]),
-    )
+    burn: impl FnOnce(SceneBatch, Tensor<3>, Tensor<2, Int>, Tensor<2, Int>) -> Tensor<2>,
+) -> Vec<f32> {
+    match frozen {
+        Some(f) => f.logits(b).to_vec(),
+        None => {
+            let (scene, bound, goal, prev) = b.tensors(device);
+            crate::nn::to_vec(burn(scene, bound, goal, prev))
+        }
+    }
 }
 
 /// The action named `name` with the numbers the network regressed for it (none where the domain's
@@ -341,14 +337,16 @@ impl<'k> BcPolicy<'k> {
 
     /// The network's outputs on a window.
     fn outputs(&mut self, b: &Batch) -> Vec<f32> {
-        if let Some(f) = self.frozen.as_mut().filter(|_| self.fused) {
-            return f.logits(b).to_vec();
-        }
-        let (scene, _, goal, prev) = burn_inputs(b, &self.device);
-        crate::nn::to_vec(match &self.net {
-            BaselineHead::Bc(net) => net.forward(scene, goal),
-            BaselineHead::Dt(net) => net.forward(scene, goal, prev),
-        })
+        let frozen = self.frozen.as_mut().filter(|_| self.fused);
+        run_net(
+            frozen,
+            b,
+            &self.device,
+            |scene, _, goal, prev| match &self.net {
+                BaselineHead::Bc(net) => net.forward(scene, goal),
+                BaselineHead::Dt(net) => net.forward(scene, goal, prev),
+            },
+        )
     }
 
     /// This policy, avoiding repeated actions or not ([`Tried`]).
@@ -1361,16 +1359,14 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                                 window_batch(&scenes, &bound, &self.kb.spec.scene, &goal, pa)
                             }
                         };
-                        let out = match self.frozen[mi].as_mut().filter(|_| self.fused) {
-                            Some(f) => f.logits(&batch).to_vec(),
-                            None => {
-                                let (scene, bound, goal, prev) = burn_inputs(&batch, &self.device);
-                                crate::nn::to_vec(match &m.net {
+                        let frozen = self.frozen[mi].as_mut().filter(|_| self.fused);
+                        let out =
+                            run_net(frozen, &batch, &self.device, |scene, bound, goal, prev| {
+                                match &m.net {
                                     ModuleHead::Bc(net) => net.forward(scene, bound, goal),
                                     ModuleHead::Dt(net) => net.forward(scene, bound, goal, prev),
-                                })
-                            }
-                        };
+                                }
+                            });
                         let (logits, values) = out.split_at(m.actions.len().min(out.len()));
                         probs = named_probs(&m.actions, logits);
                         // The state as this operator sees it: the same scene under another operator or

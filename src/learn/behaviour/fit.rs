@@ -7,7 +7,7 @@ use super::{
 use crate::agent::features;
 use crate::domain::{Scene, SceneSpec};
 use crate::nn::fused::{AdamW, Batch, Caches, FusedNet, NetKind, Params};
-use crate::nn::policy::{BehaviourNetConfig, ForgetUnused, SceneBatch, scene_batch};
+use crate::nn::policy::{BehaviourNetConfig, ForgetUnused, SceneBatch};
 use burn::nn::loss::CrossEntropyLossConfig;
 use burn::optim::{AdamWConfig, GradientsParams};
 use burn::prelude::*;
@@ -82,19 +82,12 @@ fn batch_rows(ex: &[&Example], windows: bool, spec: &SceneSpec) -> Batch {
 
 /// A batch's rows as burn tensors.
 fn batch_tensors(x: &Batch, device: &Device) -> BatchTensors {
-    let rows = x.rows();
-    let dim = x.items.len() / (rows * x.n).max(1);
-    let ints = |v: &[usize], shape: [usize; 2]| {
-        Tensor::from_data(
-            TensorData::new(v.iter().map(|&t| t as i64).collect::<Vec<_>>(), shape),
-            device,
-        )
-    };
+    let (scene, bound, goal, prev) = x.tensors(device);
     BatchTensors {
-        scene: scene_batch(x.robot.clone(), x.items.clone(), rows, x.n, device),
-        bound: crate::nn::cube(x.bound.clone(), rows, x.k, dim, device),
-        goal: ints(&x.goal, [rows, x.goal_width]),
-        prev: ints(&x.prev, [x.windows, x.t]),
+        scene,
+        bound,
+        goal,
+        prev,
     }
 }
 

@@ -116,6 +116,41 @@ impl Params {
     }
 }
 
+impl Batch {
+    /// This batch as burn tensors, for burn's networks: the scenes, the bound objects `[rows, k,
+    /// item_dim]`, the goal tokens `[rows, goal_width]` and the decoder's tokens `[windows, t]`.
+    pub fn tensors(
+        &self,
+        device: &Device,
+    ) -> (
+        crate::nn::policy::SceneBatch,
+        Tensor<3>,
+        Tensor<2, Int>,
+        Tensor<2, Int>,
+    ) {
+        let rows = self.rows();
+        let dim = self.items.len() / (rows * self.n).max(1);
+        let ints = |v: &[usize], shape: [usize; 2]| {
+            Tensor::from_data(
+                TensorData::new(v.iter().map(|&t| t as i64).collect::<Vec<_>>(), shape),
+                device,
+            )
+        };
+        (
+            crate::nn::policy::scene_batch(
+                self.robot.clone(),
+                self.items.clone(),
+                rows,
+                self.n,
+                device,
+            ),
+            crate::nn::cube(self.bound.clone(), rows, self.k, dim, device),
+            ints(&self.goal, [rows, self.goal_width]),
+            ints(&self.prev, [self.windows, self.t]),
+        )
+    }
+}
+
 /// A trained network's forward pass on the fused layers, for acting: its weights read once from
 /// the burn module, its scratch kept between calls. At a batch of one window, burn's per-op work
 /// costs far more than the arithmetic, as in training.
