@@ -58,7 +58,7 @@ pub struct TableArgs {
     #[arg(long, value_parser = Choice::<Trainer>::new("trainer"))]
     trainer: Option<Trainer>,
     /// Optimiser steps over which the DT heads' learning rate rises linearly from 0 (DT and
-    /// ABIL-DT alike; default 0, the protocol's constant rate).
+    /// ABIL-DT alike; default: the manifest's `[training] dt_warmup`, else 0, a constant rate).
     #[arg(long, value_name = "STEPS")]
     dt_warmup: Option<usize>,
     /// Whether every policy, back in a state it has acted from, takes its best action not yet
@@ -81,9 +81,10 @@ pub struct TableArgs {
     /// domains whose scenes have crops, the tabletop)
     #[arg(long, value_parser = Choice::<PerceptionInput>::new("perception"))]
     perception: Option<PerceptionInput>,
-    /// Merge these reports (`table.json` of runs of this experiment, e.g. one task or seed per
-    /// process) into one, pooling each task's seeds, instead of training.
-    #[arg(long, num_args = 1.., value_name = "TABLE_JSON")]
+    /// Merge these reports (`table.json` of runs of this experiment, e.g. one task, seed or
+    /// some of the methods per process) into one, joining one run's methods and pooling each
+    /// task's seeds, instead of training. `FILE:bc,abil-bc` takes only those methods from FILE.
+    #[arg(long, num_args = 1.., value_name = "TABLE_JSON[:METHODS]")]
     merge: Vec<PathBuf>,
     /// Save the trained weights (burnpack) under OUT_DIR/checkpoints.
     #[arg(long)]
@@ -270,17 +271,46 @@ fn write(doc: &abil::pipeline::TableDoc, out_dir: &std::path::Path) -> Result<()
     Ok(())
 }
 
-/// `--merge`: the reports read, pooled and written in the experiment's task order.
+/// One `--merge` argument: a report's path, and the methods to take from it where it ends in
+/// `:METHODS` (a path whose tail after its last `:` is not a list of methods is taken whole).
+fn merge_arg(arg: &std::path::Path) -> Result<(PathBuf, Option<Vec<abil::eval::table::Method>>)> {
+    let s = arg.to_string_lossy();
+    let Some((path, tail)) = s.rsplit_once(':') else {
+        return Ok((arg.to_path_buf(), None));
+    };
+    let methods: Option<Vec<_>> = tail
+        .split(',')
+        .map(abil::eval::table::Method::from_name)
+        .collect();
+    if arg.exists() || !std::path::Path::new(path).exists() {
+        return Ok((arg.to_path_buf(), None));
+    }
+    match methods {
+        Some(m) => Ok((PathBuf::from(path), Some(m))),
+        None => anyhow::bail!(
+            "--merge {s}: `{tail}` is not a list of methods (comma-separated: bc, dt, abil-bc, abil-dt)"
+        ),
+    }
+}
+
+/// `--merge`: the reports read, their methods joined and their seeds pooled, written in the
+/// experiment's task order.
 fn merge(a: &TableArgs, experiment: &abil::domain::manifest::Experiment) -> Result<()> {
     use anyhow::Context;
     let docs = a
         .merge
         .iter()
-        .map(|p| -> Result<abil::pipeline::TableDoc> {
+        .map(|arg| -> Result<abil::pipeline::TableDoc> {
+            let (p, keep) = merge_arg(arg)?;
             let text =
-                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-            serde_json::from_str(&text)
-                .with_context(|| format!("{}: not a report `abil table` wrote", p.display()))
+                std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
+            let mut doc: abil::pipeline::TableDoc = serde_json::from_str(&text)
+                .with_context(|| format!("{}: not a report `abil table` wrote", p.display()))?;
+            if let Some(keep) = keep {
+                doc.retain_methods(&keep)
+                    .with_context(|| format!("{}", p.display()))?;
+            }
+            Ok(doc)
         })
         .collect::<Result<Vec<_>>>()?;
     let order: Vec<String> = match &experiment.design {

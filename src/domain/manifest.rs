@@ -123,6 +123,9 @@ pub struct Training {
     pub abil_dt_epochs: Option<usize>,
     /// AdamW's learning rate, every method alike (the quick protocol too).
     pub lr: Option<f64>,
+    /// Optimiser steps over which the DT heads' learning rate rises linearly from 0 (the DT
+    /// baseline and ABIL-DT alike; the full protocol only; none when absent).
+    pub dt_warmup: Option<usize>,
 }
 
 /// A domain's manifest.
@@ -656,5 +659,24 @@ eval = [{ task = "fetch", variant = "basic", kb = "other.kb" }]
         let e = Manifest::parse(&with.replace("accuracy = 0.9", "accuracy = 9.0"), "m.toml")
             .unwrap_err();
         assert!(e.message.contains("not within [0, 1]"), "{e}");
+    }
+
+    #[test]
+    fn a_dt_warm_up_in_the_manifest_reaches_the_full_protocol_only() {
+        use crate::eval::table::TableConfig;
+        let with = OK.replace(
+            "domain = \"toy\"\n",
+            "domain = \"toy\"\n[training]\ndt_warmup = 300\n",
+        );
+        let m = Manifest::parse(&with, "m.toml").unwrap();
+        assert_eq!(TableConfig::of_manifest(&m, false).behaviour.dt_warmup, 300);
+        assert_eq!(TableConfig::of_manifest(&m, true).behaviour.dt_warmup, 0);
+        let none = Manifest::parse(OK, "m.toml").unwrap();
+        assert_eq!(
+            TableConfig::of_manifest(&none, false).behaviour.dt_warmup,
+            0
+        );
+        let e = Manifest::parse(&with.replace("300", "\"many\""), "m.toml").unwrap_err();
+        assert_eq!(e.line, 4, "{e}");
     }
 }

@@ -122,7 +122,7 @@ impl TableConfig {
 
 impl TableConfig {
     /// The protocol a domain's manifest asks for: the quick one or the full one with its
-    /// `[training]` epochs, and its `[acting]` either way.
+    /// `[training]` epochs and DT warm-up, and its `[acting]` either way.
     pub fn of_manifest(m: &crate::domain::manifest::Manifest, quick: bool) -> TableConfig {
         let mut c = if quick {
             TableConfig::quick()
@@ -133,6 +133,7 @@ impl TableConfig {
             b.epochs = t.epochs.unwrap_or(b.epochs);
             b.dt_epochs = t.dt_epochs.unwrap_or(b.dt_epochs);
             b.abil_dt_epochs = t.abil_dt_epochs.unwrap_or(b.abil_dt_epochs);
+            b.dt_warmup = t.dt_warmup.unwrap_or(b.dt_warmup);
             c
         };
         c.behaviour.lr = m.training.lr.unwrap_or(c.behaviour.lr);

@@ -270,23 +270,77 @@ impl TableDoc {
 }
 
 impl TableDoc {
-    /// Documents of one experiment run in several processes (a task or a seed each) as one: the
-    /// reports of each budget and training task pooled over their seeds (each cell's mean and
-    /// spread recomputed from the pooled per-seed rates), in the order of `order` (training task
-    /// names; others after them). The runs must share methods, episodes and the forced grounding.
+    /// Documents of one experiment run in several processes (a task, a seed or some of the
+    /// methods each) as one. First, reports of the same tasks, seeds and budgets with disjoint
+    /// methods are joined into one with all their methods ([`TableDoc::join`]); then the reports
+    /// of each budget and training task are pooled over their seeds (each cell's mean and spread
+    /// recomputed from the pooled per-seed rates), in the order of `order` (training task names;
+    /// others after them). Pooled runs must share methods, episodes and the forced grounding.
     pub fn merge(docs: Vec<TableDoc>, order: &[String]) -> Result<TableDoc, PipelineError> {
-        let mut it = docs.into_iter();
+        // Joined in the methods' order (BC, DT, ABIL-BC, ABIL-DT by the first of each), so that
+        // the same pieces give the same order of methods, and of weights, for every seed.
+        let rank = |d: &TableDoc| {
+            d.config.methods.first().map(|m| {
+                crate::policy::Method::ALL
+                    .iter()
+                    .position(|x| x == m)
+                    .unwrap_or(usize::MAX)
+            })
+        };
+        let mut docs = docs;
+        docs.sort_by_key(rank);
+        let mut joined: Vec<TableDoc> = Vec::new();
+        for doc in docs {
+            let budgets = |x: &TableDoc| {
+                x.runs
+                    .iter()
+                    .map(|r| {
+                        let mut tasks: Vec<&str> =
+                            r.reports.iter().map(|t| t.task.as_str()).collect();
+                        tasks.sort_unstable();
+                        (r.demos, tasks.join(","))
+                    })
+                    .collect::<Vec<_>>()
+            };
+            let same_run = |d: &TableDoc| {
+                d.config.seeds == doc.config.seeds
+                    && budgets(d) == budgets(&doc)
+                    && !d
+                        .config
+                        .methods
+                        .iter()
+                        .any(|m| doc.config.methods.contains(m))
+            };
+            match joined.iter_mut().find(|d| same_run(d)) {
+                Some(into) => into.join(doc)?,
+                None => joined.push(doc),
+            }
+        }
+        let mut it = joined.into_iter();
         let mut out = it
             .next()
             .ok_or_else(|| PipelineError::Config("nothing to merge".into()))?;
         for doc in it {
             let (a, b) = (&out.config, &doc.config);
-            if a.methods != b.methods
-                || a.episodes != b.episodes
-                || a.forced_grounding != b.forced_grounding
-            {
+            if a.methods != b.methods {
+                let names = |c: &TableConfig| {
+                    c.methods
+                        .iter()
+                        .map(|m| m.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                return Err(PipelineError::Config(format!(
+                    "the reports differ in methods ({} against {}): one run's reports are joined \
+                     only where their methods do not overlap (FILE:METHODS takes some of a \
+                     report's), and seeds are pooled only with the same methods",
+                    names(a),
+                    names(b)
+                )));
+            }
+            if a.episodes != b.episodes || a.forced_grounding != b.forced_grounding {
                 return Err(PipelineError::Config(
-                    "the reports differ in methods, episodes or forced grounding".into(),
+                    "the reports differ in episodes or forced grounding".into(),
                 ));
             }
             for s in &doc.config.seeds {
@@ -320,6 +374,201 @@ impl TableDoc {
             run.reports.sort_by_key(|r| rank(&r.task));
         }
         Ok(out)
+    }
+}
+
+impl TableDoc {
+    /// `other`'s methods added to this document's: the two are one run (the same tasks, seeds,
+    /// budgets, episodes, grounding and acting, and the same perception, checked by its weights'
+    /// fingerprint) whose methods were trained in two processes. Each training setting that only
+    /// some heads use (the BC heads' epochs; the DT heads' epochs, dropout and warm-up) is taken
+    /// from the document that trained those heads; the shared ones must agree.
+    pub fn join(&mut self, other: TableDoc) -> Result<(), PipelineError> {
+        use crate::agent::modules::HeadKind;
+        use crate::policy::Method;
+        let bad = |what: &str| {
+            Err(PipelineError::Config(format!(
+                "the reports to join differ in {what}: they are not one run's methods"
+            )))
+        };
+        let (a, b) = (&self.config, &other.config);
+        if a.episodes != b.episodes
+            || a.forced_grounding != b.forced_grounding
+            || a.grounding_noise != b.grounding_noise
+            || a.grounding_noise_in != b.grounding_noise_in
+            || a.avoid_repeats != b.avoid_repeats
+            || a.acting != b.acting
+        {
+            return bad("episodes, forced grounding or acting");
+        }
+        if serde_json::to_string(&a.perception).ok() != serde_json::to_string(&b.perception).ok() {
+            return bad("the perception's settings");
+        }
+        let (x, y) = (&a.behaviour, &b.behaviour);
+        if x.batch != y.batch || x.lr != y.lr || x.seed != y.seed || x.trainer != y.trainer {
+            return bad("batch, learning rate, seed or trainer");
+        }
+        let uses = |c: &TableConfig, f: &dyn Fn(Method) -> bool| c.methods.iter().any(|&m| f(m));
+        let bc = |m: Method| m.head() == HeadKind::Bc;
+        let dt = |m: Method| m == Method::Dt;
+        let abil_dt = |m: Method| m == Method::AbilDt;
+        let any_dt = |m: Method| m.head() == HeadKind::Dt;
+        let mut beh = x.clone();
+        if uses(b, &bc) {
+            if uses(a, &bc) && x.epochs != y.epochs {
+                return bad("the BC heads' epochs");
+            }
+            beh.epochs = y.epochs;
+        }
+        if uses(b, &dt) {
+            (beh.dt_epochs, beh.dt_dropout) = (y.dt_epochs, y.dt_dropout);
+        }
+        if uses(b, &abil_dt) {
+            (beh.abil_dt_epochs, beh.abil_dt_dropout) = (y.abil_dt_epochs, y.abil_dt_dropout);
+        }
+        if uses(b, &any_dt) {
+            if uses(a, &any_dt) && x.dt_warmup != y.dt_warmup {
+                return bad("the DT heads' warm-up");
+            }
+            beh.dt_warmup = y.dt_warmup;
+        }
+        if a.acting == crate::policy::Acting::Filter {
+            // Acting on the belief, ABIL's fallback is the same run's baseline of its head.
+            for c in [a, b] {
+                let alone = c.methods.iter().any(|&m| {
+                    m.is_abil()
+                        && !c
+                            .methods
+                            .iter()
+                            .any(|&x| !x.is_abil() && x.head() == m.head())
+                });
+                if alone {
+                    return bad(
+                        "an ABIL head acting on the belief without its baseline (its fallback)",
+                    );
+                }
+            }
+        }
+        let nets = self.perception_nets();
+        self.config.behaviour = beh;
+        self.config
+            .methods
+            .extend(other.config.methods.iter().copied());
+        for run in other.runs {
+            let Some(into) = self.runs.iter_mut().find(|r| r.demos == run.demos) else {
+                return bad("budgets");
+            };
+            for r in run.reports {
+                let Some(x) = into.reports.iter_mut().find(|x| x.task == r.task) else {
+                    return bad("tasks");
+                };
+                let perception = |w: &[Vec<u64>]| {
+                    w.iter()
+                        .map(|s| s.iter().take(nets).copied().collect::<Vec<_>>())
+                        .collect::<Vec<_>>()
+                };
+                if perception(&x.weights) != perception(&r.weights) || x.grounding != r.grounding {
+                    return bad(&format!("the perception trained on `{}`", r.task));
+                }
+                x.cells.extend(r.cells);
+                for (into, w) in x.weights.iter_mut().zip(r.weights) {
+                    into.extend(w.into_iter().skip(nets));
+                }
+                x.fits
+                    .extend(r.fits.into_iter().filter(|f| f.fit != "perception"));
+                x.fits
+                    .sort_by(|a, b| (a.seed, &a.fit).cmp(&(b.seed, &b.fit)));
+                x.train_seconds += r.train_seconds;
+                x.phase_seconds.behaviour += r.phase_seconds.behaviour;
+                x.phase_seconds.evaluation += r.phase_seconds.evaluation;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl TableDoc {
+    /// Fingerprints at the head of each seed's weights that are the perception's (its network,
+    /// and the crop CNN where it reads crops).
+    fn perception_nets(&self) -> usize {
+        1 + usize::from(self.config.perception.crops)
+    }
+
+    /// Only `keep`'s methods left: the others' cells, loss curves and network fingerprints
+    /// dropped (`--merge FILE:METHODS`). The networks of each method are counted from its loss
+    /// curves (one per network), checked against the fingerprints.
+    pub fn retain_methods(&mut self, keep: &[crate::policy::Method]) -> Result<(), PipelineError> {
+        use crate::policy::Method;
+        let missing: Vec<&str> = keep
+            .iter()
+            .filter(|m| !self.config.methods.contains(m))
+            .map(|m| m.name())
+            .collect();
+        if !missing.is_empty() {
+            return Err(PipelineError::Config(format!(
+                "the report has no {} (it has {})",
+                missing.join(", "),
+                self.config
+                    .methods
+                    .iter()
+                    .map(|m| m.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        let nets = self.perception_nets();
+        let methods = self.config.methods.clone();
+        let of = |fit: &str, m: Method| {
+            if m.is_abil() {
+                fit.strip_prefix(m.name())
+                    .is_some_and(|r| r.starts_with(' '))
+            } else {
+                fit == m.name()
+            }
+        };
+        for run in &mut self.runs {
+            for r in &mut run.reports {
+                for (k, &seed) in self.config.seeds.iter().enumerate() {
+                    let Some(w) = r.weights.get_mut(k) else {
+                        continue;
+                    };
+                    let counts: Vec<usize> = methods
+                        .iter()
+                        .map(|&m| {
+                            r.fits
+                                .iter()
+                                .filter(|f| f.seed == seed && of(&f.fit, m))
+                                .count()
+                        })
+                        .collect();
+                    if nets + counts.iter().sum::<usize>() != w.len() {
+                        return Err(PipelineError::Config(format!(
+                            "`{}`, seed {seed}: {} network fingerprints for {} loss curves; \
+                             the weights cannot be told apart by method",
+                            r.task,
+                            w.len(),
+                            nets + counts.iter().sum::<usize>()
+                        )));
+                    }
+                    let mut at = nets;
+                    let mut kept: Vec<u64> = w[..nets].to_vec();
+                    for (&m, &n) in methods.iter().zip(&counts) {
+                        if keep.contains(&m) {
+                            kept.extend_from_slice(&w[at..at + n]);
+                        }
+                        at += n;
+                    }
+                    *w = kept;
+                }
+                r.cells.retain(|c| keep.contains(&c.method));
+                r.fits.retain(|f| {
+                    f.fit == "perception"
+                        || methods.iter().any(|&m| keep.contains(&m) && of(&f.fit, m))
+                });
+            }
+        }
+        self.config.methods.retain(|m| keep.contains(m));
+        Ok(())
     }
 }
 
@@ -429,5 +678,94 @@ mod tests {
         let mut other = doc("walk", 2, 0.1);
         other.config.episodes += 1;
         assert!(TableDoc::merge(vec![doc("walk", 0, 0.2), other], &order).is_err());
+    }
+
+    /// `doc`, trained with `methods` (one cell and one network fingerprint each after the
+    /// perception's).
+    fn doc_of(task: &str, seed: u64, methods: &[Method], warmup: usize) -> TableDoc {
+        let mut d = doc(task, seed, 0.0);
+        d.config.methods = methods.to_vec();
+        d.config.behaviour.dt_warmup = warmup;
+        let r = &mut d.runs[0].reports[0];
+        let cell = r.cells[0].clone();
+        r.cells = methods
+            .iter()
+            .map(|&m| Cell {
+                method: m,
+                ..cell.clone()
+            })
+            .collect();
+        r.weights[0].extend(methods.iter().map(|&m| m as u64 + 100));
+        r.fits = std::iter::once("perception")
+            .map(String::from)
+            .chain(methods.iter().map(|m| match m.is_abil() {
+                true => format!("{} goto", m.name()),
+                false => m.name().to_string(),
+            }))
+            .map(|fit| crate::eval::table::FitCurve {
+                seed,
+                fit,
+                losses: vec![1.0],
+            })
+            .collect();
+        d
+    }
+
+    #[test]
+    fn reports_of_one_run_s_methods_are_joined_then_pooled() {
+        let (bc, dt) = ([Method::Bc, Method::AbilBc], [Method::Dt, Method::AbilDt]);
+        let order = ["walk".to_string()];
+        let docs = vec![
+            doc_of("walk", 0, &bc, 0),
+            doc_of("walk", 1, &dt, 2000),
+            doc_of("walk", 0, &dt, 2000),
+            doc_of("walk", 1, &bc, 0),
+        ];
+        let m = TableDoc::merge(docs, &order).unwrap();
+        assert_eq!(m.config.seeds, vec![0, 1]);
+        assert_eq!(
+            m.config.behaviour.dt_warmup, 2000,
+            "from the reports with DT heads"
+        );
+        let walk = &m.runs[0].reports[0];
+        assert_eq!(
+            walk.cells.len(),
+            4,
+            "one cell per method, both seeds pooled in each"
+        );
+        assert!(walk.cells.iter().all(|c| c.per_seed.len() == 2));
+        // The perception's fingerprint once, then each method's networks in `methods` order.
+        let ids = |ms: &[Method]| ms.iter().map(|&m| m as u64 + 100).collect::<Vec<_>>();
+        let seed0: Vec<u64> = std::iter::once(0).chain(ids(&bc)).chain(ids(&dt)).collect();
+        assert_eq!(walk.weights[0], seed0);
+        assert_eq!(
+            m.config.methods,
+            [bc, dt].concat(),
+            "in the order of each piece's first"
+        );
+        let perception = walk.fits.iter().filter(|f| f.fit == "perception").count();
+        assert_eq!(perception, 2, "one perception curve per seed");
+        // Not one run: another perception, or two warm-ups for DT heads.
+        let mut other = doc_of("walk", 0, &dt, 2000);
+        other.runs[0].reports[0].weights[0][0] = 7;
+        let e = TableDoc::merge(vec![doc_of("walk", 0, &bc, 0), other], &order).unwrap_err();
+        assert!(e.to_string().contains("perception"), "{e}");
+        let two = vec![
+            doc_of("walk", 0, &[Method::Dt], 2000),
+            doc_of("walk", 0, &[Method::AbilDt], 0),
+        ];
+        let e = TableDoc::merge(two, &order).unwrap_err();
+        assert!(e.to_string().contains("warm-up"), "{e}");
+        // A report of all four keeps the BC heads only; then the DT heads join from another.
+        let mut all = doc_of("walk", 0, &Method::ALL, 0);
+        all.retain_methods(&bc).unwrap();
+        assert_eq!(all.config.methods, bc);
+        let walk = &all.runs[0].reports[0];
+        assert_eq!(walk.weights[0], [vec![0], ids(&bc)].concat());
+        assert!(walk.fits.iter().all(|f| f.fit != "DT"));
+        let m = TableDoc::merge(vec![doc_of("walk", 0, &dt, 2000), all], &order).unwrap();
+        assert_eq!(m.runs[0].reports[0].weights[0], seed0);
+        let e = doc_of("walk", 0, &bc, 0).retain_methods(&dt).unwrap_err();
+        assert!(e.to_string().contains("has no DT, ABIL-DT"), "{e}");
     }
 }
