@@ -3,9 +3,12 @@
 # assets/reports/table-minibehavior/runs/<task>-seed<S>/ (a finished one is skipped, so a stopped
 # run resumes where it was), then all of them merged into assets/reports/table-minibehavior/.
 #
-# Demos per task: the paper's 1000 for Installing a printer, Opening packages and Moving boxes;
-# LONG_DEMOS (default 200: what fits this 2-core machine in about an hour; the paper uses 3000)
-# for the other ten. Usage: scripts/minibehavior-table.sh [SEEDS, default "0"] [extra abil flags]
+# Demos per task: the paper's 1000 for Installing a printer, Opening packages and Moving boxes,
+# and 1000 (a third of the paper's 3000) for Putting away dishes, Throwing away leftovers,
+# Sorting books and Collect misplaced items, the 200-demo rows furthest below the paper;
+# LONG_DEMOS (default 200: what fits this 2-core machine; the paper uses 3000) for the other six.
+# The DT heads warm up as the manifest's `[training]` says. One seed takes about 4 hours here.
+# Usage: scripts/minibehavior-table.sh [SEEDS, default "0"] [extra abil flags]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds="${1:-0}"
@@ -27,6 +30,7 @@ for s in $seeds; do
     [ -f "$out/table.json" ] && continue
     case "$t" in
       installing-a-printer|opening-packages|moving-boxes-to-storage) n=1000 ;;
+      putting-away-dishes|throwing-away-leftovers|sorting-books|collect-misplaced-items) n=1000 ;;
       *) n="$long" ;;
     esac
     "$bin" table minibehavior --tasks "$t" --seeds "$s" --demos "$n" --out-dir "$out" -q "$@" \

@@ -234,7 +234,6 @@ fn labels_the_kb_forces_override_the_witnesses_abduction_chose() {
     for (r, demo) in results.iter().zip(&ds.demos) {
         let traj = abil::demos::DemoTrajectory::new(demo);
         let kind = |l: &abil::abduce::PseudoLabel| {
-            use abil::domain::Trajectory;
             let slot = traj.slot_of(l.t as usize, l.args[0] as usize).unwrap();
             let parts = &traj.scenes[l.t as usize].objects[slot].parts;
             *abil::envs::minibehavior::Kind::ALL

@@ -277,18 +277,12 @@ impl TableDoc {
     /// recomputed from the pooled per-seed rates), in the order of `order` (training task names;
     /// others after them). Pooled runs must share methods, episodes and the forced grounding.
     pub fn merge(docs: Vec<TableDoc>, order: &[String]) -> Result<TableDoc, PipelineError> {
-        // Joined in the methods' order (BC, DT, ABIL-BC, ABIL-DT by the first of each), so that
-        // the same pieces give the same order of methods, and of weights, for every seed.
-        let rank = |d: &TableDoc| {
-            d.config.methods.first().map(|m| {
-                crate::policy::Method::ALL
-                    .iter()
-                    .position(|x| x == m)
-                    .unwrap_or(usize::MAX)
-            })
-        };
+        // Every report's methods in one order (its weights with them), so that reports with the
+        // same methods pool whatever order each was run or joined in.
         let mut docs = docs;
-        docs.sort_by_key(rank);
+        for d in &mut docs {
+            d.canonical()?;
+        }
         let mut joined: Vec<TableDoc> = Vec::new();
         for doc in docs {
             let budgets = |x: &TableDoc| {
@@ -483,7 +477,7 @@ impl TableDoc {
                 x.phase_seconds.evaluation += r.phase_seconds.evaluation;
             }
         }
-        Ok(())
+        self.canonical()
     }
 }
 
@@ -495,10 +489,8 @@ impl TableDoc {
     }
 
     /// Only `keep`'s methods left: the others' cells, loss curves and network fingerprints
-    /// dropped (`--merge FILE:METHODS`). The networks of each method are counted from its loss
-    /// curves (one per network), checked against the fingerprints.
+    /// dropped (`--merge FILE:METHODS`).
     pub fn retain_methods(&mut self, keep: &[crate::policy::Method]) -> Result<(), PipelineError> {
-        use crate::policy::Method;
         let missing: Vec<&str> = keep
             .iter()
             .filter(|m| !self.config.methods.contains(m))
@@ -516,60 +508,103 @@ impl TableDoc {
                     .join(", ")
             )));
         }
+        let order: Vec<_> = self
+            .config
+            .methods
+            .iter()
+            .copied()
+            .filter(|m| keep.contains(m))
+            .collect();
+        self.reorder(&order)
+    }
+
+    /// The methods in the order of [`crate::policy::Method::ALL`], each seed's network
+    /// fingerprints with them (reports are written in the order `--methods` gave).
+    pub fn canonical(&mut self) -> Result<(), PipelineError> {
+        let order: Vec<_> = crate::policy::Method::ALL
+            .into_iter()
+            .filter(|m| self.config.methods.contains(m))
+            .collect();
+        if order == self.config.methods {
+            return Ok(());
+        }
+        self.reorder(&order)
+    }
+
+    /// The methods `order` (a subset of this report's, in any order): cells and loss curves of
+    /// the others dropped, each seed's network fingerprints taken method by method in `order`.
+    fn reorder(&mut self, order: &[crate::policy::Method]) -> Result<(), PipelineError> {
         let nets = self.perception_nets();
         let methods = self.config.methods.clone();
-        let of = |fit: &str, m: Method| {
-            if m.is_abil() {
-                fit.strip_prefix(m.name())
-                    .is_some_and(|r| r.starts_with(' '))
-            } else {
-                fit == m.name()
-            }
-        };
         for run in &mut self.runs {
             for r in &mut run.reports {
                 for (k, &seed) in self.config.seeds.iter().enumerate() {
-                    let Some(w) = r.weights.get_mut(k) else {
-                        continue;
-                    };
-                    let counts: Vec<usize> = methods
-                        .iter()
-                        .map(|&m| {
-                            r.fits
-                                .iter()
-                                .filter(|f| f.seed == seed && of(&f.fit, m))
-                                .count()
-                        })
-                        .collect();
-                    if nets + counts.iter().sum::<usize>() != w.len() {
-                        return Err(PipelineError::Config(format!(
-                            "`{}`, seed {seed}: {} network fingerprints for {} loss curves; \
-                             the weights cannot be told apart by method",
-                            r.task,
-                            w.len(),
-                            nets + counts.iter().sum::<usize>()
-                        )));
+                    let Some(w) = r.weights.get(k) else { continue };
+                    let (head, parts) = split_weights(&methods, nets, r, seed, w)?;
+                    let mut kept = head;
+                    for m in order {
+                        let i = methods.iter().position(|x| x == m).unwrap_or(usize::MAX);
+                        kept.extend(parts.get(i).into_iter().flatten());
                     }
-                    let mut at = nets;
-                    let mut kept: Vec<u64> = w[..nets].to_vec();
-                    for (&m, &n) in methods.iter().zip(&counts) {
-                        if keep.contains(&m) {
-                            kept.extend_from_slice(&w[at..at + n]);
-                        }
-                        at += n;
-                    }
-                    *w = kept;
+                    r.weights[k] = kept;
                 }
-                r.cells.retain(|c| keep.contains(&c.method));
-                r.fits.retain(|f| {
-                    f.fit == "perception"
-                        || methods.iter().any(|&m| keep.contains(&m) && of(&f.fit, m))
-                });
+                r.cells.retain(|c| order.contains(&c.method));
+                r.fits
+                    .retain(|f| f.fit == "perception" || order.iter().any(|&m| fit_of(&f.fit, m)));
             }
         }
-        self.config.methods.retain(|m| keep.contains(m));
+        self.config.methods = order.to_vec();
         Ok(())
     }
+}
+
+/// Whether the loss curve `fit` is one of `m`'s networks (`BC`, or `ABIL-BC goto`).
+fn fit_of(fit: &str, m: crate::policy::Method) -> bool {
+    if m.is_abil() {
+        fit.strip_prefix(m.name())
+            .is_some_and(|r| r.starts_with(' '))
+    } else {
+        fit == m.name()
+    }
+}
+
+/// One seed's network fingerprints `w` of report `r` told apart: the perception's (`nets` of
+/// them), then each of `methods`' in that order, counted from their loss curves (one per
+/// network) and checked against the fingerprints.
+fn split_weights(
+    methods: &[crate::policy::Method],
+    nets: usize,
+    r: &TaskReport,
+    seed: u64,
+    w: &[u64],
+) -> Result<(Vec<u64>, Vec<Vec<u64>>), PipelineError> {
+    let counts: Vec<usize> = methods
+        .iter()
+        .map(|&m| {
+            r.fits
+                .iter()
+                .filter(|f| f.seed == seed && fit_of(&f.fit, m))
+                .count()
+        })
+        .collect();
+    let total = nets + counts.iter().sum::<usize>();
+    if total != w.len() {
+        return Err(PipelineError::Config(format!(
+            "`{}`, seed {seed}: {} network fingerprints for {total} loss curves; the weights \
+             cannot be told apart by method",
+            r.task,
+            w.len()
+        )));
+    }
+    let mut at = nets;
+    let parts = counts
+        .iter()
+        .map(|&n| {
+            at += n;
+            w[at - n..at].to_vec()
+        })
+        .collect();
+    Ok((w[..nets].to_vec(), parts))
 }
 
 /// `r`'s seeds added to `into` (the same training task).
@@ -736,12 +771,12 @@ mod tests {
         assert!(walk.cells.iter().all(|c| c.per_seed.len() == 2));
         // The perception's fingerprint once, then each method's networks in `methods` order.
         let ids = |ms: &[Method]| ms.iter().map(|&m| m as u64 + 100).collect::<Vec<_>>();
-        let seed0: Vec<u64> = std::iter::once(0).chain(ids(&bc)).chain(ids(&dt)).collect();
+        let seed0: Vec<u64> = std::iter::once(0).chain(ids(&Method::ALL)).collect();
         assert_eq!(walk.weights[0], seed0);
         assert_eq!(
             m.config.methods,
-            [bc, dt].concat(),
-            "in the order of each piece's first"
+            Method::ALL,
+            "one order, whatever the pieces'"
         );
         let perception = walk.fits.iter().filter(|f| f.fit == "perception").count();
         assert_eq!(perception, 2, "one perception curve per seed");
@@ -765,6 +800,14 @@ mod tests {
         assert!(walk.fits.iter().all(|f| f.fit != "DT"));
         let m = TableDoc::merge(vec![doc_of("walk", 0, &dt, 2000), all], &order).unwrap();
         assert_eq!(m.runs[0].reports[0].weights[0], seed0);
+        // A report run with `--methods abil-bc,bc` pools with one run with `bc,abil-bc`.
+        let mut rev = doc_of("walk", 0, &[Method::AbilBc, Method::Bc], 0);
+        rev.canonical().unwrap();
+        assert_eq!(rev.config.methods, bc);
+        assert_eq!(
+            rev.runs[0].reports[0].weights[0],
+            [vec![0], ids(&bc)].concat()
+        );
         let e = doc_of("walk", 0, &bc, 0).retain_methods(&dt).unwrap_err();
         assert!(e.to_string().contains("has no DT, ABIL-DT"), "{e}");
     }
