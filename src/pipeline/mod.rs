@@ -378,7 +378,6 @@ impl TableDoc {
     /// some heads use (the BC heads' epochs; the DT heads' epochs, dropout and warm-up) is taken
     /// from the document that trained those heads; the shared ones must agree.
     pub fn join(&mut self, other: TableDoc) -> Result<(), PipelineError> {
-        use crate::agent::modules::HeadKind;
         use crate::policy::Method;
         let bad = |what: &str| {
             Err(PipelineError::Config(format!(
@@ -403,10 +402,10 @@ impl TableDoc {
             return bad("batch, learning rate, seed or trainer");
         }
         let uses = |c: &TableConfig, f: &dyn Fn(Method) -> bool| c.methods.iter().any(|&m| f(m));
-        let bc = |m: Method| m.head() == HeadKind::Bc;
+        let bc = |m: Method| matches!(m, Method::Bc | Method::AbilBc);
         let dt = |m: Method| m == Method::Dt;
         let abil_dt = |m: Method| m == Method::AbilDt;
-        let any_dt = |m: Method| m.head() == HeadKind::Dt;
+        let any_dt = |m: Method| matches!(m, Method::Dt | Method::AbilDt);
         let mut beh = x.clone();
         if uses(b, &bc) {
             if uses(a, &bc) && x.epochs != y.epochs {
