@@ -7,7 +7,8 @@
 # and 1000 (a third of the paper's 3000) for Putting away dishes, Throwing away leftovers,
 # Sorting books and Collect misplaced items, the 200-demo rows furthest below the paper;
 # LONG_DEMOS (default 200: what fits this 2-core machine; the paper uses 3000) for the other six.
-# The DT heads warm up as the manifest's `[training]` says. One seed takes about 4 hours here.
+# The DT heads warm up as the manifest's `[training]` says. One seed is about 4.4 hours here
+# (the summed wall times of the runs in assets/reports/table-minibehavior/{avx512,warmup-1000}/runs).
 # Usage: scripts/minibehavior-table.sh [SEEDS, default "0"] [extra abil flags]
 set -euo pipefail
 cd "$(dirname "$0")/.."
