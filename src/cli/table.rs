@@ -278,19 +278,15 @@ fn merge_arg(arg: &std::path::Path) -> Result<(PathBuf, Option<Vec<abil::eval::t
     let Some((path, tail)) = s.rsplit_once(':') else {
         return Ok((arg.to_path_buf(), None));
     };
-    let methods: Option<Vec<_>> = tail
-        .split(',')
-        .map(abil::eval::table::Method::from_name)
-        .collect();
     if arg.exists() || !std::path::Path::new(path).exists() {
         return Ok((arg.to_path_buf(), None));
     }
-    match methods {
-        Some(m) => Ok((PathBuf::from(path), Some(m))),
-        None => anyhow::bail!(
-            "--merge {s}: `{tail}` is not a list of methods (comma-separated: bc, dt, abil-bc, abil-dt)"
-        ),
-    }
+    let methods = tail
+        .split(',')
+        .map(parse_method)
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .map_err(|e| anyhow::anyhow!("--merge {s}: {e}"))?;
+    Ok((PathBuf::from(path), Some(methods)))
 }
 
 /// `--merge`: the reports read, their methods joined and their seeds pooled, written in the

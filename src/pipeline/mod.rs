@@ -402,10 +402,10 @@ impl TableDoc {
             return bad("batch, learning rate, seed or trainer");
         }
         let uses = |c: &TableConfig, f: &dyn Fn(Method) -> bool| c.methods.iter().any(|&m| f(m));
-        let bc = |m: Method| matches!(m, Method::Bc | Method::AbilBc);
+        let bc = |m: Method| m.head() == Method::Bc.head();
         let dt = |m: Method| m == Method::Dt;
         let abil_dt = |m: Method| m == Method::AbilDt;
-        let any_dt = |m: Method| matches!(m, Method::Dt | Method::AbilDt);
+        let any_dt = |m: Method| m.head() == Method::Dt.head();
         let mut beh = x.clone();
         if uses(b, &bc) {
             if uses(a, &bc) && x.epochs != y.epochs {
@@ -478,9 +478,7 @@ impl TableDoc {
         }
         self.canonical()
     }
-}
 
-impl TableDoc {
     /// Fingerprints at the head of each seed's weights that are the perception's (its network,
     /// and the crop CNN where it reads crops).
     fn perception_nets(&self) -> usize {
