@@ -2,7 +2,7 @@
 # Table 2 (household) on the protocol with the DT heads' warm-up (`[training] dt_warmup` in
 # kbs/minibehavior/manifest.toml), seed 0, merged from one run per task (or per head) into
 # assets/reports/table-minibehavior/warmup-1000/. Each row's sources:
-# - 1000 demos, all four methods with the warm-up (warmup-1000/runs/<task>-seed0): the five
+# - 1000 demos, all four methods with the warm-up (warmup-1000/runs/<task>-seed0): the
 #   200-demo tasks rerun at 1000 demos, `abil table minibehavior --tasks T --seeds 0 --demos 1000
 #   --dt-warmup 2000 [--checkpoints] --out-dir .../runs/T-seed0`;
 # - otherwise BC and ABIL-BC from the AVX-512 rerun (avx512/runs: the warm-up touches no BC head),

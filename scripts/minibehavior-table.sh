@@ -5,9 +5,9 @@
 #
 # Demos per task: the paper's 1000 for Installing a printer, Opening packages and Moving boxes,
 # and 1000 (a third of the paper's 3000) for Putting away dishes, Throwing away leftovers,
-# Sorting books, Collect misplaced items and Organizing the file cabinet, the 200-demo rows
-# furthest below the paper; LONG_DEMOS (default 200: what fits this 2-core machine; the paper
-# uses 3000) for the other five.
+# Sorting books, Collect misplaced items, Organizing the file cabinet, Making tea and Watering
+# houseplants, the 200-demo rows furthest below the paper; LONG_DEMOS (default 200: what fits
+# this 2-core machine; the paper uses 3000) for the other three.
 # The DT heads warm up as the manifest's `[training]` says. One seed is about 4.9 hours here
 # (the summed wall times of the runs in assets/reports/table-minibehavior/{avx512,warmup-1000}/runs).
 # Usage: scripts/minibehavior-table.sh [SEEDS, default "0"] [extra abil flags]
@@ -33,7 +33,7 @@ for s in $seeds; do
     case "$t" in
       installing-a-printer|opening-packages|moving-boxes-to-storage) n=1000 ;;
       putting-away-dishes|throwing-away-leftovers|sorting-books|collect-misplaced-items) n=1000 ;;
-      organizing-file-cabinet) n=1000 ;;
+      organizing-file-cabinet|making-tea|watering-houseplants) n=1000 ;;
       *) n="$long" ;;
     esac
     "$bin" table minibehavior --tasks "$t" --seeds "$s" --demos "$n" --out-dir "$out" -q "$@" \

@@ -554,6 +554,9 @@ pub struct TrainRow {
     pub macs_per_step: Option<f64>,
     /// Seconds the machine takes for exactly those products (gemm, one core).
     pub matmul_seconds: Option<f64>,
+    /// Seconds the fused passes' own products take for them (their kernel where the CPU has
+    /// AVX-512, else gemm), one core.
+    pub kernel_seconds: Option<f64>,
 }
 
 impl TrainRow {
@@ -577,12 +580,13 @@ impl TrainReport {
         let mut s = format!(
             "Training throughput on one core: Pickup (basic), {} demos, batches of {}, the first \
              steps of each fit; FLOPs are the fused pass's matrix products (2 per multiply-add, \
-             forward and backward); the matmul rate is gemm on exactly those shapes, measured in \
-             this run.\n\n",
+             forward and backward); the matmul rates are gemm's and the fused passes' own products \
+             (their kernel where the CPU has AVX-512) on exactly those shapes, measured in this \
+             run.\n\n",
             self.demos, self.batch
         );
-        s += "| network | trainer | steps | examples/s | ms/step | MFLOP/step | GFLOP/s | of matmul rate | vs autodiff |\n";
-        s += "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+        s += "| network | trainer | steps | examples/s | ms/step | MFLOP/step | GFLOP/s | of gemm's rate | of the kernel's rate | vs autodiff |\n";
+        s += "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
         for r in &self.rows {
             let base = self
                 .rows
@@ -590,13 +594,16 @@ impl TrainReport {
                 .find(|b| b.network == r.network && b.trainer == "autodiff");
             let flops = r.macs_per_step.map(|m| 2.0 * m);
             let rate = flops.map(|f| f / (r.seconds / r.steps.max(1) as f64) / 1e9);
-            let peak = flops
-                .zip(r.matmul_seconds)
-                .map(|(f, t)| f / t.max(1e-12) / 1e9);
+            let rate_of = |secs: Option<f64>| flops.zip(secs).map(|(f, t)| f / t.max(1e-12) / 1e9);
+            let share = |peak: Option<f64>| {
+                rate.zip(peak).map_or("—".into(), |(a, p)| {
+                    format!("{:.0} % of {p:.0}", 100.0 * a / p)
+                })
+            };
             let opt = |v: Option<f64>, d: usize| v.map_or("—".into(), |v| format!("{v:.d$}"));
             let per_s = (r.examples > 0).then(|| r.examples_per_s());
             s += &format!(
-                "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} |\n",
+                "| {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {} |\n",
                 r.network,
                 r.trainer,
                 r.steps,
@@ -604,10 +611,8 @@ impl TrainReport {
                 r.ms_per_step(),
                 opt(flops.map(|f| f / 1e6), 1),
                 opt(rate, 1),
-                rate.zip(peak).map_or("—".into(), |(a, p)| format!(
-                    "{:.0} % of {p:.0}",
-                    100.0 * a / p
-                )),
+                share(rate_of(r.matmul_seconds)),
+                share(rate_of(r.kernel_seconds)),
                 base.filter(|b| b.examples > 0 && r.examples > 0)
                     .map_or("—".into(), |b| format!(
                         "{:.1}×",
@@ -651,6 +656,7 @@ pub fn train(steps: usize, demos: usize, batch: usize) -> Result<TrainReport, St
         seconds: t0.elapsed().as_secs_f64(),
         macs_per_step: None,
         matmul_seconds: None,
+        kernel_seconds: None,
     });
     let mut ab = crate::abduce::Abductor::new(&kb).map_err(|e| e.to_string())?;
     let abductions: Vec<_> = ds
@@ -706,15 +712,18 @@ pub fn train(steps: usize, demos: usize, batch: usize) -> Result<TrainReport, St
                 seconds: stats.seconds,
                 macs_per_step: None,
                 matmul_seconds: None,
+                kernel_seconds: None,
             });
         }
         if let Some(p) = fused_products {
             let macs = crate::nn::fused::macs(&p) as f64;
             let secs = crate::nn::fused::time_products(&p, 20);
+            let kernel = crate::nn::fused::time_products_mm(&p, 20);
             let n = report.rows.len();
             for r in &mut report.rows[n - 2..] {
                 r.macs_per_step = Some(macs);
                 r.matmul_seconds = Some(secs);
+                r.kernel_seconds = Some(kernel);
             }
         }
     }

@@ -4,7 +4,7 @@
 //! readings, and fits the net to the pseudo-labels with positive/negative-balanced BCE per
 //! predicate, as the code-reading perception does; grounding is measured the same way.
 
-use super::perception::{Grounding, RoundReport, relevant_predicates};
+use super::perception::{Grounding, RoundReport};
 use crate::abduce::{Abductor, Perception};
 use crate::demos::{Dataset, DemoTrajectory};
 use crate::domain::{Domain, Trajectory};
@@ -114,7 +114,8 @@ pub fn train<D: Domain>(
         return Ok(None);
     };
     let spec = &kb.spec;
-    let heads: Vec<u16> = relevant_predicates(kb)
+    let heads: Vec<u16> = kb
+        .relevant_predicates()
         .into_iter()
         .filter(|&p| {
             let s = &spec.predicates[p as usize];

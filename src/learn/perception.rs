@@ -323,7 +323,7 @@ pub struct Grounding {
 
 pub fn grounding<D: Domain>(tables: &Tables, kb: &KnowledgeBase, ds: &Dataset<D>) -> Grounding {
     let domain = &kb.spec;
-    let relevant = relevant_predicates(kb);
+    let relevant = kb.relevant_predicates();
     let mut per: BTreeMap<u16, (usize, usize)> = BTreeMap::new();
     for d in &ds.demos {
         let traj = DemoTrajectory::new(d);
@@ -388,54 +388,4 @@ impl Grounding {
                 .collect(),
         }
     }
-}
-
-/// The learned predicates a KB's nodes and effects mention, every mission-parameter instantiation
-/// included, with the constraint groups they belong to: what its abduction can ground.
-pub fn relevant_predicates(kb: &KnowledgeBase) -> Vec<u16> {
-    let domain = &kb.spec;
-    let mut names: Vec<String> = Vec::new();
-    let mut add = |a: &crate::logic::AtomExpr| {
-        let mut inst = vec![a.name.clone()];
-        for p in &kb.params {
-            let values = domain.sort(&p.sort).unwrap_or(&[]);
-            inst = inst
-                .iter()
-                .flat_map(|n| {
-                    if n.contains(&format!("?{}", p.name)) {
-                        values
-                            .iter()
-                            .map(|v| n.replace(&format!("?{}", p.name), v))
-                            .collect::<Vec<_>>()
-                    } else {
-                        vec![n.clone()]
-                    }
-                })
-                .collect();
-        }
-        names.extend(inst);
-    };
-    for n in &kb.nodes {
-        let mut atoms = Vec::new();
-        n.condition.atoms(&mut Vec::new(), &mut atoms);
-        atoms.iter().for_each(|(a, _)| add(a));
-    }
-    kb.edges
-        .iter()
-        .flat_map(|e| e.add.iter().chain(&e.del))
-        .for_each(&mut add);
-    for c in &kb.constraints {
-        if c.preds.iter().any(|(p, _)| names.contains(p)) {
-            names.extend(c.preds.iter().map(|(p, _)| p.clone()));
-        }
-    }
-    let mut out: Vec<u16> = names
-        .iter()
-        .filter_map(|n| domain.predicate(n))
-        .filter(|(_, p)| p.kind == crate::domain::PredicateKind::Learned)
-        .map(|(i, _)| i as u16)
-        .collect();
-    out.sort_unstable();
-    out.dedup();
-    out
 }

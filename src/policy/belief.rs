@@ -90,9 +90,12 @@ pub struct Group {
 }
 
 /// The KB's `exactly-one` and `at-most-one` constraints over static learned unary predicates,
-/// as predicate indices of its spec.
+/// as predicate indices of its spec. A group none of whose predicates the KB mentions (colours
+/// in a task about types) is left out: abduction never labels it, so the perception's readings
+/// of it are untrained and say nothing about how often readings are wrong.
 pub fn groups(kb: &crate::kb::KnowledgeBase) -> Vec<Group> {
     use crate::kb::ConstraintKind;
+    let relevant = kb.relevant_predicates();
     let static_learned = |name: &str| {
         kb.spec.predicate(name).and_then(|(i, p)| {
             (p.arity == 1
@@ -111,8 +114,9 @@ pub fn groups(kb: &crate::kb::KnowledgeBase) -> Vec<Group> {
         })
         .filter_map(|c| {
             let preds: Option<Vec<u16>> = c.preds.iter().map(|(n, _)| static_learned(n)).collect();
+            let preds = preds.filter(|p| p.len() > 1 && p.iter().any(|q| relevant.contains(q)))?;
             Some(Group {
-                preds: preds.filter(|p| p.len() > 1)?,
+                preds,
                 exact: c.kind == ConstraintKind::ExactlyOne,
             })
         })
@@ -382,6 +386,8 @@ pub fn estimate_reading_error<D: crate::domain::Domain>(
     tables: &crate::agent::tables::Tables,
     demos: impl Iterator<Item = Vec<D::State>>,
 ) -> f32 {
+    // Only what abduction labels: a predicate the KB never mentions is read by an untrained head.
+    let relevant = kb.relevant_predicates();
     let preds: Vec<u16> = kb
         .spec
         .predicates
@@ -393,6 +399,7 @@ pub fn estimate_reading_error<D: crate::domain::Domain>(
                 && kb.predicate(&p.name).is_some_and(|d| d.is_static)
         })
         .map(|(i, _)| i as u16)
+        .filter(|p| relevant.contains(p))
         .collect();
     let mut readings = Vec::new();
     for states in demos {
@@ -481,6 +488,29 @@ mod tests {
         b.observe(1, 1, 0.000_001);
         let p = b.static_prob(0, 1).unwrap();
         assert!((p - 0.25 / 1.5).abs() < 1e-4, "{p}");
+    }
+
+    #[test]
+    fn a_group_the_kb_never_mentions_is_left_out() {
+        let group_names = |path: &str| -> Vec<Vec<String>> {
+            let kb = crate::catalogue::bundled(path).unwrap();
+            groups(&kb)
+                .iter()
+                .map(|g| {
+                    let names = g
+                        .preds
+                        .iter()
+                        .map(|&p| kb.spec.predicates[p as usize].name.clone());
+                    names.collect()
+                })
+                .collect()
+        };
+        // Pickup names a colour and a type; Put only types.
+        let pickup = group_names("kbs/babyai/pickup.kb");
+        assert_eq!(pickup.len(), 2, "{pickup:?}");
+        let put = group_names("kbs/babyai/put.kb");
+        assert_eq!(put.len(), 1, "{put:?}");
+        assert!(put[0].contains(&"is-ball".to_string()), "{put:?}");
     }
 
     #[test]

@@ -143,8 +143,111 @@ unsafe fn block<const R: usize>(
     }
 }
 
+/// `dst[p·n + j] = src[j·k + p]`: `src` `[n, k]` row-major written out `[k, n]`, in 16 × 16 tiles
+/// transposed in registers (the edges masked). Every one of `dst`'s `k·n` numbers is written.
+///
+/// # Safety
+/// The CPU has AVX-512F ([`available`]); `src` holds `n·k` numbers and `dst` room for `k·n`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+pub unsafe fn transpose(src: *const f32, (n, k): (usize, usize), dst: *mut f32) {
+    let mask = |len: usize| -> __mmask16 {
+        if len >= 16 {
+            0xffff
+        } else {
+            ((1u32 << len) - 1) as u16
+        }
+    };
+    let mut j0 = 0;
+    while j0 < n {
+        let rows = (n - j0).min(16);
+        let mut p0 = 0;
+        while p0 < k {
+            let cols = (k - p0).min(16);
+            // SAFETY: rows j0..j0+rows of `src`, columns p0..p0+cols (masked), and rows
+            // p0..p0+cols of `dst`, columns j0..j0+rows (masked), are within the caller's bounds.
+            unsafe {
+                let mut r = [_mm512_setzero_ps(); 16];
+                for (i, ri) in r.iter_mut().enumerate().take(rows) {
+                    *ri = _mm512_maskz_loadu_ps(mask(cols), src.add((j0 + i) * k + p0));
+                }
+                let t = transpose16(&r);
+                for (q, tq) in t.iter().enumerate().take(cols) {
+                    _mm512_mask_storeu_ps(dst.add((p0 + q) * n + j0), mask(rows), *tq);
+                }
+            }
+            p0 += 16;
+        }
+        j0 += 16;
+    }
+}
+
+/// `t[q]` lane `i` = `r[i]` lane `q`: 32-bit pairs interleaved, then 64-bit pairs (each 128-bit
+/// lane then holds one column of four rows), then the 4 × 4 transpose of 128-bit lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn transpose16(r: &[__m512; 16]) -> [__m512; 16] {
+    let mut a = [_mm512_setzero_ps(); 16];
+    for i in 0..8 {
+        a[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+        a[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+    }
+    // b[4g + c], 128-bit lane l: column 4l + c of rows 4g..4g+4.
+    let mut b = [_mm512_setzero_ps(); 16];
+    for g in 0..4 {
+        let x0 = _mm512_castps_pd(a[4 * g]);
+        let x1 = _mm512_castps_pd(a[4 * g + 1]);
+        let x2 = _mm512_castps_pd(a[4 * g + 2]);
+        let x3 = _mm512_castps_pd(a[4 * g + 3]);
+        b[4 * g] = _mm512_castpd_ps(_mm512_unpacklo_pd(x0, x2));
+        b[4 * g + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(x0, x2));
+        b[4 * g + 2] = _mm512_castpd_ps(_mm512_unpacklo_pd(x1, x3));
+        b[4 * g + 3] = _mm512_castpd_ps(_mm512_unpackhi_pd(x1, x3));
+    }
+    let mut t = [_mm512_setzero_ps(); 16];
+    for c in 0..4 {
+        let (b0, b1, b2, b3) = (b[c], b[4 + c], b[8 + c], b[12 + c]);
+        let u0 = _mm512_shuffle_f32x4::<0x44>(b0, b1);
+        let u1 = _mm512_shuffle_f32x4::<0xEE>(b0, b1);
+        let u2 = _mm512_shuffle_f32x4::<0x44>(b2, b3);
+        let u3 = _mm512_shuffle_f32x4::<0xEE>(b2, b3);
+        t[c] = _mm512_shuffle_f32x4::<0x88>(u0, u2);
+        t[4 + c] = _mm512_shuffle_f32x4::<0xDD>(u0, u2);
+        t[8 + c] = _mm512_shuffle_f32x4::<0x88>(u1, u3);
+        t[12 + c] = _mm512_shuffle_f32x4::<0xDD>(u1, u3);
+    }
+    t
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_transpose_moves_every_number_for_every_shape() {
+        if !super::available() {
+            return;
+        }
+        for &(n, k) in &[
+            (1, 1),
+            (3, 17),
+            (16, 16),
+            (17, 33),
+            (128, 4),
+            (4, 128),
+            (70, 256),
+        ] {
+            let src: Vec<f32> = (0..n * k).map(|x| x as f32).collect();
+            let mut got = vec![f32::NAN; k * n];
+            // SAFETY: AVX-512 checked above; the buffers have the sizes the shapes say.
+            unsafe { super::transpose(src.as_ptr(), (n, k), got.as_mut_ptr()) };
+            for p in 0..k {
+                for j in 0..n {
+                    assert_eq!(got[p * n + j], src[j * k + p], "{n}×{k} at ({p}, {j})");
+                }
+            }
+        }
+    }
+
     #[test]
     fn the_kernel_multiplies_as_the_definition_does_for_every_shape_and_transposition() {
         if !super::available() {

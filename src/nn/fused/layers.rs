@@ -43,10 +43,9 @@ fn relu_in_place(v: &mut [f32]) {
 
 /// `d *= (y > 0)`.
 fn relu_back(d: &mut [f32], y: &[f32]) {
+    // A select, not a branch, so that it vectorises.
     for (d, &y) in d.iter_mut().zip(y) {
-        if y <= 0.0 {
-            *d = 0.0;
-        }
+        *d = if y <= 0.0 { 0.0 } else { *d };
     }
 }
 
@@ -174,17 +173,20 @@ fn max_min(x: &[f32], b: usize, n: usize, d: usize, out: &mut MaxMin) {
             &mut out.arg_max[s * d..(s + 1) * d],
             &mut out.arg_min[s * d..(s + 1) * d],
         );
+        // Selects, not branches, so that it vectorises.
         for k in 1..n {
             let row = &scene[k * d..(k + 1) * d];
-            for j in 0..d {
-                if row[j] > mx[j] {
-                    mx[j] = row[j];
-                    amx[j] = k as u32;
-                }
-                if row[j] < mn[j] {
-                    mn[j] = row[j];
-                    amn[j] = k as u32;
-                }
+            let k = k as u32;
+            let slots = mx
+                .iter_mut()
+                .zip(amx.iter_mut())
+                .zip(mn.iter_mut().zip(amn.iter_mut()));
+            for (&v, ((mx, amx), (mn, amn))) in row.iter().zip(slots) {
+                let (above, below) = (v > *mx, v < *mn);
+                *mx = if above { v } else { *mx };
+                *amx = if above { k } else { *amx };
+                *mn = if below { v } else { *mn };
+                *amn = if below { k } else { *amn };
             }
         }
     }

@@ -46,6 +46,18 @@ pub fn macs(products: &[Product]) -> u64 {
 /// Seconds gemm (the crate burn's flex multiplies with) takes to compute `products` once each,
 /// on this thread (the best of `repeats` runs): the library's rate for exactly these shapes.
 pub fn time_products(products: &[Product], repeats: usize) -> f64 {
+    time_products_with(products, repeats, mm_gemm)
+}
+
+/// As [`time_products`], through [`mm`]: the fused passes' own products (their kernel where the
+/// CPU has AVX-512, the transposition of a stored-transposed right operand included).
+pub fn time_products_mm(products: &[Product], repeats: usize) -> f64 {
+    time_products_with(products, repeats, mm)
+}
+
+type MatMul = fn(&mut [f32], &[f32], &[f32], (usize, usize, usize), bool, bool, bool);
+
+fn time_products_with(products: &[Product], repeats: usize, mm: MatMul) -> f64 {
     let size = |&(m, k, n, _, _): &Product| (m * k, k * n, m * n);
     let (a, b, c) = products
         .iter()
@@ -58,7 +70,7 @@ pub fn time_products(products: &[Product], repeats: usize) -> f64 {
     for _ in 0..repeats.max(1) {
         let t0 = std::time::Instant::now();
         for &(m, k, n, ta, tb) in products {
-            mm_gemm(&mut c, &a, &b, (m, k, n), ta, tb, true);
+            mm(&mut c, &a, &b, (m, k, n), ta, tb, true);
         }
         best = best.min(t0.elapsed().as_secs_f64());
     }
@@ -291,18 +303,10 @@ pub fn mm(
                 SCRATCH.with(|s| {
                     let mut s = s.borrow_mut();
                     s.clear();
-                    s.resize(k * n, 0.0);
-                    // In 16 × 16 tiles, so reads and writes both stay in cache lines.
-                    for j0 in (0..n).step_by(16) {
-                        for p0 in (0..k).step_by(16) {
-                            for j in j0..(j0 + 16).min(n) {
-                                let row = &b[j * k..j * k + k];
-                                for p in p0..(p0 + 16).min(k) {
-                                    s[p * n + j] = row[p];
-                                }
-                            }
-                        }
-                    }
+                    s.reserve(k * n);
+                    // Every number of the `[k, n]` copy is written before it is read.
+                    kernel::transpose(b.as_ptr(), (n, k), s.as_mut_ptr());
+                    s.set_len(k * n);
                     kernel::product(
                         (m, k, n),
                         a.as_ptr(),
