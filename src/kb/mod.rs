@@ -327,12 +327,11 @@ impl KnowledgeBase {
     /// The learned predicates a KB's nodes and effects mention, every mission-parameter instantiation
     /// included, with the constraint groups they belong to: what its abduction can ground.
     pub fn relevant_predicates(&self) -> Vec<u16> {
-        let kb = self;
-        let domain = &kb.spec;
+        let domain = &self.spec;
         let mut names: Vec<String> = Vec::new();
         let mut add = |a: &crate::logic::AtomExpr| {
             let mut inst = vec![a.name.clone()];
-            for p in &kb.params {
+            for p in &self.params {
                 let values = domain.sort(&p.sort).unwrap_or(&[]);
                 inst = inst
                     .iter()
@@ -350,16 +349,16 @@ impl KnowledgeBase {
             }
             names.extend(inst);
         };
-        for n in &kb.nodes {
+        for n in &self.nodes {
             let mut atoms = Vec::new();
             n.condition.atoms(&mut Vec::new(), &mut atoms);
             atoms.iter().for_each(|(a, _)| add(a));
         }
-        kb.edges
+        self.edges
             .iter()
             .flat_map(|e| e.add.iter().chain(&e.del))
             .for_each(&mut add);
-        for c in &kb.constraints {
+        for c in &self.constraints {
             if c.preds.iter().any(|(p, _)| names.contains(p)) {
                 names.extend(c.preds.iter().map(|(p, _)| p.clone()));
             }

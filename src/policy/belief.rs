@@ -387,19 +387,13 @@ pub fn estimate_reading_error<D: crate::domain::Domain>(
     demos: impl Iterator<Item = Vec<D::State>>,
 ) -> f32 {
     // Only what abduction labels: a predicate the KB never mentions is read by an untrained head.
-    let relevant = kb.relevant_predicates();
     let preds: Vec<u16> = kb
-        .spec
-        .predicates
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| {
-            p.arity == 1
-                && p.kind == crate::domain::PredicateKind::Learned
-                && kb.predicate(&p.name).is_some_and(|d| d.is_static)
+        .relevant_predicates()
+        .into_iter()
+        .filter(|&i| {
+            let p = &kb.spec.predicates[i as usize];
+            p.arity == 1 && kb.predicate(&p.name).is_some_and(|d| d.is_static)
         })
-        .map(|(i, _)| i as u16)
-        .filter(|p| relevant.contains(p))
         .collect();
     let mut readings = Vec::new();
     for states in demos {
