@@ -13,8 +13,10 @@ seeds="${1:-0}"
 shift || true
 cargo build --quiet
 bin="${CARGO_TARGET_DIR:-target}/debug/abil"
-cp "$bin" /tmp/abil-tabletop-table5
-bin=/tmp/abil-tabletop-table5
+# A copy, so that rebuilding while the runs go does not change the program under them (one per
+# process: two of these scripts may run side by side, NOISE and ACTING apart).
+cp "$bin" "/tmp/abil-tabletop-table5-$$"
+bin="/tmp/abil-tabletop-table5-$$"
 dir=assets/reports/table5-tabletop
 for s in $seeds; do
   for a in 0.9 0.75 0.5; do
