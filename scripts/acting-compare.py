@@ -1,34 +1,51 @@
 #!/usr/bin/env python3
 """Prints, per task and variant, ABIL-BC and ABIL-DT greedy (the table's report) against the same
 methods acting on a belief (scripts/acting-filter.sh's report), with the reading errors the filter
-assumed and whether the perception's weights are the same (fingerprints).
-Usage: scripts/acting-compare.py GREEDY_TABLE_JSON FILTER_TABLE_JSON"""
+assumed and whether the perception's weights are the same (fingerprints: where they differ, the greedy row was trained by an older build).
+Each side is a table.json or a glob of them (quoted), e.g.
+  scripts/acting-compare.py 'assets/reports/table-tabletop/runs/*-seed0/table.json' \
+    'assets/reports/table-tabletop-filter/*-seed0/table.json'
+Usage: scripts/acting-compare.py GREEDY FILTER"""
+import glob
 import json
 import sys
 
 
-def cells(path):
-    doc = json.load(open(path))
+def cells(pattern):
     out = {}
+    paths = sorted(glob.glob(pattern))
+    if not paths:
+        sys.exit(f"no report matches {pattern}")
+    for path in paths:
+        read(json.load(open(path)), out)
+    return out
+
+
+def read(doc, out):
     for run in doc["runs"]:
         for rep in run["reports"]:
             for c in rep["cells"]:
                 out[(rep["task"], c["variant"], c["method"])] = c["mean"]
-            out[(rep["task"], "weights")] = [w[0] for w in rep["weights"]]
+            out[(rep["task"], "weights")] = rep["weights"]
             out[(rep["task"], "errors")] = (rep.get("reading_error"), rep.get("persistent_error"))
-    return out
 
 
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     g, f = cells(sys.argv[1]), cells(sys.argv[2])
-    tasks = sorted({k[0] for k in f if len(k) == 3}, key=lambda t: list(k[0] for k in f).index(t))
-    print("| task | eval | ABIL-BC greedy → filter | ABIL-DT greedy → filter | reading error / staying put | same perception |")
+    tasks = list(dict.fromkeys(k[0] for k in f if len(k) == 3))
+    print("| task | eval | ABIL-BC greedy → filter | ABIL-DT greedy → filter | reading error / staying put | same weights |")
     print("|---|---|---|---|---|---|")
-    worse = 0
+    worse = {True: 0, False: 0}
     for t in tasks:
         for v in ("basic", "gen"):
+            gw, fw = g.get((t, "weights"), []), f.get((t, "weights"), [])
+            # Per seed: the perception, then each method's networks in the config's order, ABIL's
+            # last in both: the filter run's are the greedy run's tail where the weights agree.
+            same = len(gw) == len(fw) and all(
+                a[0] == b[0] and a[len(a) - len(b) + 1 :] == b[1:] for a, b in zip(gw, fw)
+            )
             row = []
             for m in ("ABIL-BC", "ABIL-DT"):
                 a, b = g.get((t, v, m)), f.get((t, v, m))
@@ -36,15 +53,14 @@ def main():
                     row = None
                     break
                 mark = "" if a is None or b >= a else " **↓**"
-                worse += a is not None and b < a
+                worse[same] += a is not None and b < a
                 row.append(f"{'–' if a is None else f'{a:.3f}'} → {b:.3f}{mark}")
             if row is None:
                 continue
             re, pe = f[(t, "errors")]
             errs = f"{max(re or [0]):.3g} / {max(pe or [0]):.3g}"
-            same = g.get((t, "weights")) == f.get((t, "weights"))
             print(f"| {t} | {v} | {row[0]} | {row[1]} | {errs} | {'yes' if same else 'no'} |")
-    print(f"\ncells below greedy: {worse}")
+    print(f"\ncells below greedy: {worse[True]} on the same weights, {worse[False]} on other weights")
 
 
 main()

@@ -4,8 +4,9 @@
 # scripts/tabletop-table.sh), one task per process, each writing its own report under
 # assets/reports/table-<domain>-filter/<task>-seed0/ (a finished one is skipped, so a stopped run
 # resumes where it was), then each domain merged into assets/reports/table-<domain>-filter/.
-# Training does not depend on how the agent acts, so the weights are the greedy tables' (their
-# fingerprints in table.json say so) and the cells compare one to one.
+# Training does not depend on how the agent acts: where the greedy table's row was made by
+# today's build the weights are the same (fingerprints in table.json) and the cells compare one to
+# one; scripts/acting-compare.py sets them side by side and says which rows share their weights.
 # JOBS processes at a time (default 1; 2 uses both cores of this machine).
 # Usage: JOBS=2 scripts/acting-filter.sh [extra abil flags]
 set -euo pipefail
