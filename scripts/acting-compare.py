@@ -39,13 +39,13 @@ def main():
     print("|---|---|---|---|---|---|")
     worse = {True: 0, False: 0}
     for t in tasks:
+        gw, fw = g.get((t, "weights"), []), f.get((t, "weights"), [])
+        # Per seed: the perception, then each method's networks in the config's order, ABIL's
+        # last in both: the filter run's are the greedy run's tail where the weights agree.
+        same = len(gw) == len(fw) and all(
+            a[0] == b[0] and a[len(a) - len(b) + 1 :] == b[1:] for a, b in zip(gw, fw)
+        )
         for v in ("basic", "gen"):
-            gw, fw = g.get((t, "weights"), []), f.get((t, "weights"), [])
-            # Per seed: the perception, then each method's networks in the config's order, ABIL's
-            # last in both: the filter run's are the greedy run's tail where the weights agree.
-            same = len(gw) == len(fw) and all(
-                a[0] == b[0] and a[len(a) - len(b) + 1 :] == b[1:] for a, b in zip(gw, fw)
-            )
             row = []
             for m in ("ABIL-BC", "ABIL-DT"):
                 a, b = g.get((t, v, m)), f.get((t, v, m))
