@@ -853,8 +853,8 @@ fn depths(kb: &KnowledgeBase) -> Vec<usize> {
 }
 
 /// Where the agent can be now if it was in node `m` a step ago, for every `m`, with weights:
-/// `learned` ([`learned_reach`] of every node), and the target of a primitive edge from any of
-/// those whose action (`last`) was just executed.
+/// `learned` ([`learned_reach`] of every node), and where a primitive edge from any of those
+/// fired (its action, `last`, was just executed), its target and the target's own learned reach.
 fn reach<'a>(
     kb: &KnowledgeBase,
     learned: &'a [Vec<(usize, f32)>],
@@ -877,10 +877,14 @@ fn reach<'a>(
             if !source.is_some_and(|n| from.contains(&n)) {
                 continue;
             }
-            let t = kb.edge_target(e);
-            match out.iter_mut().find(|o| o.0 == t) {
-                Some(o) => o.1 = o.1.max(1.0),
-                None => out.push((t, 1.0)),
+            // The primitive's target, and what learned operators lead on to from there: a node
+            // can hold the moment the primitive is done (an item dropped on the table leaves the
+            // agent facing the next one), with no step of its operator taken.
+            for &(t, w) in &learned[kb.edge_target(e)] {
+                match out.iter_mut().find(|o| o.0 == t) {
+                    Some(o) => o.1 = o.1.max(w),
+                    None => out.push((t, w)),
+                }
             }
         }
     }
@@ -1554,6 +1558,47 @@ mod tests {
             below_one,
             "every binding satisfied every conjunction: nothing to choose"
         );
+    }
+
+    /// After a primitive, the agent can already be where learned operators lead from its target:
+    /// an item dropped on the table leaves it facing the next item (collect's `at-o`, one
+    /// `goto` past `next`), and the filter must give that node the weight of a step, else it lags
+    /// a step behind greedy on exact readings.
+    #[test]
+    fn a_primitive_reaches_on_to_what_learned_operators_lead_to_from_its_target() {
+        let kb = crate::catalogue::load_kb(std::path::Path::new(
+            "kbs/minibehavior/collect-misplaced-items.kb",
+        ))
+        .unwrap();
+        let node = |n: &str| kb.node_index(n).unwrap();
+        let learned: Vec<Vec<(usize, f32)>> = (0..kb.nodes.len())
+            .map(|m| super::learned_reach(&kb, m))
+            .collect();
+        let weight = |r: &[Vec<(usize, f32)>], from: &str, to: &str| {
+            r[node(from)]
+                .iter()
+                .find(|x| x.0 == node(to))
+                .map_or(0.0, |x| x.1)
+        };
+        // Without the drop, `at-o` is two operators past `at-table`, one of them a primitive.
+        let none = super::reach(&kb, &learned, None);
+        assert_eq!(weight(&none, "at-table", "at-o"), 0.0);
+        let drop = Some("drop_2".to_string());
+        let after = super::reach(&kb, &learned, drop.as_ref());
+        assert_eq!(weight(&after, "at-table", "next"), 1.0);
+        assert_eq!(weight(&after, "at-table", "goal"), 1.0);
+        // `next`'s `goto(o)` counts as one learned step, as from `next` itself.
+        assert_eq!(
+            weight(&after, "at-table", "at-o"),
+            weight(&learned, "next", "at-o")
+        );
+        assert!(weight(&after, "at-table", "at-o") > 0.0);
+        // From `has-o` too: `goto(t)` then the drop.
+        assert!(weight(&after, "has-o", "at-o") > 0.0);
+        // A primitive not executed reaches nothing new.
+        let pick = Some("pickup_0".to_string());
+        let other = super::reach(&kb, &learned, pick.as_ref());
+        assert_eq!(weight(&other, "at-table", "at-o"), 0.0);
     }
 
     #[test]
