@@ -7,6 +7,9 @@
 # Training does not depend on how the agent acts: where the greedy table's row was made by
 # today's build the weights are the same (fingerprints in table.json) and the cells compare one to
 # one; scripts/acting-compare.py sets them side by side and says which rows share their weights.
+# Each run keeps its checkpoints under runs/acting-filter/<domain>/checkpoints/ and writes
+# greedy-same-weights.md beside its report: the same weights acting greedily (`abil bench
+# --policies`), so every row compares one to one.
 # JOBS processes at a time (default 1; 2 uses both cores of this machine).
 # Usage: JOBS=2 scripts/acting-filter.sh [extra abil flags]
 set -euo pipefail
@@ -23,14 +26,30 @@ one() { # domain task demos
   mkdir -p "$(dirname "$out")"
   # shellcheck disable=SC2086
   /usr/bin/time -v "$ABIL_BIN" table "$1" --tasks "$2" --seeds 0 --demos "$3" \
-    --methods abil-bc,abil-dt --acting filter --out-dir "$out" -q $ABIL_EXTRA \
+    --methods abil-bc,abil-dt --acting filter --checkpoints --out-dir "$out" -q $ABIL_EXTRA \
     > "$out.log" 2>&1 || { cat "$out.log"; return 1; }
   mkdir -p "$out"
   mv "$out.log" "$out/log.txt"
+  # The same weights acting greedily, evaluated on the table's protocol: a one-to-one comparison
+  # whatever build made the greedy table. The checkpoints (megabytes of weights) are kept out of
+  # the reports, under runs/, where `abil bench --policies DIR [--filter]` evaluates them again.
+  local ck="runs/acting-filter/$1/checkpoints"
+  mkdir -p "$ck"
+  rm -rf "${ck:?}/$2-seed0"
+  mv "$out/checkpoints/$2-seed0" "$ck/"
+  rmdir "$out/checkpoints" 2>/dev/null || true
+  mkdir -p "runs/acting-filter/$1/one/$2"
+  ln -sfn "$PWD/$ck/$2-seed0" "runs/acting-filter/$1/one/$2/$2-seed0"
+  "$ABIL_BIN" bench --policies "runs/acting-filter/$1/one/$2" > "$out/greedy-same-weights.md"
 }
 export -f one
-# Longest first, so that the two lanes end together.
+# The household's short rows first (a quick one-to-one check), then the longest first, so that
+# the two lanes end together.
 xargs -P "${JOBS:-1}" -L 1 bash -c 'one "$@"' _ <<'EOF'
+minibehavior installing-a-printer 1000
+minibehavior opening-packages 1000
+minibehavior moving-boxes-to-storage 1000
+minibehavior putting-away-dishes 1000
 tabletop assembling-kits 1000
 minibehavior collect-misplaced-items 1000
 minibehavior sorting-books 1000
@@ -44,10 +63,6 @@ minibehavior cleaning-shoes 1000
 minibehavior cleaning-a-car 1000
 minibehavior making-tea 1000
 minibehavior laying-wood-floors 1000
-minibehavior putting-away-dishes 1000
-minibehavior moving-boxes-to-storage 1000
-minibehavior opening-packages 1000
-minibehavior installing-a-printer 1000
 tabletop packing-20shapes 1000
 tabletop packing-5shapes 1000
 EOF

@@ -238,8 +238,9 @@ fn a_doubtful_binding_under_errors_that_stay_put_gives_way_to_the_baseline() {
 }
 
 /// Repeats not avoided (the authors' argmax), a choice the KB made from a state, made again from
-/// it, would go round the same loop: that step is the baseline's. With repeats avoided the
-/// policy leaves loops itself, and the baseline never takes a step for that.
+/// it, would go round the same loop: that step is the baseline's, and the baseline, back in a state
+/// at a loop, does not take the same action there again. With repeats avoided the policy leaves
+/// loops itself, and the baseline never takes a step for that.
 #[test]
 fn without_avoiding_repeats_a_choice_made_again_from_a_state_is_the_baselines() {
     let dir = tempfile::tempdir().unwrap();
@@ -261,6 +262,7 @@ fn without_avoiding_repeats_a_choice_made_again_from_a_state_is_the_baselines() 
             .with_fallback(Some(bc))
     };
     let loop_step = |d: &Decision<BabyAi>| d.operator.as_deref() == Some("fallback (loop)");
+    let t_actions = t.bc_actions.len();
     let (mut repeating, mut avoiding) = (policy(false), policy(true));
     let mut loops = 0;
     for i in 0..40 {
@@ -268,15 +270,35 @@ fn without_avoiding_repeats_a_choice_made_again_from_a_state_is_the_baselines() 
         let r = abil::eval::rollout::<BabyAi>(&mut repeating, &ep, 30);
         // The KB's last choice in each state, by the state's hash.
         let mut chosen = std::collections::HashMap::new();
+        // The baseline's actions at loops, per state, since it last took over.
+        let mut at_loops: std::collections::HashMap<u64, Vec<String>> = Default::default();
         for (t, (w, d)) in r.worlds.iter().zip(&r.decisions).enumerate() {
             let key = BabyAi::noise_hash(0, &BabyAi::observe(w));
             let choice = (d.node.clone(), d.operator.clone(), d.objects.clone());
+            let fallback = d
+                .operator
+                .as_deref()
+                .is_some_and(|o| o.starts_with("fallback"));
+            if !fallback {
+                at_loops.clear();
+            }
             if loop_step(d) {
                 loops += 1;
                 assert!(
                     chosen.contains_key(&key),
                     "episode {i}, step {t}: the baseline took a step for a loop in a new state"
                 );
+                // Its own argmax can be stuck too (forward into a wall leaves the state as it
+                // was): back in a state at a loop, it takes an action not yet taken there.
+                let taken = at_loops.entry(key).or_default();
+                let a = format!("{:?}", d.action);
+                if taken.len() < t_actions {
+                    assert!(
+                        !taken.contains(&a),
+                        "episode {i}, step {t}: the baseline repeated {a} at a loop in a state"
+                    );
+                }
+                taken.push(a);
             } else if !d
                 .operator
                 .as_deref()

@@ -1037,20 +1037,27 @@ impl AbilPolicy<'_> {
     }
 
     /// The fallback's decision this step (`why` names it as the operator), when there is one.
+    /// At a loop (`looping`) the fallback takes, in a state it has acted from since it took over,
+    /// its best action not yet taken there ([`Tried`]): its own argmax can be as stuck as the
+    /// choice it replaces (forward into a wall, a pickup with nothing in front: the state stays
+    /// put, the same choice comes back, the loop never ends).
     fn fallback_acts<D: Domain>(
         &mut self,
         s: &D::State,
         mission: &D::Mission,
-        node: usize,
-        belief: &[f32],
+        (node, belief): (usize, &[f32]),
         why: &str,
+        looping: bool,
     ) -> Option<Decision<D>> {
         let (f, active) = self.fallback.as_mut()?;
         if !*active {
             Policy::<D>::reset(f);
         }
         *active = true;
+        let avoiding = f.tried.on;
+        f.tried.on |= looping;
         let d: Decision<D> = f.act(s, mission);
+        f.tried.on = avoiding;
         self.history = None;
         self.last_action = d.action.map(|a| D::action_name(a).to_string());
         Some(Decision {
@@ -1289,7 +1296,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                 } else {
                     "fallback (doubtful binding)"
                 };
-                if let Some(d) = self.fallback_acts(s, mission, node, &belief, why) {
+                if let Some(d) = self.fallback_acts(s, mission, (node, &belief), why, false) {
                     return d;
                 }
             }
@@ -1315,7 +1322,8 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                 let choice = (edge, ids.clone());
                 let key = D::noise_hash(0, s);
                 if self.acted.get(&key) == Some(&choice) {
-                    let d = self.fallback_acts(s, mission, node, &belief, "fallback (loop)");
+                    let d =
+                        self.fallback_acts(s, mission, (node, &belief), "fallback (loop)", true);
                     if let Some(d) = d {
                         return d;
                     }
