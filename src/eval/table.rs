@@ -185,6 +185,10 @@ pub struct TaskReport {
     /// estimated from the KB's one-of groups on the same readings.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub persistent_error: Vec<f32>,
+    /// The matrix product the fits ran on ([`crate::nn::fused::matmul`]): `avx512` or `gemm`.
+    /// Weights come back bit for bit only on the same. Empty in reports written before it was kept.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub matmul: String,
 }
 
 /// One fit's training loss.
@@ -847,6 +851,7 @@ pub fn run<D: Domain>(
         },
         reading_error: reading_errors,
         persistent_error: persistent_errors,
+        matmul: crate::nn::fused::matmul().to_string(),
     })
 }
 

@@ -209,7 +209,27 @@ impl TableDoc {
             md += &crate::eval::table::markdown(&run.reports);
         }
         md += &self.episode_times();
+        md += &self.matmul_line();
         md
+    }
+
+    /// The matrix products the fits ran on, where the reports say: weights come back bit for bit
+    /// only on the same ([`crate::nn::fused::matmul`]).
+    fn matmul_line(&self) -> String {
+        let mut kinds: Vec<&str> = Vec::new();
+        for r in self.runs.iter().flat_map(|r| &r.reports) {
+            if !r.matmul.is_empty() && !kinds.contains(&r.matmul.as_str()) {
+                kinds.push(&r.matmul);
+            }
+        }
+        if kinds.is_empty() {
+            return String::new();
+        }
+        format!(
+            "\nMatrix products: {} (`avx512` and `gemm` round differently: the weights come back \
+             bit for bit only on the same; `ABIL_KERNEL=gemm` forces gemm).\n",
+            kinds.join(", ")
+        )
     }
 
     /// Mean time per evaluation episode of each method over every cell, one line.
@@ -629,6 +649,14 @@ fn pool(into: &mut TaskReport, r: TaskReport) {
     into.fits.extend(r.fits);
     into.reading_error.extend(r.reading_error);
     into.persistent_error.extend(r.persistent_error);
+    if into.matmul != r.matmul {
+        // Seeds fitted on different products: say both.
+        let mut kinds: Vec<&str> = into.matmul.split('+').chain(r.matmul.split('+')).collect();
+        kinds.retain(|k| !k.is_empty());
+        kinds.sort_unstable();
+        kinds.dedup();
+        into.matmul = kinds.join("+");
+    }
     into.fits
         .sort_by(|a, b| (a.seed, &a.fit).cmp(&(b.seed, &b.fit)));
     into.train_seconds += r.train_seconds;
@@ -678,6 +706,7 @@ mod tests {
                     }],
                     reading_error: Vec::new(),
                     persistent_error: Vec::new(),
+                    matmul: "gemm".into(),
                 }],
             }],
         }
@@ -707,6 +736,12 @@ mod tests {
         let back: TableDoc = serde_json::from_str(&m.to_json().unwrap()).unwrap();
         assert_eq!(back.runs[0].reports[1].cells[0].per_seed, vec![0.5, 1.0]);
         assert!(m.to_markdown().contains("ABIL-BC 2.00 ms"));
+        assert!(m.to_markdown().contains("Matrix products: gemm ("));
+        // Seeds fitted on the two products: the pooled report says both.
+        let mut fast = doc("fetch", 2, 0.0);
+        fast.runs[0].reports[0].matmul = "avx512".into();
+        let both = TableDoc::merge(vec![doc("fetch", 0, 0.5), fast], &order).unwrap();
+        assert_eq!(both.runs[0].reports[0].matmul, "avx512+gemm");
         let mut other = doc("walk", 2, 0.1);
         other.config.episodes += 1;
         assert!(TableDoc::merge(vec![doc("walk", 0, 0.2), other], &order).is_err());

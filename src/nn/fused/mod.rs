@@ -9,6 +9,17 @@
 //! `tests` checks every net's loss and gradients against burn's autodiff on the same weights.
 
 mod kernel;
+
+/// Which matrix product the fused passes use on this CPU: `avx512` (the kernel) or `gemm` (no
+/// AVX-512, or `ABIL_KERNEL=gemm`). The two round differently, so a report's weights come back bit
+/// for bit only where it is the same.
+pub fn matmul() -> &'static str {
+    if kernel::available() {
+        "avx512"
+    } else {
+        "gemm"
+    }
+}
 mod layers;
 mod nets;
 mod transformer;
