@@ -5,7 +5,10 @@ assumed and whether the perception's weights are the same (fingerprints: where t
 Each side is a table.json or a glob of them (quoted), e.g.
   scripts/acting-compare.py 'assets/reports/table-tabletop/runs/*-seed0/table.json' \
     'assets/reports/table-tabletop-filter/*-seed0/table.json'
-Usage: scripts/acting-compare.py GREEDY FILTER"""
+With SAME in place of GREEDY, each filter report's greedy side is the greedy-same-weights.md
+beside it (scripts/acting-filter.sh writes it: the run's own checkpoints acting greedily, `abil
+bench --policies`), so every row compares the same weights.
+Usage: scripts/acting-compare.py GREEDY|SAME FILTER"""
 import glob
 import json
 import sys
@@ -30,10 +33,33 @@ def read(doc, out):
             out[(rep["task"], "errors")] = (rep.get("reading_error"), rep.get("persistent_error"))
 
 
+def same_weights(pattern):
+    """The greedy cells of greedy-same-weights.md beside each filter report (bench rows such as
+    `| task basic ABIL-BC (trained on task, seed 0) | 3.1 | ms/episode | success 99/100 |`)."""
+    import os
+    import re
+
+    out = {}
+    for path in sorted(glob.glob(pattern)):
+        md = os.path.join(os.path.dirname(path), "greedy-same-weights.md")
+        if not os.path.exists(md):
+            continue
+        for line in open(md):
+            m = re.match(r"\| (\S+) (\S+) (ABIL-BC|ABIL-DT) \(.*success (\d+)/(\d+) \|", line)
+            if m:
+                out[(m[1], m[2], m[3])] = int(m[4]) / int(m[5])
+                f = json.load(open(path))
+                for run in f["runs"]:
+                    for rep in run["reports"]:
+                        out[(rep["task"], "weights")] = rep["weights"]
+    return out
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
-    g, f = cells(sys.argv[1]), cells(sys.argv[2])
+    f = cells(sys.argv[2])
+    g = same_weights(sys.argv[2]) if sys.argv[1] == "SAME" else cells(sys.argv[1])
     tasks = list(dict.fromkeys(k[0] for k in f if len(k) == 3))
     print("| task | eval | ABIL-BC greedy → filter | ABIL-DT greedy → filter | reading error / staying put | same weights |")
     print("|---|---|---|---|---|---|")
