@@ -27,8 +27,11 @@ fn without_timings(v: serde_json::Value) -> serde_json::Value {
         serde_json::Value::Object(m) => serde_json::Value::Object(
             m.into_iter()
                 // Loss curves came after the saved runs (two runs of one seed keep equal ones:
-                // tests/learning.rs).
-                .filter(|(k, _)| !k.contains("seconds") && k != "paper" && k != "fits")
+                // tests/learning.rs), and so did the product a report's fits ran on (`matmul`:
+                // the fused run's test checks the CPU itself).
+                .filter(|(k, _)| {
+                    !k.contains("seconds") && k != "paper" && k != "fits" && k != "matmul"
+                })
                 .map(|(k, v)| (k, without_timings(v)))
                 .collect(),
         ),
