@@ -299,11 +299,7 @@ fn without_avoiding_repeats_a_choice_made_again_from_a_state_is_the_baselines() 
                     );
                 }
                 taken.push(a);
-            } else if !d
-                .operator
-                .as_deref()
-                .is_some_and(|o| o.starts_with("fallback"))
-            {
+            } else if !fallback {
                 assert_ne!(
                     chosen.get(&key),
                     Some(&choice),

@@ -216,12 +216,12 @@ impl TableDoc {
     /// The matrix products the fits ran on, where the reports say: weights come back bit for bit
     /// only on the same ([`crate::nn::fused::matmul`]).
     fn matmul_line(&self) -> String {
-        let mut kinds: Vec<&str> = Vec::new();
-        for r in self.runs.iter().flat_map(|r| &r.reports) {
-            if !r.matmul.is_empty() && !kinds.contains(&r.matmul.as_str()) {
-                kinds.push(&r.matmul);
-            }
-        }
+        let kinds = matmul_kinds(
+            self.runs
+                .iter()
+                .flat_map(|r| &r.reports)
+                .map(|r| r.matmul.as_str()),
+        );
         if kinds.is_empty() {
             return String::new();
         }
@@ -624,6 +624,18 @@ fn split_weights(
     Ok((w[..nets].to_vec(), parts))
 }
 
+/// The matrix products named by reports' `matmul` fields (each one, or several joined by `+`
+/// where seeds were pooled), each once, sorted.
+fn matmul_kinds<'a>(fields: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
+    let mut kinds: Vec<&str> = fields
+        .flat_map(|m| m.split('+'))
+        .filter(|k| !k.is_empty())
+        .collect();
+    kinds.sort_unstable();
+    kinds.dedup();
+    kinds
+}
+
 /// `r`'s seeds added to `into` (the same training task).
 fn pool(into: &mut TaskReport, r: TaskReport) {
     for c in r.cells {
@@ -649,14 +661,8 @@ fn pool(into: &mut TaskReport, r: TaskReport) {
     into.fits.extend(r.fits);
     into.reading_error.extend(r.reading_error);
     into.persistent_error.extend(r.persistent_error);
-    if into.matmul != r.matmul {
-        // Seeds fitted on different products: say both.
-        let mut kinds: Vec<&str> = into.matmul.split('+').chain(r.matmul.split('+')).collect();
-        kinds.retain(|k| !k.is_empty());
-        kinds.sort_unstable();
-        kinds.dedup();
-        into.matmul = kinds.join("+");
-    }
+    // Seeds fitted on different products: say both.
+    into.matmul = matmul_kinds([into.matmul.as_str(), r.matmul.as_str()].into_iter()).join("+");
     into.fits
         .sort_by(|a, b| (a.seed, &a.fit).cmp(&(b.seed, &b.fit)));
     into.train_seconds += r.train_seconds;

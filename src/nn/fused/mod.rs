@@ -9,6 +9,9 @@
 //! `tests` checks every net's loss and gradients against burn's autodiff on the same weights.
 
 mod kernel;
+mod layers;
+mod nets;
+mod transformer;
 
 /// Which matrix product the fused passes use on this CPU: `avx512` (the kernel) or `gemm` (no
 /// AVX-512, or `ABIL_KERNEL=gemm`). The two round differently, so a report's weights come back bit
@@ -20,9 +23,6 @@ pub fn matmul() -> &'static str {
         "gemm"
     }
 }
-mod layers;
-mod nets;
-mod transformer;
 
 pub use nets::{Batch, Caches, FusedNet, NetKind};
 
