@@ -35,7 +35,8 @@ def read(doc, out):
 
 def same_weights(pattern):
     """The greedy cells of greedy-same-weights.md beside each filter report (bench rows such as
-    `| task basic ABIL-BC (trained on task, seed 0) | 3.1 | ms/episode | success 99/100 |`)."""
+    `| task basic ABIL-BC (trained on task, seed 0) | 3.1 | ms/episode | success 99/100, mean score
+    0.990 |`; the mean score is the table's cell, the tabletop's partial reward included)."""
     import os
     import re
 
@@ -45,9 +46,12 @@ def same_weights(pattern):
         if not os.path.exists(md):
             continue
         for line in open(md):
-            m = re.match(r"\| (\S+) (\S+) (ABIL-BC|ABIL-DT) \(.*success (\d+)/(\d+) \|", line)
+            m = re.match(
+                r"\| (\S+) (\S+) (ABIL-BC|ABIL-DT) \(.*success (\d+)/(\d+)(?:, mean score ([\d.]+))? \|",
+                line,
+            )
             if m:
-                out[(m[1], m[2], m[3])] = int(m[4]) / int(m[5])
+                out[(m[1], m[2], m[3])] = float(m[6]) if m[6] else int(m[4]) / int(m[5])
                 f = json.load(open(path))
                 for run in f["runs"]:
                     for rep in run["reports"]:

@@ -407,21 +407,27 @@ fn oracle_abduction<D: crate::domain::Domain>(
     (t0.elapsed().as_secs_f64(), ok)
 }
 
+/// How [`policies`] evaluates each checkpoint.
+#[derive(Clone, Copy, Debug)]
+pub struct PolicyBench {
+    /// Evaluation episodes per agent and variant.
+    pub episodes: usize,
+    /// ABIL agents act on a belief, assuming each reading wrong with the first probability and
+    /// wrong in every state with the second (the table prints the ones it estimated).
+    pub filter: Option<(f32, f32)>,
+    /// Time each agent on burn's layers too, beside the fused passes.
+    pub burn: bool,
+    /// The perception's accuracy forced to A with this kind of noise, drawn from each
+    /// checkpoint's seed as `abil table --grounding-acc` draws it at acting time (Table 5).
+    pub grounding: Option<(f64, crate::eval::table::GroundingNoise)>,
+}
+
 /// Time per evaluation episode of every agent in a folder of checkpoints (`<task>-seed<k>`
 /// folders, as `abil table --checkpoints` writes them, of any domain), on the evaluation layouts
 /// the table used for that seed (`k + 1`), one thread, acting as the domain's manifest says
-/// (`[acting] avoid_repeats`). The success count is printed beside, so a row can be checked
-/// against its table.
-/// `filter`: ABIL agents act on a belief (readings taken to be wrong one time in a thousand: the
-/// checkpoints' own perception).
-/// With `burn`, each agent is timed twice: its networks on burn's layers (as acting was before
-/// the fused forward pass), then on the fused ones.
-pub fn policies(
-    root: &std::path::Path,
-    episodes: usize,
-    filter: bool,
-    burn: bool,
-) -> Result<Report, String> {
+/// (`[acting] avoid_repeats`) and as `opts` says. The success count is printed beside, so a row
+/// can be checked against its table.
+pub fn policies(root: &std::path::Path, opts: &PolicyBench) -> Result<Report, String> {
     let mut dirs: Vec<_> = std::fs::read_dir(root)
         .map_err(|e| format!("{}: {e}", root.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -429,14 +435,9 @@ pub fn policies(
         .collect();
     dirs.sort();
     let mut report = Report::default();
-    policies_of::<crate::babyai::BabyAi>(&dirs, episodes, (filter, burn), &mut report)?;
-    policies_of::<crate::envs::minibehavior::MiniBehavior>(
-        &dirs,
-        episodes,
-        (filter, burn),
-        &mut report,
-    )?;
-    policies_of::<crate::envs::tabletop::Tabletop>(&dirs, episodes, (filter, burn), &mut report)?;
+    policies_of::<crate::babyai::BabyAi>(&dirs, opts, &mut report)?;
+    policies_of::<crate::envs::minibehavior::MiniBehavior>(&dirs, opts, &mut report)?;
+    policies_of::<crate::envs::tabletop::Tabletop>(&dirs, opts, &mut report)?;
     if report.rows.is_empty() {
         return Err(format!(
             "{}: no `<task>-seed<k>` checkpoint folders (abil table … --checkpoints writes them)",
@@ -449,8 +450,7 @@ pub fn policies(
 /// [`policies`] for the folders whose task is one of `D`'s.
 fn policies_of<D: Domain>(
     dirs: &[std::path::PathBuf],
-    episodes: usize,
-    (filter, burn): (bool, bool),
+    opts: &PolicyBench,
     report: &mut Report,
 ) -> Result<(), String> {
     // What the manifest evaluates a model trained on a task on (a zero-shot study's tasks for its
@@ -477,8 +477,12 @@ fn policies_of<D: Domain>(
             ));
         };
         let kb = load(&entry.kb)?;
-        let trained = crate::agent::checkpoint::load(dir, &kb)
+        let mut trained = crate::agent::checkpoint::load(dir, &kb)
             .map_err(|e| format!("{}: {e}", dir.display()))?;
+        // The perception made wrong as the table made it for this seed (Table 5).
+        if let Some((acc, noise)) = opts.grounding {
+            trained.tables = crate::eval::table::force_grounding(&trained.tables, acc, noise, seed);
+        }
         for e in manifest.evaluations_of(D::task_name(task)) {
             let etask = D::task_from_name(&e.task);
             let variant = etask.and_then(|t| {
@@ -494,7 +498,7 @@ fn policies_of<D: Domain>(
                 ));
             };
             let ekb = load(&e.kb)?;
-            let paths: &[bool] = if burn { &[false, true] } else { &[true] };
+            let paths: &[bool] = if opts.burn { &[false, true] } else { &[true] };
             for (method, &fused) in crate::policy::Method::ALL
                 .into_iter()
                 .flat_map(|m| paths.iter().map(move |f| (m, f)))
@@ -507,14 +511,15 @@ fn policies_of<D: Domain>(
                 };
                 policy.avoid_repeats(manifest.acting.avoid_repeats);
                 policy.set_fused(fused);
-                if filter {
-                    policy.set_acting(crate::policy::Acting::Filter, 1e-3);
+                if let Some((error, persistent)) = opts.filter {
+                    policy.set_acting(crate::policy::Acting::Filter, error);
+                    policy.set_persistent_error(persistent);
                 }
                 let r = crate::eval::evaluate(
                     policy.as_mut(),
                     etask,
                     variant,
-                    episodes,
+                    opts.episodes,
                     seed + 1,
                     e.eval_cap,
                 );
@@ -524,7 +529,7 @@ fn policies_of<D: Domain>(
                         D::task_name(etask),
                         D::variant_name(variant),
                         method.name(),
-                        if filter && method.is_abil() {
+                        if opts.filter.is_some() && method.is_abil() {
                             ", filter"
                         } else {
                             ""
@@ -534,7 +539,12 @@ fn policies_of<D: Domain>(
                     ),
                     value: r.seconds_per_episode * 1e3,
                     unit: "ms/episode",
-                    note: format!("success {}/{}", r.successes, r.episodes),
+                    note: format!(
+                        "success {}/{}, mean score {:.3}",
+                        r.successes,
+                        r.episodes,
+                        r.score / r.episodes.max(1) as f64
+                    ),
                 });
             }
         }

@@ -31,6 +31,26 @@ pub struct BenchArgs {
     /// With --policies: ABIL agents act on a belief over the KB's state (`--acting filter`).
     #[arg(long)]
     filter: bool,
+    /// With --filter: the probability that one reading is wrong, as the belief assumes it
+    /// (`abil table --acting filter` prints the one it estimated); default: one in a thousand,
+    /// the checkpoints' own perception.
+    #[arg(long, default_value_t = 1e-3, value_name = "P", requires = "filter",
+          value_parser = super::parse_probability)]
+    reading_error: f32,
+    /// With --filter: the probability that a reading is wrong in every state (errors that stay
+    /// put), as the table prints it.
+    #[arg(long, default_value_t = 0.0, value_name = "P", requires = "filter",
+          value_parser = super::parse_probability)]
+    persistent_error: f32,
+    /// With --policies: the perception's accuracy forced to A at acting time, as `abil table
+    /// --grounding-acc A` forces it (the same draws for the same seed): Table 5's rows on their
+    /// checkpoints.
+    #[arg(long, value_name = "A", value_parser = super::parse_accuracy, requires = "policies")]
+    grounding_acc: Option<f64>,
+    /// How --grounding-acc makes the perception wrong: `reading` (each atom in each state, the
+    /// default) or `code` (each object code's entry, then wrong in every state).
+    #[arg(long, value_parser = super::Choice::<super::table::GroundingNoise>::new("grounding noise"), requires = "grounding_acc")]
+    grounding_noise: Option<super::table::GroundingNoise>,
     /// With --policies: time each agent with its networks on burn's layers too (acting before the
     /// fused forward pass), beside the fused ones.
     #[arg(long)]
@@ -60,7 +80,20 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             .map_err(anyhow::Error::msg);
     }
     if let Some(dir) = &args.policies {
-        return abil::bench::policies(dir, args.episodes, args.filter, args.burn)
+        let opts = abil::bench::PolicyBench {
+            episodes: args.episodes,
+            filter: args
+                .filter
+                .then_some((args.reading_error, args.persistent_error)),
+            burn: args.burn,
+            grounding: args.grounding_acc.map(|a| {
+                let noise = args
+                    .grounding_noise
+                    .unwrap_or(super::table::GroundingNoise::Reading);
+                (a, noise.into())
+            }),
+        };
+        return abil::bench::policies(dir, &opts)
             .map(|r| print!("{}", r.to_markdown()))
             .map_err(anyhow::Error::msg);
     }

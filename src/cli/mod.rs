@@ -104,6 +104,22 @@ impl<E: ValueEnum + Clone + Send + Sync + 'static> TypedValueParser for Choice<E
     }
 }
 
+/// `--grounding-acc`'s parser: an accuracy, a number in [0, 1].
+pub fn parse_accuracy(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(a) if (0.0..=1.0).contains(&a) => Ok(a),
+        _ => Err(format!("`{s}` is not an accuracy (a number from 0 to 1)")),
+    }
+}
+
+/// A probability flag's parser (`--reading-error`): a number in [0, 1].
+pub fn parse_probability(s: &str) -> std::result::Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(p) if (0.0..=1.0).contains(&p) => Ok(p),
+        _ => Err(format!("`{s}` is not a probability (a number from 0 to 1)")),
+    }
+}
+
 /// Progress bars are drawn only on a terminal, and not with `--quiet`.
 pub fn show_progress(quiet: bool) -> bool {
     !quiet && std::io::stderr().is_terminal()

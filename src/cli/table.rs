@@ -39,7 +39,7 @@ pub struct TableArgs {
     #[arg(long, value_delimiter = ',')]
     budgets: Vec<usize>,
     /// Imperfect grounding: force the perception's accuracy to this value (Table 5: 1, 0.9, 0.75, 0.5).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_accuracy)]
     grounding_acc: Option<f64>,
     /// How --grounding-acc makes the perception wrong: `reading` (each atom in each state, the
     /// default) or `code` (each object code's entry, then wrong in every state).
@@ -139,7 +139,7 @@ impl TypedValueParser for ExperimentName {
 
 /// `--grounding-noise`, for [`abil::eval::table::GroundingNoise`].
 #[derive(Clone, Copy, ValueEnum)]
-enum GroundingNoise {
+pub(super) enum GroundingNoise {
     Reading,
     Code,
 }
@@ -385,7 +385,8 @@ pub fn run(a: &TableArgs) -> Result<()> {
         if cfg.forced_grounding.is_some() {
             eprintln!(
                 "note: the checkpoints hold the trained perception without the forced grounding \
-                 errors; `bench --policies` on them replays the agents with clean perception"
+                 errors; `bench --policies DIR --grounding-acc A [--grounding-noise N]` forces \
+                 them again, with the same draws"
             );
         }
     }

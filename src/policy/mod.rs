@@ -703,7 +703,12 @@ impl<'k> AbilPolicy<'k> {
     /// The best binding of `vars` (others fixed in `slots`) over the candidate objects `cands`, for
     /// the conjunction (fuzzy min) of `terms`; returns its value.
     /// Ties on `view` (a belief's values saturate near 0 and 1) are broken by `tie`'s values
-    /// (this step's readings), when given.
+    /// (this step's readings), when given, and then by the product of the conjuncts on `view`
+    /// ([`sureness`]): of bindings equally sure of their weakest conjunct, the one surest of the
+    /// others. Without
+    /// it the first of them in the scene's order would be kept, and that order is the world
+    /// generator's (a tabletop's target bowls and blocks come first): under noisy readings it
+    /// would pick the target for reasons no perception gave.
     ///
     /// The bindings are read in order (`vars[0]` fastest), the first best kept, as a full
     /// enumeration would; but the search assigns one variable at a time and reads each conjunct as
@@ -745,16 +750,35 @@ impl<'k> AbilPolicy<'k> {
             terms,
             vars,
             cands,
-            best: (f32::MIN, None, slots.clone()),
+            best: Best {
+                value: f32::MIN,
+                now: None,
+                sure: i64::MIN,
+                slots: slots.clone(),
+            },
+            values: Vec::new(),
         };
-        let mut root = f32::MAX;
+        let (mut root, mut log) = (f32::MAX, 0.0f64);
         for e in &search.ready[0] {
-            root = root.min(eval(e, slots, view));
+            let x = eval(e, slots, view);
+            root = root.min(x);
+            log += f64::from(x).max(1e-30).ln();
+            search.values.push(x);
         }
-        search.go(0, root, slots);
-        *slots = search.best.2;
-        search.best.0
+        search.go(0, (root, log), slots);
+        *slots = search.best.slots;
+        search.best.value
     }
+}
+
+/// How sure a binding is of all its conjuncts, not only its weakest: the sum of their logarithms
+/// (their product), in millionths, floored. Ties on the weakest conjunct go to the larger; read
+/// from the values sorted, so the same values in any order give the same key.
+fn sureness(values: &[f32]) -> i64 {
+    let mut v = values.to_vec();
+    v.sort_by(f32::total_cmp);
+    let s: f64 = v.iter().map(|&x| f64::from(x).max(1e-30).ln()).sum();
+    (s * 1e6).floor() as i64
 }
 
 /// The fuzzy conjunction (min) of `terms` under `slots`.
@@ -781,54 +805,97 @@ struct Search<'a, V, W> {
     terms: &'a [&'a Expr],
     vars: &'a [usize],
     cands: &'a [usize],
-    /// The best so far: its value, its tie-break value once needed, its binding.
-    best: (f32, Option<f32>, Vec<usize>),
+    best: Best,
+    /// The values of the conjuncts read on the way to the current branch.
+    values: Vec<f32>,
+}
+
+/// The best binding so far.
+struct Best {
+    /// Its value, the min of its conjuncts on the view.
+    value: f32,
+    /// Its conjunction on the tie-break values, once needed.
+    now: Option<f32>,
+    /// [`sureness`] of its conjuncts on the view.
+    sure: i64,
+    slots: Vec<usize>,
 }
 
 impl<V: AtomValues<f32>, W: AtomValues<f32>> Search<'_, V, W> {
     /// Binds the variable of `level` to each candidate in turn; `partial` is the min of the
-    /// conjuncts read so far.
-    fn go(&mut self, level: usize, partial: f32, slots: &mut Vec<usize>) {
+    /// conjuncts read so far and the sum of their logarithms.
+    fn go(&mut self, level: usize, partial: (f32, f64), slots: &mut Vec<usize>) {
         let n = self.vars.len();
         let v = self.vars[n - 1 - level];
         for i in 0..self.cands.len() {
             slots[v] = self.cands[i];
-            let mut p = partial;
+            let mark = self.values.len();
+            let (mut p, mut log) = partial;
+            let mut dead = false;
             for e in &self.ready[level + 1] {
-                if self.hopeless(p) {
+                if self.hopeless(p, log) {
+                    dead = true;
                     break;
                 }
-                p = p.min(eval(e, slots, self.view));
+                let x = eval(e, slots, self.view);
+                p = p.min(x);
+                log += f64::from(x).max(1e-30).ln();
+                self.values.push(x);
             }
-            if self.hopeless(p) {
-                continue;
-            }
-            if level + 1 < n {
-                self.go(level + 1, p, slots);
-                continue;
-            }
-            if p > self.best.0 {
-                self.best = (p, None, slots.clone());
-            } else if p == self.best.0
-                && let Some(t) = self.tie
-            {
-                let mine = conjunction(self.terms, slots, t);
-                let theirs = match self.best.1 {
-                    Some(x) => x,
-                    None => conjunction(self.terms, &mut self.best.2.clone(), t),
-                };
-                self.best.1 = Some(theirs);
-                if mine > theirs {
-                    self.best = (p, Some(mine), slots.clone());
+            if !dead && !self.hopeless(p, log) {
+                if level + 1 < n {
+                    self.go(level + 1, (p, log), slots);
+                } else {
+                    self.leaf(p, slots);
                 }
             }
+            self.values.truncate(mark);
         }
     }
 
-    /// No binding under a branch whose conjuncts are down to `p` can replace the best: a higher
-    /// value is needed, or with a tie-break an equal one.
-    fn hopeless(&self, p: f32) -> bool {
-        p < self.best.0 || (self.tie.is_none() && p <= self.best.0)
+    /// A full binding of value `p`: the best if higher, or if equal and it wins the tie-break
+    /// (this step's readings, where given, then [`sureness`]).
+    fn leaf(&mut self, p: f32, slots: &mut Vec<usize>) {
+        let sure = sureness(&self.values);
+        if p > self.best.value {
+            self.best = Best {
+                value: p,
+                now: None,
+                sure,
+                slots: slots.clone(),
+            };
+            return;
+        }
+        if p < self.best.value {
+            return;
+        }
+        let (terms, tie) = (self.terms, self.tie);
+        let mine = tie.map_or(0.0, |t| conjunction(terms, slots, t));
+        let best = &mut self.best;
+        let theirs = tie.map_or(0.0, |t| {
+            *best
+                .now
+                .get_or_insert_with(|| conjunction(terms, &mut best.slots.clone(), t))
+        });
+        if (mine, sure) > (theirs, best.sure) {
+            self.best = Best {
+                value: p,
+                now: tie.map(|_| mine),
+                sure,
+                slots: slots.clone(),
+            };
+        }
+    }
+
+    /// No binding under a branch whose conjuncts are down to `p` (the sum of their logarithms
+    /// `log`) can replace the best: a higher value is needed, or an equal one that wins the
+    /// tie-break. Each conjunct more can only lower both; this step's readings, where they break
+    /// ties, are read only at the leaves, so an equal value is then never given up.
+    fn hopeless(&self, p: f32, log: f64) -> bool {
+        p < self.best.value
+            || (p == self.best.value
+                && self.tie.is_none()
+                && ((log + 1e-9) * 1e6).floor() as i64 <= self.best.sure)
     }
 }
 
@@ -1455,7 +1522,7 @@ impl<D: Domain> Policy<D> for ExpertPolicy<D> {
 
 #[cfg(test)]
 mod tests {
-    use super::{AbilPolicy, Tried};
+    use super::{AbilPolicy, Tried, conjuncts, sureness};
     use crate::logic::{AtomValues, Expr, eval};
     use rand::{RngExt, SeedableRng};
 
@@ -1475,7 +1542,7 @@ mod tests {
     }
 
     /// The binding every assignment read in order gives (vars[0] fastest, the first best kept,
-    /// ties on equal values broken by `tie`).
+    /// ties on equal values broken by `tie`, then by the product of the conjuncts).
     fn exhaustive(
         terms: &[&Expr],
         view: &Values,
@@ -1490,18 +1557,25 @@ mod tests {
                 .map(|e| eval(e, sl, v))
                 .fold(f32::MAX, f32::min)
         };
-        let mut best: (f32, Option<f32>, Vec<usize>) = (f32::MIN, None, slots.clone());
+        let mut best: (f32, Option<(f32, i64)>, Vec<usize>) = (f32::MIN, None, slots.clone());
         let mut idx = vec![0usize; vars.len()];
         loop {
             for (k, &v) in vars.iter().enumerate() {
                 slots[v] = cands[idx[k]];
             }
             let val = value(slots, view);
+            // Ties: this step's readings' conjunction, then how sure of every conjunct.
+            let key = |sl: &mut Vec<usize>| {
+                let mut parts = Vec::new();
+                terms.iter().for_each(|t| conjuncts(t, &mut parts));
+                let vals: Vec<f32> = parts.iter().map(|e| eval(e, sl, view)).collect();
+                (tie.map_or(0.0, |t| value(sl, t)), sureness(&vals))
+            };
             if val > best.0 {
                 best = (val, None, slots.clone());
-            } else if let (true, Some(t)) = (val == best.0, tie) {
-                let mine = value(slots, t);
-                let theirs = *best.1.get_or_insert_with(|| value(&mut best.2.clone(), t));
+            } else if val == best.0 {
+                let mine = key(slots);
+                let theirs = *best.1.get_or_insert_with(|| key(&mut best.2.clone()));
                 if mine > theirs {
                     best = (val, Some(mine), slots.clone());
                 }
@@ -1520,6 +1594,49 @@ mod tests {
                 k += 1;
             }
         }
+    }
+
+    /// Of bindings equally sure of their weakest conjunct, the one surest of the others is kept,
+    /// not the first in the scene's order (which is the world generator's).
+    #[test]
+    fn a_tie_on_the_weakest_conjunct_goes_to_the_binding_surest_of_the_rest() {
+        // p0(x) & p1(x): object 0 reads (0.6, 0.7), object 1 (0.6, 0.95), object 2 (0.5, 1).
+        let mut v = vec![0.0f32; 50];
+        (v[0], v[25]) = (0.6, 0.7);
+        (v[5], v[30]) = (0.6, 0.95);
+        (v[10], v[35]) = (0.5, 1.0);
+        let view = Values(v);
+        let lit = |pred| Expr::Lit {
+            pred,
+            args: vec![0],
+            neg: false,
+        };
+        let term = Expr::And(vec![lit(0), lit(1)]);
+        for cands in [vec![0, 1, 2], vec![2, 1, 0], vec![1, 0, 2]] {
+            let mut slots = vec![0usize; 1];
+            let value =
+                AbilPolicy::bind(&[&term], (&view, None::<&Values>), &mut slots, &[0], &cands);
+            assert_eq!(
+                (value, slots[0]),
+                (0.6, 1),
+                "candidates in the order {cands:?}"
+            );
+        }
+        // An exact tie keeps the first.
+        let view = Values(
+            (0..50)
+                .map(|i| if i % 5 == 0 { 0.8 } else { 0.0 })
+                .collect(),
+        );
+        let mut slots = vec![0usize; 1];
+        AbilPolicy::bind(
+            &[&term],
+            (&view, None::<&Values>),
+            &mut slots,
+            &[0],
+            &[2, 0, 1],
+        );
+        assert_eq!(slots[0], 2);
     }
 
     /// The search that leaves hopeless branches unread binds what reading every binding binds,
