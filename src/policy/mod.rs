@@ -705,10 +705,9 @@ impl<'k> AbilPolicy<'k> {
     /// Ties on `view` (a belief's values saturate near 0 and 1) are broken by `tie`'s values
     /// (this step's readings), when given, and then by the product of the conjuncts on `view`
     /// ([`sureness`]): of bindings equally sure of their weakest conjunct, the one surest of the
-    /// others. Without
-    /// it the first of them in the scene's order would be kept, and that order is the world
-    /// generator's (a tabletop's target bowls and blocks come first): under noisy readings it
-    /// would pick the target for reasons no perception gave.
+    /// others. Without it the first of them in the scene's order would be kept, and that order is
+    /// the world generator's (a tabletop's target bowls and blocks come first): under noisy
+    /// readings it would pick the target for reasons no perception gave.
     ///
     /// The bindings are read in order (`vars[0]` fastest), the first best kept, as a full
     /// enumeration would; but the search assigns one variable at a time and reads each conjunct as
@@ -762,7 +761,7 @@ impl<'k> AbilPolicy<'k> {
         for e in &search.ready[0] {
             let x = eval(e, slots, view);
             root = root.min(x);
-            log += f64::from(x).max(1e-30).ln();
+            log += log_truth(x);
             search.values.push(x);
         }
         search.go(0, (root, log), slots);
@@ -777,8 +776,17 @@ impl<'k> AbilPolicy<'k> {
 fn sureness(values: &[f32]) -> i64 {
     let mut v = values.to_vec();
     v.sort_by(f32::total_cmp);
-    let s: f64 = v.iter().map(|&x| f64::from(x).max(1e-30).ln()).sum();
-    (s * 1e6).floor() as i64
+    millionths(v.iter().map(|&x| log_truth(x)).sum())
+}
+
+/// The logarithm of a truth value (0 read as 1e-30).
+fn log_truth(x: f32) -> f64 {
+    f64::from(x).max(1e-30).ln()
+}
+
+/// A sum of logarithms as [`sureness`] keys it.
+fn millionths(log: f64) -> i64 {
+    (log * 1e6).floor() as i64
 }
 
 /// The fuzzy conjunction (min) of `terms` under `slots`.
@@ -839,7 +847,7 @@ impl<V: AtomValues<f32>, W: AtomValues<f32>> Search<'_, V, W> {
                 }
                 let x = eval(e, slots, self.view);
                 p = p.min(x);
-                log += f64::from(x).max(1e-30).ln();
+                log += log_truth(x);
                 self.values.push(x);
             }
             if !dead && !self.hopeless(p, log) {
@@ -856,6 +864,9 @@ impl<V: AtomValues<f32>, W: AtomValues<f32>> Search<'_, V, W> {
     /// A full binding of value `p`: the best if higher, or if equal and it wins the tie-break
     /// (this step's readings, where given, then [`sureness`]).
     fn leaf(&mut self, p: f32, slots: &mut Vec<usize>) {
+        if p < self.best.value {
+            return;
+        }
         let sure = sureness(&self.values);
         if p > self.best.value {
             self.best = Best {
@@ -864,9 +875,6 @@ impl<V: AtomValues<f32>, W: AtomValues<f32>> Search<'_, V, W> {
                 sure,
                 slots: slots.clone(),
             };
-            return;
-        }
-        if p < self.best.value {
             return;
         }
         let (terms, tie) = (self.terms, self.tie);
@@ -895,7 +903,7 @@ impl<V: AtomValues<f32>, W: AtomValues<f32>> Search<'_, V, W> {
         p < self.best.value
             || (p == self.best.value
                 && self.tie.is_none()
-                && ((log + 1e-9) * 1e6).floor() as i64 <= self.best.sure)
+                && millionths(log + 1e-9) <= self.best.sure)
     }
 }
 
