@@ -9,8 +9,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --quiet --locked
 # A copy, so that rebuilding while the table runs does not change the program under it.
-cp "${CARGO_TARGET_DIR:-target}/debug/abil" /tmp/abil-table5
-BIN=/tmp/abil-table5
+# TABLE5_BIN names another copy, for a second run beside (e.g. REPEATS=avoid beside REPEATS=repeat).
+BIN="${TABLE5_BIN:-/tmp/abil-table5}"
+cp "${CARGO_TARGET_DIR:-target}/debug/abil" "$BIN"
 OUT=assets/reports/table5
 mkdir -p "$OUT"
 run() { # name, args...
@@ -22,7 +23,8 @@ run() { # name, args...
 for repeats in avoid repeat; do
   run "baselines-$repeats" --methods bc,dt --repeats "$repeats"
 done
-for repeats in avoid repeat; do
+# REPEATS="repeat avoid" runs the authors' protocol first.
+for repeats in ${REPEATS:-avoid repeat}; do
   for acting in filter greedy; do
     [ "${ONLY_ACTING:-}" ] && [ "$acting" != "$ONLY_ACTING" ] && continue
     run "a1-$acting-$repeats" --methods abil-bc,abil-dt --acting "$acting" --repeats "$repeats"

@@ -2,7 +2,8 @@
 //! exact readings it decides as the greedy policy does, step for step; one wrong reading of the
 //! target's colour turns the greedy policy to another object and leaves the filter's binding
 //! where it was; a binding doubted under errors that stay put, and a choice made again from a
-//! state (repeats not avoided), are the baseline's to act on.
+//! state (repeats not avoided), are the baseline's to act on; the baseline acting for it picks up
+//! no object the belief rules out.
 
 use abil::domain::Domain;
 use abil::envs::babyai::BabyAi;
@@ -317,5 +318,65 @@ fn without_avoiding_repeats_a_choice_made_again_from_a_state_is_the_baselines() 
     assert!(
         loops > 0,
         "some episode comes back to a choice (else the test shows nothing)"
+    );
+}
+
+/// The baseline acting for the filter (at a loop, repeats not avoided) does not take the KB's
+/// irreversible primitive where the belief says the object it would act on is not the one the
+/// KB is after and another is: on exact readings, every pickup the baseline makes picks up the
+/// mission's object, and some step shows the veto (the baseline's own first choice a pickup, the
+/// action taken another).
+#[test]
+fn the_baseline_acting_for_the_filter_picks_up_no_object_the_belief_rules_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let (kb, t) = trained(dir.path());
+    let task = BabyAi::task_from_name("pickup").unwrap();
+    let bc = abil::policy::BcPolicy::new(&kb, t.bc.clone().unwrap(), t.bc_actions.clone());
+    let mut policy = AbilPolicy::new(&kb, t.tables.clone(), t.modules.clone().unwrap())
+        .acting(Acting::Filter, abil::policy::belief::MIN_ERROR)
+        .avoiding_repeats(false)
+        .with_fallback(Some(bc));
+    let (mut fallback_pickups, mut vetoed) = (0, 0);
+    for &variant in BabyAi::variants(task) {
+        for i in 0..40 {
+            let ep = abil::eval::episode::<BabyAi>(task, variant, 1, i);
+            let r = abil::eval::rollout::<BabyAi>(&mut policy, &ep, 30);
+            for (t, d) in r.decisions.iter().enumerate() {
+                if !d
+                    .operator
+                    .as_deref()
+                    .is_some_and(|o| o.starts_with("fallback"))
+                {
+                    continue;
+                }
+                let first = d
+                    .probs
+                    .iter()
+                    .fold(None::<&(String, f32)>, |b, p| match b {
+                        Some(q) if q.1 >= p.1 => Some(q),
+                        _ => Some(p),
+                    })
+                    .map(|p| p.0.as_str());
+                let pickup = d.action.is_some_and(|a| BabyAi::action_name(a) == "pickup");
+                if first == Some("pickup") && !pickup {
+                    vetoed += 1;
+                }
+                let picked = r.worlds[t].carrying.is_none()
+                    && r.worlds.get(t + 1).is_some_and(|w| w.carrying.is_some());
+                if pickup && picked {
+                    fallback_pickups += 1;
+                    assert!(
+                        BabyAi::success(&r.mission, &r.worlds[t + 1]),
+                        "episode {i} ({}), step {t}: the baseline picked up an object the \
+                         belief ruled out",
+                        BabyAi::variant_name(variant)
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        vetoed > 0,
+        "some step shows the veto (else the test shows nothing); {fallback_pickups} pickups"
     );
 }

@@ -311,6 +311,10 @@ pub struct BcPolicy<'k> {
     /// The previous step of the episode (its scene) and its action (DT).
     history: Option<(Scene, usize)>,
     tried: Tried,
+    /// Actions (indices into `actions`) not to be taken this step, the best of the others
+    /// instead: an ABIL agent's irreversible primitives its KB says cannot lead on from here
+    /// ([`AbilPolicy::vetoed`]). Empty but for a fallback.
+    forbidden: Vec<usize>,
     /// The network on the fused layers, where it has them; used when `fused`.
     frozen: Option<Frozen>,
     fused: bool,
@@ -330,6 +334,7 @@ impl<'k> BcPolicy<'k> {
             device: crate::nn::inference_device(),
             history: None,
             tried: Tried::default(),
+            forbidden: Vec::new(),
             frozen,
             fused: true,
         }
@@ -381,7 +386,22 @@ impl<D: Domain> Policy<D> for BcPolicy<'_> {
         let batch = window_batch(&states, &vec![vec![]; t], &self.kb.spec.scene, &goal, prev);
         let out = self.outputs(&batch);
         let (logits, values) = out.split_at(self.actions.len().min(out.len()));
-        let i = self.tried.choose(D::noise_hash(0, s), logits);
+        let masked: Vec<f32>;
+        let choosable = if self.forbidden.is_empty() || self.forbidden.len() >= logits.len() {
+            logits
+        } else {
+            masked = (0..logits.len())
+                .map(|i| {
+                    if self.forbidden.contains(&i) {
+                        f32::MIN
+                    } else {
+                        logits[i]
+                    }
+                })
+                .collect();
+            &masked
+        };
+        let i = self.tried.choose(D::noise_hash(0, s), choosable);
         if self.net.kind() == HeadKind::Dt {
             self.history = Some((now, i));
         }
@@ -529,6 +549,10 @@ pub const FLAT_ERROR: f32 = 0.4;
 /// atoms the belief holds at no more than the KB's threshold is the fallback's to act on: looking
 /// again will not settle it.
 pub const PERSISTENT_FLOOR: f32 = 0.01;
+
+/// How much less a primitive's source node may hold of the objects than its static atoms hold of
+/// the likeliest before the fallback may not take the primitive ([`AbilPolicy::vetoed`]).
+pub const VETO_MARGIN: f32 = 1e-3;
 
 impl<'k> AbilPolicy<'k> {
     pub fn new(kb: &'k KnowledgeBase, tables: Tables, modules: Vec<Module>) -> AbilPolicy<'k> {
@@ -1115,14 +1139,15 @@ impl AbilPolicy<'_> {
     /// At a loop (`looping`) the fallback takes, in a state it has acted from since it took over,
     /// its best action not yet taken there ([`Tried`]): its own argmax can be as stuck as the
     /// choice it replaces (forward into a wall, a pickup with nothing in front: the state stays
-    /// put, the same choice comes back, the loop never ends).
+    /// put, the same choice comes back, the loop never ends). It takes none of the `vetoed`
+    /// actions ([`Self::vetoed`]).
     fn fallback_acts<D: Domain>(
         &mut self,
         s: &D::State,
         mission: &D::Mission,
         (node, belief): (usize, &[f32]),
         why: &str,
-        looping: bool,
+        (looping, vetoed): (bool, &[String]),
     ) -> Option<Decision<D>> {
         let (f, active) = self.fallback.as_mut()?;
         if !*active {
@@ -1131,7 +1156,11 @@ impl AbilPolicy<'_> {
         *active = true;
         let avoiding = f.tried.on;
         f.tried.on |= looping;
+        f.forbidden = (0..f.actions.len())
+            .filter(|&i| vetoed.contains(&f.actions[i]))
+            .collect();
         let d: Decision<D> = f.act(s, mission);
+        f.forbidden.clear();
         f.tried.on = avoiding;
         self.history = None;
         self.last_action = d.action.map(|a| D::action_name(a).to_string());
@@ -1141,6 +1170,53 @@ impl AbilPolicy<'_> {
             belief: belief.to_vec(),
             ..d
         })
+    }
+
+    /// The KB's primitive actions the fallback may not take this step, on the belief: those of
+    /// primitive edges none of whose source nodes holds, nor holds of an object as much as the
+    /// node's static atoms (colours, types) hold of the object most like what it asks for. A
+    /// baseline trying actions at a loop, or acting for a doubtful binding, would otherwise pick
+    /// up the object in front when the belief says another is the one (irreversible); where the
+    /// object in front is as like it as any (its static atoms misread for good, say), the
+    /// baseline may. Flat beliefs veto nothing: they tell nothing.
+    fn vetoed<D: Domain>(
+        &self,
+        conditions: &NodeConditions,
+        (s, now): (&D::State, &Scene),
+        cands: &[usize],
+    ) -> Vec<String> {
+        if !self.on_belief() || cands.is_empty() {
+            return Vec::new();
+        }
+        let n_vars = self.kb.vars.len();
+        let best = |e: &Expr| {
+            let mut vars = Vec::new();
+            vars_in(e, n_vars, &mut vars);
+            let mut slots = vec![cands[0]; n_vars];
+            self.value::<D>(&[e], (s, now), &mut slots, (&vars, cands))
+        };
+        let (mut allowed, mut vetoed) = (Vec::new(), Vec::new());
+        for edge in &self.kb.edges {
+            let Behaviour::Primitive { action, .. } = &edge.behaviour else {
+                continue;
+            };
+            let Some(from) = self.kb.node_index(&edge.from.0) else {
+                continue;
+            };
+            let held = best(&conditions.now[from]);
+            let could = best(&conditions.now_static[from]);
+            // With errors that stay put, no object clearly what the node asks for: the one in
+            // front may be it, misread for good.
+            let unclear = self.belief.persistent >= PERSISTENT_FLOOR && could <= self.kb.threshold;
+            if held > self.kb.threshold || unclear || held + VETO_MARGIN >= could {
+                allowed.push(action.clone());
+            } else {
+                vetoed.push(action.clone());
+            }
+        }
+        vetoed.retain(|a| !allowed.contains(a));
+        vetoed.dedup();
+        vetoed
     }
 
     /// The node to act from, and its binding: greedily, the most advanced node whose condition
@@ -1371,7 +1447,9 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                 } else {
                     "fallback (doubtful binding)"
                 };
-                if let Some(d) = self.fallback_acts(s, mission, (node, &belief), why, false) {
+                let vetoed = self.vetoed::<D>(&conditions, (s, &now), &cands);
+                let d = self.fallback_acts(s, mission, (node, &belief), why, (true, &vetoed));
+                if let Some(d) = d {
                     return d;
                 }
             }
@@ -1397,8 +1475,9 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                 let choice = (edge, ids.clone());
                 let key = D::noise_hash(0, s);
                 if self.acted.get(&key) == Some(&choice) {
-                    let d =
-                        self.fallback_acts(s, mission, (node, &belief), "fallback (loop)", true);
+                    let vetoed = self.vetoed::<D>(&conditions, (s, &now), &cands);
+                    let why = "fallback (loop)";
+                    let d = self.fallback_acts(s, mission, (node, &belief), why, (true, &vetoed));
                     if let Some(d) = d {
                         return d;
                     }
