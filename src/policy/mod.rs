@@ -1136,18 +1136,18 @@ impl AbilPolicy<'_> {
     }
 
     /// The fallback's decision this step (`why` names it as the operator), when there is one.
-    /// At a loop (`looping`) the fallback takes, in a state it has acted from since it took over,
-    /// its best action not yet taken there ([`Tried`]): its own argmax can be as stuck as the
-    /// choice it replaces (forward into a wall, a pickup with nothing in front: the state stays
-    /// put, the same choice comes back, the loop never ends). It takes none of the `vetoed`
-    /// actions ([`Self::vetoed`]).
+    /// The fallback takes, in a state it has acted from since it took over, its best action not
+    /// yet taken there ([`Tried`]): its own argmax can be as stuck as the choice it replaces
+    /// (forward into a wall, a pickup with nothing in front: the state stays put, the same choice
+    /// comes back, the loop never ends). It takes none of the `vetoed` actions
+    /// ([`Self::vetoed`]).
     fn fallback_acts<D: Domain>(
         &mut self,
         s: &D::State,
         mission: &D::Mission,
         (node, belief): (usize, &[f32]),
         why: &str,
-        (looping, vetoed): (bool, &[String]),
+        vetoed: &[String],
     ) -> Option<Decision<D>> {
         let (f, active) = self.fallback.as_mut()?;
         if !*active {
@@ -1155,7 +1155,7 @@ impl AbilPolicy<'_> {
         }
         *active = true;
         let avoiding = f.tried.on;
-        f.tried.on |= looping;
+        f.tried.on = true;
         f.forbidden = (0..f.actions.len())
             .filter(|&i| vetoed.contains(&f.actions[i]))
             .collect();
@@ -1208,14 +1208,16 @@ impl AbilPolicy<'_> {
             // With errors that stay put, no object clearly what the node asks for: the one in
             // front may be it, misread for good.
             let unclear = self.belief.persistent >= PERSISTENT_FLOOR && could <= self.kb.threshold;
-            if held > self.kb.threshold || unclear || held + VETO_MARGIN >= could {
-                allowed.push(action.clone());
+            let out = if held > self.kb.threshold || unclear || held + VETO_MARGIN >= could {
+                &mut allowed
             } else {
-                vetoed.push(action.clone());
+                &mut vetoed
+            };
+            if !out.contains(action) {
+                out.push(action.clone());
             }
         }
         vetoed.retain(|a| !allowed.contains(a));
-        vetoed.dedup();
         vetoed
     }
 
@@ -1448,7 +1450,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                     "fallback (doubtful binding)"
                 };
                 let vetoed = self.vetoed::<D>(&conditions, (s, &now), &cands);
-                let d = self.fallback_acts(s, mission, (node, &belief), why, (true, &vetoed));
+                let d = self.fallback_acts(s, mission, (node, &belief), why, &vetoed);
                 if let Some(d) = d {
                     return d;
                 }
@@ -1477,7 +1479,7 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                 if self.acted.get(&key) == Some(&choice) {
                     let vetoed = self.vetoed::<D>(&conditions, (s, &now), &cands);
                     let why = "fallback (loop)";
-                    let d = self.fallback_acts(s, mission, (node, &belief), why, (true, &vetoed));
+                    let d = self.fallback_acts(s, mission, (node, &belief), why, &vetoed);
                     if let Some(d) = d {
                         return d;
                     }
