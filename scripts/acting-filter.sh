@@ -40,7 +40,7 @@ one() { # domain task demos
   rmdir "$out/checkpoints" 2>/dev/null || true
   mkdir -p "runs/acting-filter/$1/one/$2"
   ln -sfn "$PWD/$ck/$2-seed0" "runs/acting-filter/$1/one/$2/$2-seed0"
-  "$ABIL_BIN" bench --policies "runs/acting-filter/$1/one/$2" > "$out/greedy-same-weights.md"
+  "$ABIL_BIN" bench --policies "runs/acting-filter/$1/one/$2" --greedy > "$out/greedy-same-weights.md"
 }
 export -f one
 # The household's short rows first (a quick one-to-one check), then the longest first, so that

@@ -9,6 +9,8 @@
 # (the summed wall times of the runs in assets/reports/table-minibehavior/{avx512,dt-warmup,
 # warmup-1000}/runs, made two or three at a time on the two cores).
 # Usage: scripts/minibehavior-table.sh [SEEDS, default "0"] [extra abil flags]
+# ABIL acts greedily (`--acting greedy`, the paper's get_op), as the committed reports did; acting
+# on a belief, the default since, has its own scripts (acting-filter.sh, table5.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds="${1:-0}"
@@ -28,7 +30,7 @@ for s in $seeds; do
   for t in $tasks; do
     out="$dir/runs/$t-seed$s"
     [ -f "$out/table.json" ] && continue
-    "$bin" table minibehavior --tasks "$t" --seeds "$s" --demos "$n" --out-dir "$out" -q "$@" \
+    "$bin" table minibehavior --tasks "$t" --seeds "$s" --demos "$n" --acting greedy --out-dir "$out" -q "$@" \
       > "$out.log" 2>&1 || { mkdir -p "$out"; cat "$out.log"; exit 1; }
     mv "$out.log" "$out/log.txt"
   done

@@ -5,6 +5,8 @@
 # <task>-seed<S>/ (a finished one is skipped), then merged into assets/reports/table-tabletop-crops/.
 # Usage: scripts/tabletop-crops.sh [SEEDS, default "0"] [TASKS, default the four pick-and-place
 # tasks with colours or shapes to read] [extra abil flags]
+# ABIL acts greedily (`--acting greedy`, the paper's get_op), as the committed reports did; acting
+# on a belief, the default since, has its own scripts (acting-filter.sh, table5.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds="${1:-0}"
@@ -21,7 +23,7 @@ for s in $seeds; do
     [ -f "$out/table.json" ] && continue
     mkdir -p "$dir/runs"
     "$bin" table tabletop --tasks "$t" --seeds "$s" --demos 1000 --perception crops \
-      --out-dir "$out" -q "$@" > "$out.log" 2>&1 || { mkdir -p "$out"; cat "$out.log"; exit 1; }
+      --acting greedy --out-dir "$out" -q "$@" > "$out.log" 2>&1 || { mkdir -p "$out"; cat "$out.log"; exit 1; }
     mv "$out.log" "$out/log.txt"
   done
 done

@@ -8,6 +8,8 @@
 # seven pushes per demo and 22 objects per state make 1000 demos at the authors' 300 epochs about
 # two hours per method on this 2-core machine. Usage: scripts/tabletop-table.sh [SEEDS, default
 # "0"] [extra abil flags]
+# ABIL acts greedily (`--acting greedy`, the paper's get_op), as the committed reports did; acting
+# on a belief, the default since, has its own scripts (acting-filter.sh, table5.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds="${1:-0}"
@@ -23,7 +25,7 @@ run() { # experiment, task (or "" for a study's one job), seed, out, demos
   mkdir -p "$(dirname "$out")"
   local tasks=()
   [ -n "$2" ] && tasks=(--tasks "$2")
-  "$bin" table "$1" "${tasks[@]}" --seeds "$3" --demos "$5" --out-dir "$out" -q "${extra[@]}" \
+  "$bin" table "$1" "${tasks[@]}" --seeds "$3" --demos "$5" --acting greedy --out-dir "$out" -q "${extra[@]}" \
     > "$out.log" 2>&1 || { mkdir -p "$out"; cat "$out.log"; exit 1; }
   mv "$out.log" "$out/log.txt"
 }

@@ -41,7 +41,7 @@ print(r['reading_error'][0], r['persistent_error'][0], r['weights'] == c['weight
     fi
     g="$out/$noise-$a-greedy.md"
     f="$out/$noise-$a-filter.md"
-    "$bin" bench --policies "$ck" --episodes "$episodes" --grounding-acc "$a" --grounding-noise "$noise" > "$g"
+    "$bin" bench --policies "$ck" --episodes "$episodes" --grounding-acc "$a" --grounding-noise "$noise" --greedy > "$g"
     "$bin" bench --policies "$ck" --episodes "$episodes" --grounding-acc "$a" --grounding-noise "$noise" \
       --filter --reading-error "$err" --persistent-error "$stay" > "$f"
     summary+="

@@ -9,7 +9,7 @@
 # (`--grounding-noise code`, errors that stay put; reports in acc<A>-seed<S>-code[-filter]/).
 # Each run keeps its checkpoints under runs/table5-tabletop/<report>/ and, acting on a belief,
 # writes greedy-same-weights.md beside its report: the same weights acting greedily under the same
-# forced errors (`abil bench --policies DIR --grounding-acc A`), so the two compare one to one.
+# forced errors (`abil bench --policies DIR --grounding-acc A --greedy`), so the two compare one to one.
 # Usage: scripts/tabletop-table5.sh [SEEDS, default "0"] [extra abil flags]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,14 +28,14 @@ for s in $seeds; do
     [ -f "$out/table.json" ] && continue
     mkdir -p "$dir"
     "$bin" table tabletop --tasks blocks-in-bowls --methods abil-bc,abil-dt --grounding-acc "$a" \
-      ${NOISE:+--grounding-noise "$NOISE"} ${ACTING:+--acting "$ACTING"} --seeds "$s" --out-dir "$out" \
+      ${NOISE:+--grounding-noise "$NOISE"} --acting "${ACTING:-greedy}" --seeds "$s" --out-dir "$out" \
       --checkpoints -q "$@" > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
     mkdir -p "$out" && mv "$out.log" "$out/log.txt"
     # The checkpoints (megabytes of weights) are kept out of the reports, under runs/.
     ck="runs/table5-tabletop/$(basename "$out")"
     rm -rf "$ck" && mkdir -p "$(dirname "$ck")" && mv "$out/checkpoints" "$ck"
     if [ "${ACTING:-}" = filter ]; then
-      "$bin" bench --policies "$ck" --grounding-acc "$a" --grounding-noise "${NOISE:-reading}" \
+      "$bin" bench --policies "$ck" --grounding-acc "$a" --grounding-noise "${NOISE:-reading}" --greedy \
         > "$out/greedy-same-weights.md"
     fi
   done

@@ -412,9 +412,8 @@ fn oracle_abduction<D: crate::domain::Domain>(
 pub struct PolicyBench {
     /// Evaluation episodes per agent and variant.
     pub episodes: usize,
-    /// ABIL agents act on a belief, assuming each reading wrong with the first probability and
-    /// wrong in every state with the second (the table prints the ones it estimated).
-    pub filter: Option<(f32, f32)>,
+    /// How ABIL agents act.
+    pub acting: crate::policy::ActAs,
     /// Time each agent on burn's layers too, beside the fused passes.
     pub burn: bool,
     /// The perception's accuracy forced to A with this kind of noise, drawn from each
@@ -511,10 +510,7 @@ fn policies_of<D: Domain>(
                 };
                 policy.avoid_repeats(manifest.acting.avoid_repeats);
                 policy.set_fused(fused);
-                if let Some((error, persistent)) = opts.filter {
-                    policy.set_acting(crate::policy::Acting::Filter, error);
-                    policy.set_persistent_error(persistent);
-                }
+                let belief = opts.acting.apply(policy.as_mut(), trained.belief);
                 let r = crate::eval::evaluate(
                     policy.as_mut(),
                     etask,
@@ -529,7 +525,7 @@ fn policies_of<D: Domain>(
                         D::task_name(etask),
                         D::variant_name(variant),
                         method.name(),
-                        if opts.filter.is_some() && method.is_abil() {
+                        if belief.is_some() && method.is_abil() {
                             ", filter"
                         } else {
                             ""

@@ -554,7 +554,7 @@ fn a_run_trained_from_the_window_lands_on_the_dashboard_and_plays_in_the_rollout
     assert!(r.decisions.iter().all(|d| d.node.is_some()));
     assert!(r.success, "the trained agent picks the object up");
     // Acting on a belief: each step carries the posterior over the KB's nodes, drawn as a lane.
-    rv.acting = abil::policy::Acting::Filter;
+    rv.acting = Some(abil::policy::Acting::Filter);
     rv.run();
     rv.wait();
     let r = rv.rollout.as_ref().unwrap();

@@ -45,6 +45,20 @@ fn colour_column(
     (heads.iter().position(|&p| p == pred).unwrap(), heads.len())
 }
 
+/// The perception table's column of a colour predicate other than the mission's.
+fn other_colour_column(
+    kb: &abil::kb::KnowledgeBase,
+    t: &abil::agent::checkpoint::Trained,
+    mission: &<BabyAi as Domain>::Mission,
+) -> usize {
+    let params = BabyAi::mission_params(mission);
+    let colour = &params.iter().find(|(k, _)| k == "C").unwrap().1;
+    let other = if colour == "grey" { "red" } else { "grey" };
+    let pred = kb.spec.predicate(&format!("is-{other}")).unwrap().0 as u16;
+    let heads = &t.tables.heads.unary;
+    heads.iter().position(|&p| p == pred).unwrap()
+}
+
 fn same(a: &Decision<BabyAi>, b: &Decision<BabyAi>) -> bool {
     (&a.node, &a.operator, &a.objects, a.action) == (&b.node, &b.operator, &b.objects, b.action)
 }
@@ -189,8 +203,10 @@ fn the_filter_decides_as_greedy_on_exact_readings_and_holds_its_binding_through_
     );
 }
 
-/// With errors that stay put, a binding whose colour the belief doubts is the baseline's to act
-/// on; the same readings with no such errors assumed leave the KB acting.
+/// With errors that stay put, a binding whose colour the belief doubts (its objects read as
+/// another colour) is the baseline's to act on, and so is one read as the mission's colour and
+/// another at once (even odds) while a primitive (`pickup`) takes it; the same readings with no
+/// such errors assumed, or even odds where no primitive takes the object, leave the KB acting.
 #[test]
 fn a_doubtful_binding_under_errors_that_stay_put_gives_way_to_the_baseline() {
     let dir = tempfile::tempdir().unwrap();
@@ -204,12 +220,14 @@ fn a_doubtful_binding_under_errors_that_stay_put_gives_way_to_the_baseline() {
         let s = BabyAi::observe(&ep.world);
         let scene = BabyAi::scene(&s);
         let (column, n) = colour_column(&kb, &t, &ep.mission);
-        // Every object of the mission's colour read as not of it, in every state.
+        // Every object of the mission's colour read as another colour, in every state.
+        let other = other_colour_column(&kb, &t, &ep.mission);
         let mut tables = t.tables.clone();
         for o in scene.objects.iter().filter(|o| !o.scenery) {
             let code = t.tables.code(o);
             if t.tables.unary[code * n + column] > 0.5 {
                 tables.unary[code * n + column] = 0.0;
+                tables.unary[code * n + other] = 1.0;
             }
         }
         let policy = |persistent| {
@@ -230,6 +248,50 @@ fn a_doubtful_binding_under_errors_that_stay_put_gives_way_to_the_baseline() {
         assert!(
             !d.operator.is_some_and(|o| o.starts_with("fallback")),
             "episode {i}: no errors that stay put, the KB acts"
+        );
+        // Read as the mission's colour and another at once: even odds, nothing favours the
+        // other, but a primitive (`pickup`, irreversible) takes the bound object: still the
+        // baseline's.
+        let mut tables = tables.clone();
+        for o in scene.objects.iter().filter(|o| !o.scenery) {
+            let code = t.tables.code(o);
+            if t.tables.unary[code * n + column] > 0.5 {
+                tables.unary[code * n + column] = 1.0;
+            }
+        }
+        let mut both = AbilPolicy::new(&kb, tables.clone(), t.modules.clone().unwrap())
+            .acting(Acting::Filter, 0.0)
+            .persistent_error(0.2)
+            .with_fallback(Some(bc()));
+        let d: Decision<BabyAi> = both.act(&s, &ep.mission);
+        assert_eq!(
+            d.operator.as_deref(),
+            Some("fallback (doubtful binding)"),
+            "episode {i}: two colours read, one the mission's, a pickup ahead"
+        );
+        // The same readings where no primitive takes the object (the pickup made a learned
+        // operator, as a pick-and-place is): the KB acts on even odds.
+        let mut soft = kb.clone();
+        for e in &mut soft.edges {
+            if let abil::kb::Behaviour::Primitive { action, loc } = &e.behaviour {
+                e.behaviour = abil::kb::Behaviour::Learned {
+                    actions: vec![(action.clone(), *loc)],
+                    loc: *loc,
+                    steps: Default::default(),
+                };
+            }
+        }
+        let mut kb_acts = AbilPolicy::new(&soft, tables.clone(), t.modules.clone().unwrap())
+            .acting(Acting::Filter, 0.0)
+            .persistent_error(0.2)
+            .with_fallback(Some(bc()));
+        let d: Decision<BabyAi> = kb_acts.act(&s, &ep.mission);
+        assert!(
+            !d.operator
+                .as_deref()
+                .is_some_and(|o| o.starts_with("fallback")),
+            "episode {i}: two colours read, no primitive ahead: the KB acts ({:?})",
+            d.operator
         );
     }
     assert_eq!(

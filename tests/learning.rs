@@ -164,6 +164,10 @@ fn zero_shot_unlock_runs_with_modules_from_the_training_mix() {
             "10",
             "--methods",
             "abil-bc,abil-dt",
+            // Greedily: acting on a belief would train BC and DT as ABIL's fallbacks, and this
+            // checkpoint is to have no baselines.
+            "--acting",
+            "greedy",
             "--checkpoints",
         ],
         dir.path(),

@@ -56,37 +56,29 @@ fn quick_training_on_the_printer_reaches_its_stated_success_and_its_checkpoint_r
     let kb = abil::catalogue::bundled("kbs/minibehavior/installing-a-printer.kb").unwrap();
     let ckpt = dir.path().join("checkpoints/installing-a-printer-seed0");
     let trained = abil::agent::checkpoint::load(&ckpt, &kb).unwrap();
-    // As the table acted: the manifest's `[acting]`.
+    // As the table acted: on a belief (the protocol's default), recorded in the checkpoint.
+    assert!(trained.belief.is_some(), "the run acted on a belief");
     let avoid = abil::catalogue::manifest("minibehavior")
         .unwrap()
         .acting
         .avoid_repeats;
     assert!(avoid, "the household protocol avoids repeated actions");
     for variant in [Variant::Basic, Variant::Gen] {
-        let policies: Vec<(&str, Box<dyn abil::policy::Policy<MiniBehavior> + '_>)> = vec![
+        // Each agent as the run had it act (ABIL on its belief, the protocol's default, with the
+        // errors the run estimated), and the manifest's `[acting]`.
+        let mut policies: Vec<(&str, Box<dyn abil::policy::Policy<MiniBehavior> + '_>)> = vec![
             (
                 "ABIL-BC",
-                Box::new(
-                    abil::policy::AbilPolicy::new(
-                        &kb,
-                        trained.tables.clone(),
-                        trained.modules.clone().unwrap(),
-                    )
-                    .avoiding_repeats(avoid),
-                ),
+                abil::policy::from_checkpoint(&trained, abil::policy::Method::AbilBc, &kb).unwrap(),
             ),
             (
                 "BC",
-                Box::new(
-                    abil::policy::BcPolicy::new(
-                        &kb,
-                        trained.bc.clone().unwrap(),
-                        trained.bc_actions.clone(),
-                    )
-                    .avoiding_repeats(avoid),
-                ),
+                abil::policy::from_checkpoint(&trained, abil::policy::Method::Bc, &kb).unwrap(),
             ),
         ];
+        for (_, p) in &mut policies {
+            p.avoid_repeats(avoid);
+        }
         for (method, mut policy) in policies {
             let r = abil::eval::evaluate::<MiniBehavior>(
                 policy.as_mut(),

@@ -407,10 +407,18 @@ fn abil_reading_crops_places_red_in_green_and_its_checkpoint_replays_the_report(
     assert!(ckpt.join("crops.bpk").exists());
     let trained = abil::agent::checkpoint::load(&ckpt, &kb).unwrap();
     assert!(trained.tables.crops.is_some());
+    // As the run had it act: on a belief with the errors it estimated (the protocol's default),
+    // recorded in the checkpoint, and the manifest's `[acting]`.
+    assert!(trained.belief.is_some(), "the run acted on a belief");
     let mut policy =
-        abil::policy::AbilPolicy::new(&kb, trained.tables.clone(), trained.modules.unwrap());
+        abil::policy::from_checkpoint(&trained, abil::policy::Method::AbilBc, &kb).unwrap();
+    let avoid = abil::catalogue::manifest("tabletop")
+        .unwrap()
+        .acting
+        .avoid_repeats;
+    policy.avoid_repeats(avoid);
     let r = abil::eval::evaluate::<Tabletop>(
-        &mut policy,
+        policy.as_mut(),
         Task::PlaceRedInGreen,
         Variant::Basic,
         20,

@@ -26,6 +26,19 @@ pub struct Trained {
     /// The DT baseline, if the folder has it.
     pub dt: Option<BaselineHead>,
     pub bc_actions: Vec<String>,
+    /// How the run that wrote the folder had its ABIL agents act: on a belief with these
+    /// errors, or greedily (`None`, and every folder written before the record).
+    pub belief: Option<BeliefErrors>,
+}
+
+/// The errors a belief assumes of the perception's readings (`abil table --acting filter`
+/// estimates them from the training demos, without labels).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BeliefErrors {
+    /// The probability that one reading is wrong.
+    pub reading_error: f32,
+    /// The probability that a reading is wrong in every state (errors that stay put).
+    pub persistent_error: f32,
 }
 
 /// The format [`save`] writes and [`load`] reads.
@@ -33,7 +46,7 @@ pub const FORMAT: u32 = 1;
 const MANIFEST: &str = "checkpoint.json";
 
 /// What a checkpoint folder says of itself.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Manifest {
     pub format: u32,
     /// The KB the agent was trained with: its name and [`KnowledgeBase::fingerprint`].
@@ -47,6 +60,9 @@ pub struct Manifest {
     /// logit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub crops: Option<CropsManifest>,
+    /// How the run had its ABIL agents act, where on a belief ([`Trained::belief`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub belief: Option<BeliefErrors>,
 }
 
 /// The crop perception's shape, in a checkpoint's manifest.
@@ -98,6 +114,8 @@ pub struct Nets<'a> {
     /// Modules of ABIL-BC and of ABIL-DT (either may be empty).
     pub modules: &'a [Module],
     pub baselines: &'a [&'a BaselineHead],
+    /// How the run's ABIL agents acted, where on a belief.
+    pub belief: Option<BeliefErrors>,
 }
 
 fn module_file(m: &Module) -> String {
@@ -123,6 +141,7 @@ pub fn save(dir: &Path, kb: &KnowledgeBase, nets: &Nets) -> Result<(), Checkpoin
                 .map(|&p| kb.spec.predicates[p as usize].name.clone())
                 .collect(),
         }),
+        belief: nets.belief,
     };
     let p = dir.join(MANIFEST);
     let json = serde_json::to_string_pretty(&manifest).map_err(|e| file_err(&p, e))?;
@@ -328,5 +347,6 @@ pub fn load(dir: &Path, kb: &KnowledgeBase) -> Result<Trained, CheckpointError> 
         bc,
         dt,
         bc_actions,
+        belief: manifest.belief,
     })
 }

@@ -44,7 +44,7 @@ pub trait DomainPanels: Any {
     /// A run trained `task`'s checkpoints under `dir`: the rollout viewer switches to them.
     fn offer_checkpoint(&mut self, task: &str, dir: &Path);
     /// How the rollout viewer's ABIL agents act.
-    fn set_acting(&mut self, acting: crate::policy::Acting);
+    fn set_acting(&mut self, acting: Option<crate::policy::Acting>);
     fn as_any(&self) -> &dyn Any;
     fn as_any_mut(&mut self) -> &mut dyn Any;
 }
@@ -124,7 +124,7 @@ impl<D: Domain> DomainPanels for Panels<D> {
         self.inspector.follow_task(task);
         self.rollouts.follow_task(task);
     }
-    fn set_acting(&mut self, acting: crate::policy::Acting) {
+    fn set_acting(&mut self, acting: Option<crate::policy::Acting>) {
         self.rollouts.acting = acting;
     }
     fn train_fn(&self) -> super::train::TrainFn {

@@ -409,8 +409,9 @@ pub struct Launch {
     pub train: bool,
     /// The dashboard compares its report with this `table.csv` (or the folder holding one).
     pub compare: Option<PathBuf>,
-    /// How the rollout viewer's ABIL agents act.
-    pub acting: crate::policy::Acting,
+    /// How the rollout viewer's ABIL agents act (`None`: as the run that wrote the checkpoint
+    /// had them act).
+    pub acting: Option<crate::policy::Acting>,
     /// A checkpoint folder (`<task>-seed<k>`, as `abil table --checkpoints` writes) for the
     /// rollout viewer of the domain its KB names.
     pub checkpoint: Option<PathBuf>,

@@ -44,8 +44,9 @@ pub struct RolloutViewer<D: Domain> {
     /// Checkpoint folder of the learned agents (`abil table <experiment> --checkpoints` writes
     /// them).
     pub checkpoint: String,
-    /// How an ABIL agent picks its node and binding, and the reading error its belief assumes.
-    pub acting: crate::policy::Acting,
+    /// How an ABIL agent picks its node and binding (`None`: as the run that wrote its checkpoint
+    /// had it act), and, told to act on a belief, the reading error the belief assumes.
+    pub acting: Option<crate::policy::Acting>,
     pub reading_error: f32,
     /// Acting on a belief: how often a reading is taken to be wrong in every state.
     pub persistent_error: f32,
@@ -105,7 +106,7 @@ impl<D: Domain> RolloutViewer<D> {
             episode: 0,
             agent,
             checkpoint,
-            acting: crate::policy::Acting::Greedy,
+            acting: None,
             reading_error: 0.1,
             persistent_error: 0.0,
             rollout: None,
@@ -189,8 +190,15 @@ impl<D: Domain> RolloutViewer<D> {
                         let manifest =
                             crate::catalogue::manifest(D::NAME).map_err(|e| e.to_string())?;
                         policy.avoid_repeats(manifest.acting.avoid_repeats);
-                        policy.set_acting(acting, reading_error);
-                        policy.set_persistent_error(persistent_error);
+                        let act_as = match acting {
+                            None => crate::policy::ActAs::Trained,
+                            Some(crate::policy::Acting::Greedy) => crate::policy::ActAs::Greedy,
+                            Some(crate::policy::Acting::Filter) => crate::policy::ActAs::Filter {
+                                reading_error: Some(reading_error),
+                                persistent_error: Some(persistent_error),
+                            },
+                        };
+                        act_as.apply(policy.as_mut(), trained.belief);
                         tables = Some(trained.tables.clone());
                         rollout(policy.as_mut(), &ep, cap)
                     }
@@ -278,14 +286,20 @@ impl<D: Domain> RolloutViewer<D> {
             if matches!(self.agent, Agent::Learned(m) if m.is_abil()) {
                 use crate::policy::Acting;
                 ui.label("acting:");
+                let name = |a: Option<Acting>| a.map_or("as trained", Acting::name);
                 egui::ComboBox::from_id_salt("acting")
-                    .selected_text(self.acting.name())
+                    .selected_text(name(self.acting))
                     .show_ui(ui, |ui| {
-                        for a in [Acting::Greedy, Acting::Filter] {
-                            ui.selectable_value(&mut self.acting, a, a.name());
+                        for a in [None, Some(Acting::Greedy), Some(Acting::Filter)] {
+                            ui.selectable_value(&mut self.acting, a, name(a));
                         }
-                    });
-                if self.acting == Acting::Filter {
+                    })
+                    .response
+                    .on_hover_text(
+                        "as trained: as the run that wrote the checkpoint had it act (on a \
+                         belief, with the errors it estimated, or greedily)",
+                    );
+                if self.acting == Some(Acting::Filter) {
                     ui.add(
                         egui::DragValue::new(&mut self.reading_error)
                             .range(0.001..=0.5)

@@ -28,20 +28,24 @@ pub struct BenchArgs {
     /// Evaluation episodes per agent and variant for --policies.
     #[arg(long, default_value_t = 100)]
     episodes: usize,
-    /// With --policies: ABIL agents act on a belief over the KB's state (`--acting filter`).
-    #[arg(long)]
+    /// With --policies: ABIL agents act on a belief over the KB's state (`--acting filter`), with
+    /// the errors --reading-error and --persistent-error give, or else those the checkpoint's run
+    /// estimated. Without --filter or --greedy each agent acts as the run that wrote its
+    /// checkpoint had it act.
+    #[arg(long, conflicts_with = "greedy")]
     filter: bool,
+    /// With --policies: ABIL agents act greedily (`--acting greedy`, the paper's get_op).
+    #[arg(long)]
+    greedy: bool,
     /// With --filter: the probability that one reading is wrong, as the belief assumes it
-    /// (`abil table --acting filter` prints the one it estimated); default: one in a thousand,
-    /// the checkpoints' own perception.
-    #[arg(long, default_value_t = 1e-3, value_name = "P", requires = "filter",
-          value_parser = super::parse_probability)]
-    reading_error: f32,
+    /// (`abil table --acting filter` prints the one it estimated); default: the checkpoint's,
+    /// else one in a thousand.
+    #[arg(long, value_name = "P", requires = "filter", value_parser = super::parse_probability)]
+    reading_error: Option<f32>,
     /// With --filter: the probability that a reading is wrong in every state (errors that stay
-    /// put), as the table prints it.
-    #[arg(long, default_value_t = 0.0, value_name = "P", requires = "filter",
-          value_parser = super::parse_probability)]
-    persistent_error: f32,
+    /// put), as the table prints it; default: the checkpoint's, else 0.
+    #[arg(long, value_name = "P", requires = "filter", value_parser = super::parse_probability)]
+    persistent_error: Option<f32>,
     /// With --policies: the perception's accuracy forced to A at acting time, as `abil table
     /// --grounding-acc A` forces it (the same draws for the same seed): Table 5's rows on their
     /// checkpoints.
@@ -82,9 +86,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if let Some(dir) = &args.policies {
         let opts = abil::bench::PolicyBench {
             episodes: args.episodes,
-            filter: args
-                .filter
-                .then_some((args.reading_error, args.persistent_error)),
+            acting: abil::policy::ActAs::of_flags(
+                args.greedy,
+                args.filter,
+                args.reading_error,
+                args.persistent_error,
+            ),
             burn: args.burn,
             grounding: args.grounding_acc.map(|a| {
                 let noise = args

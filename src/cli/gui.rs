@@ -24,10 +24,13 @@ pub struct GuiArgs {
     /// Compare the dashboard's report with this one (a `table.csv` under --runs, or its folder).
     #[arg(long)]
     compare: Option<PathBuf>,
-    /// The rollout viewer's ABIL agents act on a belief over the KB's state (its lane shown)
-    /// instead of greedily.
-    #[arg(long)]
+    /// The rollout viewer's ABIL agents act on a belief over the KB's state (its lane shown).
+    /// Without --filter or --greedy they act as the run that wrote the checkpoint had them act.
+    #[arg(long, conflicts_with = "greedy")]
     filter: bool,
+    /// The rollout viewer's ABIL agents act greedily (the paper's get_op).
+    #[arg(long)]
+    greedy: bool,
     /// A checkpoint folder for the rollout viewer (`<task>-seed<k>`, as `abil table
     /// --checkpoints` writes): its agent plays that task.
     #[arg(long)]
@@ -64,10 +67,10 @@ pub fn run(a: &GuiArgs) -> Result<()> {
     let launch = abil::app::Launch {
         train: a.train,
         compare: a.compare.clone(),
-        acting: if a.filter {
-            abil::policy::Acting::Filter
-        } else {
-            abil::policy::Acting::Greedy
+        acting: match (a.filter, a.greedy) {
+            (true, _) => Some(abil::policy::Acting::Filter),
+            (_, true) => Some(abil::policy::Acting::Greedy),
+            _ => None,
         },
         checkpoint: a.checkpoint.clone(),
     };

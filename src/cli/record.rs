@@ -60,16 +60,23 @@ pub enum RecordCommand {
         seed: u64,
         #[arg(long, default_value_t = 3)]
         episodes: usize,
-        /// ABIL agents: `filter` acts on a belief over the KB's state (logged as
-        /// `kb/belief/<node>`), readings taken to be wrong with probability --reading-error.
-        #[arg(long)]
+        /// ABIL agents act on a belief over the KB's state (logged as `kb/belief/<node>`), with
+        /// the errors --reading-error and --persistent-error give, or else those the
+        /// checkpoint's run estimated. Without --filter or --greedy an agent acts as the run
+        /// that wrote its checkpoint had it act.
+        #[arg(long, conflicts_with = "greedy")]
         filter: bool,
-        #[arg(long, default_value_t = 0.1)]
-        reading_error: f32,
+        /// ABIL agents act greedily (the paper's get_op).
+        #[arg(long)]
+        greedy: bool,
+        /// With --filter: readings taken to be wrong with this probability; default: the
+        /// checkpoint's, else one in a thousand.
+        #[arg(long, requires = "filter", value_parser = super::parse_probability)]
+        reading_error: Option<f32>,
         /// With --filter: readings taken to be wrong in every state with this probability
-        /// (errors that stay put).
-        #[arg(long, default_value_t = 0.0)]
-        persistent_error: f32,
+        /// (errors that stay put); default: the checkpoint's, else 0.
+        #[arg(long, requires = "filter", value_parser = super::parse_probability)]
+        persistent_error: Option<f32>,
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
@@ -202,6 +209,7 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
             seed,
             episodes,
             filter,
+            greedy,
             reading_error,
             persistent_error,
             output,
@@ -213,9 +221,12 @@ pub fn run(cmd: RecordCommand) -> Result<()> {
                 checkpoint: checkpoint.as_deref(),
                 seed,
                 episodes,
-                filter,
-                reading_error,
-                persistent_error,
+                acting: abil::policy::ActAs::of_flags(
+                    greedy,
+                    filter,
+                    reading_error,
+                    persistent_error,
+                ),
                 output: &output,
             };
             let task = task.as_str();
@@ -272,9 +283,7 @@ struct RolloutArgs<'a> {
     checkpoint: Option<&'a Path>,
     seed: u64,
     episodes: usize,
-    filter: bool,
-    reading_error: f32,
-    persistent_error: f32,
+    acting: abil::policy::ActAs,
     output: &'a Option<PathBuf>,
 }
 
@@ -346,9 +355,8 @@ fn record_rollouts<D: Domain>(a: &RolloutArgs) -> Result<(PathBuf, rerun::Record
                 D::expert_plan(task, &ep, &mut expert).unwrap_or_default(),
             )),
         };
-        if a.filter {
-            policy.set_acting(abil::policy::Acting::Filter, a.reading_error);
-            policy.set_persistent_error(a.persistent_error);
+        if let Some(t) = &trained {
+            a.acting.apply(policy.as_mut(), t.belief);
         }
         let r = abil::eval::rollout(policy.as_mut(), &ep, entry.eval_cap);
         successes += r.success as usize;

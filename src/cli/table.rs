@@ -66,9 +66,10 @@ pub struct TableArgs {
     /// manifest's `[acting] avoid_repeats`.
     #[arg(long, value_parser = Choice::<Repeats>::new("repeats"))]
     repeats: Option<Repeats>,
-    /// How ABIL policies pick their node and binding: `greedy` (from each step's readings, the
-    /// paper's get_op; the default) or `filter` (on a belief over the KB's state kept over the
-    /// episode, the baseline acting where it is flat)
+    /// How ABIL policies pick their node and binding: `filter` (on a belief over the KB's state
+    /// kept over the episode, the baseline acting where it is flat, a binding is doubted or a
+    /// choice would go round a loop; the default) or `greedy` (from each step's readings alone,
+    /// the paper's get_op)
     #[arg(long, value_parser = Choice::<ActingArg>::new("acting"))]
     acting: Option<ActingArg>,
     /// What each learned predicate of the perception reads of an object: `parts` (only the part

@@ -51,8 +51,9 @@ pub struct TableConfig {
     /// the manifest's `[acting]`).
     #[serde(default, skip_serializing_if = "is_false")]
     pub avoid_repeats: bool,
-    /// How ABIL policies pick their node and binding: greedily per step (the paper's get_op) or
-    /// on a belief kept over the episode ([`crate::policy::belief`]).
+    /// How ABIL policies pick their node and binding: on a belief kept over the episode
+    /// ([`crate::policy::belief`], the protocols' default) or greedily per step (the paper's
+    /// get_op; a report without the field acted so: it was written before the option).
     #[serde(default, skip_serializing_if = "is_greedy")]
     pub acting: crate::policy::Acting,
     /// Set from outside to stop the run at its next phase (the workbench's Cancel): it then
@@ -86,7 +87,7 @@ impl TableConfig {
             grounding_noise_in: NoiseScope::Both,
             checkpoints: None,
             avoid_repeats: false,
-            acting: crate::policy::Acting::Greedy,
+            acting: crate::policy::Acting::Filter,
             cancel: None,
         }
     }
@@ -114,7 +115,7 @@ impl TableConfig {
             grounding_noise_in: NoiseScope::Both,
             checkpoints: None,
             avoid_repeats: false,
-            acting: crate::policy::Acting::Greedy,
+            acting: crate::policy::Acting::Filter,
             cancel: None,
         }
     }
@@ -745,6 +746,12 @@ pub fn run<D: Domain>(
                     crops: crops.as_ref().map(|c| (&c.net, &c.heads[..], c.side)),
                     modules: &modules,
                     baselines: &baselines,
+                    belief: (cfg.acting == crate::policy::Acting::Filter).then_some(
+                        crate::agent::checkpoint::BeliefErrors {
+                            reading_error,
+                            persistent_error,
+                        },
+                    ),
                 },
             )?;
         }

@@ -226,6 +226,25 @@ impl Belief {
         Some((odds(q) / (others + none)).clamp(1e-6, 1.0 - 1e-6))
     }
 
+    /// Whether the readings so far favour another value over `pred(object)`: another member of
+    /// its one-of group more likely than it by more than `margin` (outside a group, the atom's
+    /// negation). An object read as two colours, or as none, ties them: nothing favours another
+    /// value, however unsure the atom is. `false` before the first reading.
+    pub fn rivalled(&self, pred: u16, object: u32, margin: f32) -> bool {
+        let Some(q) = self.static_prob(pred, object) else {
+            return false;
+        };
+        let Some(g) = self.group_of.get(pred as usize).copied().flatten() else {
+            return q + margin < 1.0 - q;
+        };
+        self.groups[g]
+            .preds
+            .iter()
+            .filter(|&&k| k != pred)
+            .filter_map(|&k| self.static_prob(k, object))
+            .any(|r| q + margin < r)
+    }
+
     /// P(`pred(object)`) from its own readings alone, errors that stay put included.
     fn atom_prob(&self, pred: u16, object: u32) -> Option<f32> {
         let l = (*self.statics.get(pred as usize)?.get(object as usize)?)?;
@@ -470,6 +489,19 @@ mod tests {
             (r - 4.0 / 8.25).abs() < 1e-4 && (r - g).abs() < 1e-6,
             "{r} {g}"
         );
+        // What the readings favour: object 7 is red, so green is rivalled and red is not; object
+        // 8 ties red and green, neither rivalled, blue rivalled by both; object 9 read as no
+        // colour ties all three. Outside a group, the atom's negation is the rival.
+        assert!(!b.rivalled(0, 7, 1e-3) && b.rivalled(1, 7, 1e-3));
+        assert!(!b.rivalled(0, 8, 1e-3) && !b.rivalled(1, 8, 1e-3) && b.rivalled(2, 8, 1e-3));
+        for p in 0..3 {
+            b.observe(p, 9, 0.000_001);
+        }
+        assert!((0..3).all(|p| !b.rivalled(p, 9, 1e-3)));
+        assert!(!b.rivalled(3, 7, 1e-3));
+        b.observe(3, 8, 0.000_001);
+        assert!(b.rivalled(3, 8, 1e-3));
+        assert!(!b.rivalled(0, 10, 1e-3), "never read: nothing favoured");
         // At most one: "none" counts as one more outcome of odds 1.
         let mut b = Belief::new(0.0).with_groups(
             0.2,

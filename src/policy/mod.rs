@@ -65,15 +65,22 @@ pub fn from_checkpoint<'k, D: Domain>(
     kb: &'k KnowledgeBase,
 ) -> Result<Box<dyn Policy<D> + 'k>, MissingNetworks> {
     let missing = || MissingNetworks(method);
-    // An ABIL agent with its modules; the baseline of the same head, where the checkpoint has
-    // it, acts where a belief is flat or doubts its binding (acting on a belief only).
+    // An ABIL agent with its modules, acting as the run that wrote the checkpoint had it act
+    // (on a belief with the errors it estimated, or greedily); the baseline of the same head,
+    // where the checkpoint has it, acts where a belief is flat or doubts its binding (acting on a
+    // belief only).
     let abil = |modules: &Option<Vec<Module>>, baseline: &Option<BaselineHead>| {
         let fallback = baseline
             .clone()
             .map(|n| BcPolicy::new(kb, n, trained.bc_actions.clone()));
         modules.clone().map(|m| {
-            Box::new(AbilPolicy::new(kb, trained.tables.clone(), m).with_fallback(fallback))
-                as Box<dyn Policy<D> + 'k>
+            let mut p = AbilPolicy::new(kb, trained.tables.clone(), m).with_fallback(fallback);
+            if let Some(b) = trained.belief {
+                p = p
+                    .acting(Acting::Filter, b.reading_error)
+                    .persistent_error(b.persistent_error);
+            }
+            Box::new(p) as Box<dyn Policy<D> + 'k>
         })
     };
     Ok(match method {
@@ -90,6 +97,87 @@ pub fn from_checkpoint<'k, D: Domain>(
         Method::AbilBc => abil(&trained.modules, &trained.bc).ok_or_else(missing)?,
         Method::AbilDt => abil(&trained.dt_modules, &trained.dt).ok_or_else(missing)?,
     })
+}
+
+/// How an agent from a checkpoint acts, where a command lets the user choose (`--greedy`,
+/// `--filter`): as the run that wrote the checkpoint had it act, or as told.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum ActAs {
+    /// As the run had its ABIL agents act ([`Trained::belief`]).
+    ///
+    /// [`Trained::belief`]: crate::agent::checkpoint::Trained::belief
+    #[default]
+    Trained,
+    /// Greedily, per step (the paper's get_op).
+    Greedy,
+    /// On a belief, assuming each reading wrong with `reading_error` and wrong in every state
+    /// with `persistent_error`; either, where not given, the run's (else one in a thousand, 0).
+    Filter {
+        reading_error: Option<f32>,
+        persistent_error: Option<f32>,
+    },
+}
+
+impl ActAs {
+    /// From a command's flags.
+    pub fn of_flags(
+        greedy: bool,
+        filter: bool,
+        reading_error: Option<f32>,
+        persistent_error: Option<f32>,
+    ) -> ActAs {
+        match (greedy, filter) {
+            (true, _) => ActAs::Greedy,
+            (false, true) => ActAs::Filter {
+                reading_error,
+                persistent_error,
+            },
+            (false, false) => ActAs::Trained,
+        }
+    }
+
+    /// The belief's errors for a checkpoint whose run acted as `trained` says; `None`: greedily.
+    pub fn errors(
+        self,
+        trained: Option<crate::agent::checkpoint::BeliefErrors>,
+    ) -> Option<crate::agent::checkpoint::BeliefErrors> {
+        use crate::agent::checkpoint::BeliefErrors;
+        match self {
+            ActAs::Trained => trained,
+            ActAs::Greedy => None,
+            ActAs::Filter {
+                reading_error,
+                persistent_error,
+            } => Some(BeliefErrors {
+                reading_error: reading_error
+                    .or(trained.map(|b| b.reading_error))
+                    .unwrap_or(1e-3),
+                persistent_error: persistent_error
+                    .or(trained.map(|b| b.persistent_error))
+                    .unwrap_or(0.0),
+            }),
+        }
+    }
+
+    /// Sets `policy` acting so (the baselines ignore it); the belief's errors where on a belief.
+    pub fn apply<D: Domain>(
+        self,
+        policy: &mut dyn Policy<D>,
+        trained: Option<crate::agent::checkpoint::BeliefErrors>,
+    ) -> Option<crate::agent::checkpoint::BeliefErrors> {
+        let errors = self.errors(trained);
+        match errors {
+            Some(b) => {
+                policy.set_acting(Acting::Filter, b.reading_error);
+                policy.set_persistent_error(b.persistent_error);
+            }
+            None => {
+                policy.set_acting(Acting::Greedy, 0.0);
+                policy.set_persistent_error(0.0);
+            }
+        }
+        errors
+    }
 }
 
 /// A checkpoint without the networks a method needs.
@@ -1065,6 +1153,20 @@ fn only_static(e: &Expr, keep: &[bool]) -> Expr {
     }
 }
 
+/// The unary atoms of KB variables a conjunction asserts at its top (not under a quantifier, a
+/// disjunction or a negation): (predicate, variable).
+fn claimed_atoms(e: &Expr, n_vars: usize, out: &mut Vec<(u16, usize)>) {
+    match e {
+        Expr::Lit { pred, args, neg } if !neg && args.len() == 1 && (args[0] as usize) < n_vars => {
+            if !out.contains(&(*pred, args[0] as usize)) {
+                out.push((*pred, args[0] as usize));
+            }
+        }
+        Expr::And(xs) => xs.iter().for_each(|x| claimed_atoms(x, n_vars, out)),
+        _ => {}
+    }
+}
+
 /// KB variables a compiled expression mentions.
 fn vars_in(e: &Expr, n_vars: usize, out: &mut Vec<usize>) {
     match e {
@@ -1427,20 +1529,41 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             let unsure = primitive && value < PRIMITIVE_CONFIDENCE && self.new_state && !settled;
             // What the binding claims of its objects' static atoms (colours, types), on the
             // belief: with errors that stay put, looking again will not make it surer, and a
-            // claim at even odds or less leaves the KB's nodes unable to follow the agent (the
-            // node the operator leads to never holds).
+            // claim at even odds or less, where the readings favour another value of an atom
+            // it claims (the object read as another colour), leaves the KB's nodes unable to
+            // follow the agent (the node the operator leads to never holds). An object read as
+            // two colours, one of them the claimed, is as likely the one as not: the KB acts on
+            // it, unless a primitive of the KB (irreversible) takes that object, where even odds
+            // are the baseline's, which reads the object itself.
+            let irreversible = |v: usize| {
+                (0..self.kb.edges.len()).any(|e| {
+                    matches!(self.kb.edges[e].behaviour, Behaviour::Primitive { .. })
+                        && arg_vars_of(e).contains(&v)
+                })
+            };
             let doubtful = || {
                 let target = self.kb.edge_target(edge);
                 let view = self.belief_view::<D>(s, &now);
                 let mut sl = slots.clone();
-                let claim = [
+                let claims = [
                     &conditions.now_static[node],
                     &conditions.after_static[target],
-                ]
-                .iter()
-                .map(|e| eval(e, &mut sl, &view))
-                .fold(f32::MAX, f32::min);
+                ];
+                let claim = claims
+                    .iter()
+                    .map(|e| eval(e, &mut sl, &view))
+                    .fold(f32::MAX, f32::min);
+                let n_vars = self.kb.vars.len();
+                let mut atoms = Vec::new();
+                claims
+                    .iter()
+                    .for_each(|e| claimed_atoms(e, n_vars, &mut atoms));
                 claim <= self.kb.threshold
+                    && atoms.iter().any(|&(pred, v)| {
+                        let id = now.objects.get(slots[v]).map(|o| o.id);
+                        irreversible(v)
+                            || id.is_some_and(|id| self.belief.rivalled(pred, id, VETO_MARGIN))
+                    })
             };
             let doubtful = !flat && self.belief.persistent >= PERSISTENT_FLOOR && doubtful();
             if flat || doubtful {
