@@ -5,7 +5,8 @@
 # experiment per process, each writing assets/reports/zeroshot-filter/<experiment>/ (a finished
 # one is skipped), with greedy-same-weights.md beside its report: the same checkpoints acting
 # greedily (`abil bench --policies DIR --greedy`), so the two compare one to one. The checkpoints are kept
-# under runs/zeroshot-filter/<experiment>/.
+# under runs/zeroshot-filter/<experiment>/; scripts/zeroshot-summary.py then writes
+# assets/reports/zeroshot-filter/summary.md (greedy → filter per evaluation).
 # JOBS processes at a time (default 1; 2 uses both cores of this machine).
 # Usage: JOBS=2 scripts/zeroshot-filter.sh [EXPERIMENTS, default all four]
 set -euo pipefail
@@ -37,3 +38,4 @@ export -f one
 exps="${1:-babyai-zeroshot minibehavior-zeroshot minibehavior-packages-zeroshot tabletop-zeroshot}"
 # shellcheck disable=SC2086
 printf '%s\n' $exps | xargs -P "${JOBS:-1}" -I{} bash -c 'one {}'
+python3 scripts/zeroshot-summary.py > assets/reports/zeroshot-filter/summary.md

@@ -102,6 +102,9 @@ fn quick_table_matches(trainer: &str, saved: &str) {
         "20",
         "--trainer",
         trainer,
+        // As the saved runs acted (they were made before acting on a belief was the default).
+        "--acting",
+        "greedy",
         "-q",
         "--out-dir",
         dir.path().to_str().unwrap(),
