@@ -74,13 +74,10 @@ pub fn from_checkpoint<'k, D: Domain>(
             .clone()
             .map(|n| BcPolicy::new(kb, n, trained.bc_actions.clone()));
         modules.clone().map(|m| {
-            let mut p = AbilPolicy::new(kb, trained.tables.clone(), m).with_fallback(fallback);
-            if let Some(b) = trained.belief {
-                p = p
-                    .acting(Acting::Filter, b.reading_error)
-                    .persistent_error(b.persistent_error);
-            }
-            Box::new(p) as Box<dyn Policy<D> + 'k>
+            let mut p: Box<dyn Policy<D> + 'k> =
+                Box::new(AbilPolicy::new(kb, trained.tables.clone(), m).with_fallback(fallback));
+            ActAs::Trained.apply(p.as_mut(), trained.belief);
+            p
         })
     };
     Ok(match method {
@@ -573,6 +570,10 @@ struct NodeConditions {
     /// objects' colours and types ([`only_static`]).
     now_static: Vec<Expr>,
     after_static: Vec<Expr>,
+    /// Per node, the static unary atoms `now_static` and `after_static` assert of a variable at
+    /// their top ([`claimed_atoms`]): what a doubted binding's readings are weighed on.
+    now_claimed: Vec<Vec<(u16, usize)>>,
+    after_claimed: Vec<Vec<(u16, usize)>>,
 }
 
 /// ABIL-BC and ABIL-DT: KB-driven operator selection with learned modules for learned operators.
@@ -610,6 +611,9 @@ pub struct AbilPolicy<'k> {
     last_action: Option<String>,
     /// From each node, where learned operators can take the agent in one step ([`learned_reach`]).
     learned_reach: Vec<Vec<(usize, f32)>>,
+    /// Per KB variable, whether a primitive edge (irreversible) takes it as an argument: a
+    /// doubted binding of it at even odds is the fallback's.
+    primitive_vars: Vec<bool>,
     /// Whether this step's state is new to the episode (filter: its readings are evidence).
     new_state: bool,
     /// Filter, repeats not avoided: per state acted from (its hash), the edge and bound objects
@@ -716,6 +720,16 @@ impl<'k> AbilPolicy<'k> {
             fallback: None,
             last_action: None,
             learned_reach: (0..kb.nodes.len()).map(|m| learned_reach(kb, m)).collect(),
+            primitive_vars: kb
+                .vars
+                .iter()
+                .map(|(v, _)| {
+                    kb.edges.iter().any(|e| {
+                        matches!(e.behaviour, Behaviour::Primitive { .. })
+                            && e.args.iter().any(|(a, _)| a == v)
+                    })
+                })
+                .collect(),
             new_state: false,
             acted: HashMap::new(),
             successors: (0..kb.nodes.len())
@@ -797,11 +811,23 @@ impl<'k> AbilPolicy<'k> {
             let keep: Vec<bool> = (0..self.learned.len())
                 .map(|p| self.learned[p] && self.is_static[p])
                 .collect();
-            let now_static = now.iter().map(|e| only_static(e, &keep)).collect();
-            let after_static = after.iter().map(|e| only_static(e, &keep)).collect();
+            let now_static: Vec<Expr> = now.iter().map(|e| only_static(e, &keep)).collect();
+            let after_static: Vec<Expr> = after.iter().map(|e| only_static(e, &keep)).collect();
+            let n_vars = self.kb.vars.len();
+            let claimed = |es: &[Expr]| -> Vec<Vec<(u16, usize)>> {
+                es.iter()
+                    .map(|e| {
+                        let mut atoms = Vec::new();
+                        claimed_atoms(e, n_vars, &mut atoms);
+                        atoms
+                    })
+                    .collect()
+            };
             self.compiled.insert(
                 params.to_vec(),
                 std::rc::Rc::new(NodeConditions {
+                    now_claimed: claimed(&now_static),
+                    after_claimed: claimed(&after_static),
                     now,
                     after,
                     now_static,
@@ -1535,12 +1561,6 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
             // two colours, one of them the claimed, is as likely the one as not: the KB acts on
             // it, unless a primitive of the KB (irreversible) takes that object, where even odds
             // are the baseline's, which reads the object itself.
-            let irreversible = |v: usize| {
-                (0..self.kb.edges.len()).any(|e| {
-                    matches!(self.kb.edges[e].behaviour, Behaviour::Primitive { .. })
-                        && arg_vars_of(e).contains(&v)
-                })
-            };
             let doubtful = || {
                 let target = self.kb.edge_target(edge);
                 let view = self.belief_view::<D>(s, &now);
@@ -1553,15 +1573,13 @@ impl<D: Domain> Policy<D> for AbilPolicy<'_> {
                     .iter()
                     .map(|e| eval(e, &mut sl, &view))
                     .fold(f32::MAX, f32::min);
-                let n_vars = self.kb.vars.len();
-                let mut atoms = Vec::new();
-                claims
+                let atoms = conditions.now_claimed[node]
                     .iter()
-                    .for_each(|e| claimed_atoms(e, n_vars, &mut atoms));
+                    .chain(&conditions.after_claimed[target]);
                 claim <= self.kb.threshold
-                    && atoms.iter().any(|&(pred, v)| {
+                    && atoms.into_iter().any(|&(pred, v)| {
                         let id = now.objects.get(slots[v]).map(|o| o.id);
-                        irreversible(v)
+                        self.primitive_vars[v]
                             || id.is_some_and(|id| self.belief.rivalled(pred, id, VETO_MARGIN))
                     })
             };
